@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# Installs every Debian package the pruning stack needs (debian_packages.txt) and builds the
+# catkin workspace (Release, Debian's /usr/bin/python3). Idempotent: when everything is
+# installed it only runs an incremental build. Works from any directory.
+#
+#   ./catkin_ws_setup.sh [--no-build] [--jobs N]
+set -euo pipefail
+
+WORKSPACE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+PACKAGE_LIST="$WORKSPACE/debian_packages.txt"
+OS_RELEASE_FILE="${PRUNING_OS_RELEASE_FILE:-/etc/os-release}"  # overridable for the tests
+BUILD=1
+JOBS="$(nproc)"
+
+die() { echo "catkin_ws_setup.sh: error: $*" >&2; exit 1; }
+log() { echo "catkin_ws_setup.sh: $*"; }
+
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --no-build) BUILD=0 ;;
+    --jobs) [ $# -ge 2 ] || die "--jobs needs a number"; JOBS="$2"; shift ;;
+    -h|--help) sed -n '2,7p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) die "unknown argument '$1' (try --help)" ;;
+  esac
+  shift
+done
+
+# ROS 1 is packaged by Debian 12 under /usr; a pyenv or venv python3 first on PATH has no rospy.
+export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"
+
+[ -r "$OS_RELEASE_FILE" ] || die "cannot read $OS_RELEASE_FILE: this stack needs Debian 12 (bookworm)"
+os_id="$(. "$OS_RELEASE_FILE" && echo "${ID:-}")"
+os_version="$(. "$OS_RELEASE_FILE" && echo "${VERSION_ID:-}")"
+if [ "$os_id" != "debian" ] || [ "$os_version" != "12" ]; then
+  die "this stack needs Debian 12 (bookworm), whose own packages provide ROS 1; found '${os_id:-unknown} ${os_version:-unknown}'"
+fi
+
+mapfile -t packages < <(sed -e 's/#.*//' -e 's/[[:space:]]//g' "$PACKAGE_LIST" | grep -v '^$')
+missing=()
+for package in "${packages[@]}"; do
+  if [ "$(dpkg-query -W -f='${Status}' "$package" 2>/dev/null)" != "install ok installed" ]; then
+    missing+=("$package")
+  fi
+done
+
+if [ ${#missing[@]} -gt 0 ]; then
+  if [ "$(id -u)" -eq 0 ]; then
+    as_root=()
+  elif command -v sudo >/dev/null 2>&1 && sudo -n true 2>/dev/null; then
+    as_root=(sudo)
+  else
+    die "${#missing[@]} Debian packages are missing (${missing[*]}); run as root or with sudo to install them"
+  fi
+  log "installing ${#missing[@]} Debian packages: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  "${as_root[@]}" apt-get update -q
+  "${as_root[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+else
+  log "all ${#packages[@]} Debian packages are installed"
+fi
+
+[ "$BUILD" -eq 1 ] || exit 0
+
+cd "$WORKSPACE"
+log "building the workspace (Release, -j$JOBS)"
+catkin_make -j"$JOBS" \
+  -DCMAKE_BUILD_TYPE=Release \
+  -DPYTHON_EXECUTABLE=/usr/bin/python3 \
+  -DCATKIN_ENABLE_TESTING=ON
+log "done; use the workspace with: source $WORKSPACE/devel/setup.bash"

@@ -1,0 +1,13 @@
+# A ground-truth pruning point of the simulated orchard (frame: world).
+uint32 id
+uint32 tree_id
+uint32 branch_id
+geometry_msgs/Point position   # cut point on the branch axis [m]
+geometry_msgs/Vector3 axis     # unit vector along the branch at the cut
+float64 diameter               # branch diameter at the cut [m]
+# Its projection in the current colour image (filled by ListPruningPoints).
+float64 u                      # [px]
+float64 v                      # [px]
+float64 depth                  # along the optical axis [m]
+bool in_view                   # projects inside the image, in front of the camera
+bool visible                   # in view and not occluded (depth test against the render)

@@ -1,0 +1,22 @@
+# The visual servo's state, published once per control cycle.
+std_msgs/Header header     # stamp of the image (tracked points) this cycle answered
+uint8 IDLE = 0             # no run
+uint8 ALIGNING = 1         # centring the target before advancing
+uint8 APPROACHING = 2      # advancing while keeping the target centred
+uint8 REACHED = 3          # target depth reached the stop distance: motion stopped
+uint8 LOST = 4             # target invisible / low confidence: holding still
+uint8 FAULT = 5            # stale inputs, IK failure or timeout: holding still
+uint8 phase
+string phase_name          # phase as text, for people reading bags
+uint32 target_id           # the tracked query id being servoed
+string control_law         # paper | ibvs
+float64 error_u            # image centre minus tracked point, columns [px]
+float64 error_v            # image centre minus tracked point, rows [px]
+float64 pixel_error        # |(error_u, error_v)| [px]
+float64 depth              # robust depth at the tracked point [m]; NaN when unknown
+geometry_msgs/Twist camera_twist   # last commanded camera velocity, camera_color_optical_frame
+float64[] joint_command    # last commanded joint positions (joint_names order) [rad]
+string[] joint_names
+uint32 cycles              # control cycles since the run started
+uint32 ik_iterations       # iterations the IK used for the last command
+string reason              # why the phase is what it is (empty when nothing to say)

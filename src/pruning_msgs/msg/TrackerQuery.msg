@@ -1,0 +1,11 @@
+# A request to the tracker to start (or stop) following one image point.
+# header.stamp: the stamp of the colour image the pixel was picked on (the tracker
+# starts from that frame, or the nearest newer one it still holds);
+# header.frame_id: that image's frame (camera_color_optical_frame).
+std_msgs/Header header
+uint8 ADD = 0
+uint8 REMOVE = 1
+uint8 action       # ADD or REMOVE
+uint32 id          # chosen by the caller; unique among the live queries
+float64 u          # column [px], 0 = left edge of pixel 0, must lie inside the image
+float64 v          # row [px]

@@ -1,0 +1,20 @@
+# The outcome of one evaluation trial (written by pruning_eval's trial manager).
+std_msgs/Header header
+uint32 trial_index
+uint32 seed
+uint32 target_id
+string control_law
+string tracker_backend
+string outcome                  # REACHED | LOST | FAULT | TIMEOUT | ERROR
+string reason
+geometry_msgs/Point target_position   # world [m]
+geometry_msgs/Point tcp_position      # pruner_tcp at the end, world [m]
+float64 e_pos                   # |tcp - target| [m]
+float64 initial_u               # target's initial projection [px]
+float64 initial_v
+float64 final_pixel_error_tracked    # |centre - tracked point| at the end [px]
+float64 final_pixel_error_true       # |centre - true projection| at the end [px]
+float64 mean_tracker_error           # mean |tracked - true projection| over the run [px]
+float64 duration                # simulated seconds from start to stop [s]
+uint32 cycles                   # control cycles
+float64 wall_time               # wall-clock seconds [s]
