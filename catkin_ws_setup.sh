@@ -7,7 +7,7 @@
 set -euo pipefail
 
 WORKSPACE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-PACKAGE_LIST="$WORKSPACE/debian_packages.txt"
+PACKAGE_LIST="${PRUNING_DEBIAN_PACKAGES:-$WORKSPACE/debian_packages.txt}"  # overridable for the tests
 OS_RELEASE_FILE="${PRUNING_OS_RELEASE_FILE:-/etc/os-release}"  # overridable for the tests
 BUILD=1
 JOBS="$(nproc)"

@@ -1,0 +1,87 @@
+"""Workspace-level checks: package manifests, catkin_lint, and the setup script's refusals."""
+import glob
+import os
+import pathlib
+import subprocess
+import tempfile
+import xml.etree.ElementTree as ET
+
+import pytest
+
+WORKSPACE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SETUP = os.path.join(WORKSPACE, "catkin_ws_setup.sh")
+PACKAGES = sorted(glob.glob(os.path.join(WORKSPACE, "src", "*", "package.xml")))
+ENV = dict(os.environ, PATH="/usr/bin:/bin:" + os.environ.get("PATH", ""))
+
+
+def test_spec_layout_packages_exist():
+    names = sorted(os.path.basename(os.path.dirname(path)) for path in PACKAGES)
+    assert names == ["cotracker_ros", "pruning_description", "pruning_eval", "pruning_msgs",
+                     "pruning_sim", "pruning_visp_servo"]
+    for directory in ("launch", "tests"):
+        assert os.path.isdir(os.path.join(WORKSPACE, directory)), directory
+
+
+@pytest.mark.parametrize("manifest", PACKAGES, ids=lambda p: os.path.basename(os.path.dirname(p)))
+def test_package_xml_is_format_3_and_named_like_its_folder(manifest):
+    root = ET.parse(manifest).getroot()
+    assert root.get("format") == "3"
+    assert root.findtext("name") == os.path.basename(os.path.dirname(manifest))
+    assert root.findtext("license")
+
+
+def test_catkin_lint_reports_no_errors_or_warnings():
+    result = subprocess.run(["catkin_lint", "-W2", "--strict", "src"], cwd=WORKSPACE, env=ENV,
+                            capture_output=True, text=True)
+    problems = [line for line in result.stdout.splitlines() if ": error:" in line or ": warning:" in line]
+    assert problems == [], "\n".join(problems)
+    assert result.returncode == 0, result.stdout + result.stderr
+
+
+def run_setup(tmp_path, os_release, *args):
+    release = tmp_path / "os-release"
+    release.write_text(os_release)
+    env = dict(ENV, PRUNING_OS_RELEASE_FILE=str(release))
+    return subprocess.run([SETUP, *args], cwd=str(tmp_path), env=env, capture_output=True,
+                          text=True, timeout=120)
+
+
+@pytest.mark.parametrize("release", ['ID=ubuntu\nVERSION_ID="20.04"\n', 'ID=debian\nVERSION_ID="11"\n'])
+def test_setup_refuses_other_systems_with_a_clear_message(tmp_path, release):
+    result = run_setup(tmp_path, release, "--no-build")
+    assert result.returncode != 0
+    assert "needs Debian 12" in result.stderr
+
+
+def test_setup_is_idempotent_and_works_from_any_directory(tmp_path):
+    result = run_setup(tmp_path, 'ID=debian\nVERSION_ID="12"\n', "--no-build")
+    assert result.returncode == 0, result.stderr
+    assert "Debian packages are installed" in result.stdout
+
+
+def test_setup_rejects_unknown_arguments(tmp_path):
+    result = run_setup(tmp_path, 'ID=debian\nVERSION_ID="12"\n', "--frobnicate")
+    assert result.returncode != 0
+    assert "unknown argument '--frobnicate'" in result.stderr
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="needs root to run the script as an unprivileged user")
+def test_setup_without_root_names_the_missing_packages():
+    # pytest's tmp_path sits under a root-only folder: make one the unprivileged user can read.
+    with tempfile.TemporaryDirectory(dir="/tmp") as directory:
+        os.chmod(directory, 0o755)
+        check_unprivileged_setup(pathlib.Path(directory))
+
+
+def check_unprivileged_setup(tmp_path):
+    packages = tmp_path / "packages.txt"
+    packages.write_text("# one package that is surely not installed\npruning-stack-nonexistent-package\n")
+    release = tmp_path / "os-release"
+    release.write_text('ID=debian\nVERSION_ID="12"\n')
+    env = dict(ENV, PRUNING_OS_RELEASE_FILE=str(release), PRUNING_DEBIAN_PACKAGES=str(packages))
+    result = subprocess.run(["setpriv", "--reuid=nobody", "--regid=nogroup", "--clear-groups",
+                             SETUP, "--no-build"], cwd=str(tmp_path), env=env,
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode != 0
+    assert "pruning-stack-nonexistent-package" in result.stderr
+    assert "run as root or with sudo" in result.stderr
