@@ -1,0 +1,130 @@
+"""Per-trial figures and the paper's Table 1, from plain numbers (no ROS).
+
+Conventions: pixel errors are |image centre - point| in pixels; E_pos is the Euclidean
+distance between pruner_tcp and the target pruning point, in millimetres in reports.
+A trial that did not reach its target counts as a failure at every tolerance.
+"""
+import dataclasses
+import math
+
+import numpy as np
+
+# The paper's Table 1 (40 simulated trials in Gazebo).
+PAPER_TABLE1 = {
+    "total_trials": 40,
+    "mean_pixel_error": 9.79,
+    "std_pixel_error": 3.15,
+    "mean_ee_error_mm": 4.28,
+    "std_ee_error_mm": 1.36,
+    "success_5mm": 77.77,
+    "success_10mm": 100.0,
+}
+
+SUCCESS_TOLERANCES_MM = (5.0, 10.0)
+
+
+@dataclasses.dataclass
+class TrialMetrics:
+    """The figures of one trial; NaN where a quantity could not be measured."""
+    trial: int
+    bag: str
+    seed: int = 0
+    target_id: int = 0
+    control_law: str = ""
+    tracker_backend: str = ""
+    outcome: str = "UNKNOWN"
+    reason: str = ""
+    e_pos_mm: float = math.nan
+    initial_u: float = math.nan
+    initial_v: float = math.nan
+    initial_offset_px: float = math.nan
+    final_pixel_error_tracked: float = math.nan
+    final_pixel_error_true: float = math.nan
+    mean_tracker_error: float = math.nan
+    final_depth: float = math.nan
+    duration_s: float = math.nan
+    cycles: int = 0
+
+    @property
+    def reached(self):
+        return self.outcome == "REACHED"
+
+
+def pixel_error(u, v, cx, cy):
+    """|(cx - u, cy - v)|: the paper's E_pixel."""
+    return math.hypot(cx - u, cy - v)
+
+
+def project(point_in_camera, fx, fy, cx, cy):
+    """Pinhole projection of a point in camera_color_optical_frame; None behind the camera."""
+    x, y, z = point_in_camera
+    if not z > 1e-9:
+        return None
+    return fx * x / z + cx, fy * y / z + cy
+
+
+def _mean_std(values):
+    values = np.asarray([v for v in values if np.isfinite(v)], dtype=float)
+    if values.size == 0:
+        return math.nan, math.nan
+    return float(values.mean()), float(values.std(ddof=1)) if values.size > 1 else 0.0
+
+
+def summarize(trials):
+    """The paper's Table 1 figures over a list of TrialMetrics.
+
+    Mean/std pixel and EE errors are taken over the trials that reached their target (the
+    paper's trials all did); success rates are over all trials.
+    """
+    reached = [t for t in trials if t.reached]
+    mean_px, std_px = _mean_std(t.final_pixel_error_tracked for t in reached)
+    mean_px_true, std_px_true = _mean_std(t.final_pixel_error_true for t in reached)
+    mean_ee, std_ee = _mean_std(t.e_pos_mm for t in reached)
+    summary = {
+        "total_trials": len(trials),
+        "reached": len(reached),
+        "mean_pixel_error": mean_px,
+        "std_pixel_error": std_px,
+        "mean_pixel_error_true": mean_px_true,
+        "std_pixel_error_true": std_px_true,
+        "mean_ee_error_mm": mean_ee,
+        "std_ee_error_mm": std_ee,
+        "max_ee_error_mm": max((t.e_pos_mm for t in reached), default=math.nan),
+        "mean_tracker_error": _mean_std(t.mean_tracker_error for t in trials)[0],
+        "mean_duration_s": _mean_std(t.duration_s for t in reached)[0],
+        "outcomes": {},
+    }
+    for tolerance in SUCCESS_TOLERANCES_MM:
+        hits = sum(1 for t in reached if t.e_pos_mm < tolerance)
+        summary["success_%dmm" % tolerance] = 100.0 * hits / len(trials) if trials else math.nan
+    for trial in trials:
+        summary["outcomes"][trial.outcome] = summary["outcomes"].get(trial.outcome, 0) + 1
+    return summary
+
+
+def _cell(value, unit=""):
+    if isinstance(value, float) and not math.isfinite(value):
+        return "n/a"
+    if isinstance(value, float):
+        return "%.2f%s" % (value, unit)
+    return "%s%s" % (value, unit)
+
+
+def table1_markdown(columns):
+    """The paper's Table 1 as Markdown; columns: ordered {title: summary dict}."""
+    rows = [("Total trials", "total_trials", ""), ("Reached", "reached", ""),
+            ("Mean pixel error (tracked)", "mean_pixel_error", " px"),
+            ("Std pixel error (tracked)", "std_pixel_error", " px"),
+            ("Mean pixel error (true)", "mean_pixel_error_true", " px"),
+            ("Mean EE error", "mean_ee_error_mm", " mm"),
+            ("Std EE error", "std_ee_error_mm", " mm"),
+            ("Max EE error", "max_ee_error_mm", " mm"),
+            ("Success rate (< 5 mm)", "success_5mm", " %"),
+            ("Success rate (< 10 mm)", "success_10mm", " %")]
+    titles = list(columns)
+    lines = ["| Metric | " + " | ".join(titles) + " |",
+             "|---|" + "---|" * len(titles)]
+    for label, key, unit in rows:
+        cells = [_cell(columns[title].get(key, math.nan), unit) for title in titles]
+        lines.append("| %s | %s |" % (label, " | ".join(cells)))
+    return "\n".join(lines) + "\n"

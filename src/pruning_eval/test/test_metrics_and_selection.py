@@ -1,0 +1,97 @@
+"""Table 1 figures, target selection over the image, and atomic, resumable results."""
+import json
+import math
+import os
+
+import pytest
+
+from pruning_eval import metrics, target_selection
+from pruning_eval.results_store import ResultsStore, write_atomically
+
+
+def trial(index, e_pos_mm, pixel, outcome="REACHED"):
+    return metrics.TrialMetrics(trial=index, bag="", outcome=outcome, e_pos_mm=e_pos_mm,
+                                final_pixel_error_tracked=pixel, final_pixel_error_true=pixel)
+
+
+def test_summary_matches_hand_computed_values():
+    trials = [trial(0, 2.0, 4.0), trial(1, 4.0, 6.0), trial(2, 7.0, 8.0),
+              trial(3, math.nan, math.nan, outcome="LOST")]
+    summary = metrics.summarize(trials)
+    assert summary["total_trials"] == 4 and summary["reached"] == 3
+    assert summary["mean_ee_error_mm"] == pytest.approx(13.0 / 3)
+    assert summary["std_ee_error_mm"] == pytest.approx(2.5166114784, rel=1e-9)  # sample std
+    assert summary["mean_pixel_error"] == pytest.approx(6.0)
+    assert summary["success_5mm"] == pytest.approx(50.0)   # 2 of 4: a lost trial is a failure
+    assert summary["success_10mm"] == pytest.approx(75.0)
+    assert summary["outcomes"] == {"REACHED": 3, "LOST": 1}
+
+
+def test_table1_markdown_sets_columns_side_by_side():
+    summary = metrics.summarize([trial(0, 1.0, 2.0)])
+    text = metrics.table1_markdown({"ours": summary, "paper": metrics.PAPER_TABLE1})
+    assert "| Mean EE error | 1.00 mm | 4.28 mm |" in text
+    assert "| Success rate (< 5 mm) | 100.00 % | 77.77 % |" in text
+
+
+def test_projection_and_pixel_error():
+    assert metrics.project((0.0, 0.0, 1.0), 615, 615, 320, 240) == (320.0, 240.0)
+    assert metrics.project((0.1, -0.1, -1.0), 615, 615, 320, 240) is None
+    assert metrics.pixel_error(323.0, 244.0, 320.0, 240.0) == 5.0
+
+
+def grid_candidates(step=10):
+    return [target_selection.Candidate(point_id=i * 1000 + j, u=float(i), v=float(j))
+            for i in range(0, 641, step) for j in range(0, 481, step)]
+
+
+def test_selected_targets_respect_the_offset_band_and_cover_the_image():
+    rules = target_selection.SelectionRules()
+    candidates = grid_candidates()
+    chosen = [target_selection.choose_target(candidates, i, rules) for i in range(40)]
+    offsets = [target_selection.offset(c, rules) for c in chosen]
+    assert min(offsets) >= 50.0 and max(offsets) <= 350.0
+    quadrants = {(c.u > 320, c.v > 240) for c in chosen}
+    assert len(quadrants) == 4
+    assert max(offsets) - min(offsets) > 150.0  # near and far targets both appear
+    assert len({c.point_id for c in chosen}) >= 20
+
+
+def test_invisible_unreachable_and_central_points_are_never_chosen():
+    rules = target_selection.SelectionRules()
+    candidates = [target_selection.Candidate(1, 330.0, 250.0),                  # 14 px: too central
+                  target_selection.Candidate(2, 500.0, 240.0, visible=False),
+                  target_selection.Candidate(3, 500.0, 240.0, reachable=False),
+                  target_selection.Candidate(4, 5.0, 240.0)]                    # on the border
+    assert target_selection.choose_target(candidates, 0, rules) is None
+    candidates.append(target_selection.Candidate(5, 150.0, 100.0))
+    assert target_selection.choose_target(candidates, 0, rules).point_id == 5
+
+
+def test_bad_selection_rules_are_refused():
+    with pytest.raises(ValueError, match="min_offset_px"):
+        target_selection.SelectionRules(min_offset_px=400.0)
+
+
+def test_results_are_written_atomically_and_a_campaign_resumes(tmp_path):
+    store = ResultsStore(str(tmp_path / "run"))
+    assert not store.is_done(0)
+    store.save_trial(0, {"trial": 0, "outcome": "REACHED"})
+    store.save_trial(2, {"trial": 2, "outcome": "FAULT"})
+    again = ResultsStore(str(tmp_path / "run"))
+    assert again.is_done(0) and not again.is_done(1) and again.is_done(2)
+    assert [r["trial"] for r in again.load_trials()] == [0, 2]
+    assert [n for n in os.listdir(again.trials_dir) if n.startswith(".tmp-")] == []
+
+
+def test_a_failed_write_keeps_the_previous_file(tmp_path):
+    path = str(tmp_path / "summary.json")
+    write_atomically(path, json.dumps({"ok": 1}))
+
+    class Unwritable:
+        def __str__(self):
+            raise RuntimeError("disk full")
+
+    with pytest.raises(RuntimeError):
+        write_atomically(path, "%s" % Unwritable())
+    assert json.load(open(path)) == {"ok": 1}
