@@ -1,0 +1,23 @@
+# Trial manager (pruning_eval/nodes/trial_manager): the evaluation protocol of SPEC §8.
+# run_dir is set by launch/campaign.launch (results/<run>).
+trials: 40                 # number of trials in the campaign
+base_seed: 1000            # trial i resets the simulator with seed base_seed + i
+seed_attempts: 5           # worlds tried per trial (seed + 1000 k) until one has an eligible target
+control_law: ""            # paper | ibvs, sent with /servo/start; "" = the servo's configured law
+tracker_backend: klt       # recorded in the results only (the tracker node's own parameter decides)
+trial_timeout: 40.0        # [s, simulated] a run not ended by then is a TIMEOUT
+wall_timeout: 300.0        # [s, wall clock] guard against a stalled pipeline
+settle_frames: 3           # frames to wait after a reset before listing the pruning points
+lost_grace: 2.0            # [s, simulated] LOST for longer than this ends the trial as LOST
+hold_after_reached: 0.5    # [s, simulated] recording continues this long after REACHED
+preview_every: 3           # keep every Nth colour frame in the bag ...
+preview_scale: 0.5         # ... downscaled by this factor (0, 1] ...
+jpeg_quality: 80           # ... as JPEG of this quality [1, 100]
+shoulder_position: [0.0, 0.0, 0.9925]  # [m, world] UR5e shoulder: base_link 0.83 m + d1 0.1625 m
+min_reach: 0.35            # [m] targets nearer to the shoulder than this are not used
+max_reach: 1.0             # [m] nor farther (UR5e reach 0.85 m plus the shear ahead of tool0)
+analyse_at_end: true       # write results/<run>/report when the last trial is done
+selection:                 # target choice over the image (SPEC §8)
+  min_offset_px: 50.0      # [px] from the image centre, at least
+  max_offset_px: 350.0     # [px] at most
+  border_px: 20.0          # [px] keep targets this far inside the image edges

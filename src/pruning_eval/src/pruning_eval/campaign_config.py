@@ -1,0 +1,107 @@
+"""The trial manager's parameters as one typed, validated struct (config/trial_manager.yaml).
+
+Every key is read here and checked once; a bad value raises ConfigError naming the key, and
+the node exits with that message.
+"""
+import dataclasses
+import math
+
+from pruning_eval.target_selection import SelectionRules
+
+CONTROL_LAWS = ("", "paper", "ibvs")
+
+
+class ConfigError(ValueError):
+    """A parameter that is missing or out of range; the message names it."""
+
+
+@dataclasses.dataclass(frozen=True)
+class CampaignConfig:
+    run_dir: str
+    trials: int = 40
+    base_seed: int = 1000
+    seed_attempts: int = 5
+    control_law: str = ""
+    tracker_backend: str = "klt"
+    trial_timeout: float = 40.0
+    wall_timeout: float = 300.0
+    settle_frames: int = 3
+    lost_grace: float = 2.0
+    hold_after_reached: float = 0.5
+    preview_every: int = 3
+    preview_scale: float = 0.5
+    jpeg_quality: int = 80
+    shoulder_position: tuple = (0.0, 0.0, 0.9925)
+    min_reach: float = 0.35
+    max_reach: float = 1.0
+    analyse_at_end: bool = True
+    selection: SelectionRules = SelectionRules()
+
+
+def _number(params, key, default, kind, low=-math.inf, high=math.inf, strict_low=False):
+    value = params.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or (kind is int and value != int(value)):
+        raise ConfigError("%s: must be %s, got %r" % (key, "an integer" if kind is int else "a number", value))
+    value = kind(value)
+    if not math.isfinite(value) or value > high or (value <= low if strict_low else value < low):
+        raise ConfigError("%s: must be %s %g%s, got %r" % (
+            key, ">" if strict_low else ">=", low, "" if high == math.inf else " and <= %g" % high, value))
+    return value
+
+
+def load_campaign_config(params, source="trial_manager.yaml"):
+    """CampaignConfig from a flat dict of parameters (the node's private namespace)."""
+    known = {field.name for field in dataclasses.fields(CampaignConfig)}
+    unknown = sorted(set(params) - known)
+    if unknown:
+        raise ConfigError("unknown parameter(s) %s in %s" % (", ".join(unknown), source))
+    run_dir = params.get("run_dir", "")
+    if not isinstance(run_dir, str) or not run_dir:
+        raise ConfigError("run_dir: must name the results folder (results/<run>)")
+    control_law = params.get("control_law", "")
+    if control_law not in CONTROL_LAWS:
+        raise ConfigError("control_law: must be one of paper, ibvs or empty (the servo's own), got %r"
+                          % control_law)
+    selection = params.get("selection", {}) or {}
+    if not isinstance(selection, dict):
+        raise ConfigError("selection: must be a mapping")
+    try:
+        rules = SelectionRules(
+            min_offset_px=_number(selection, "min_offset_px", 50.0, float, 0.0),
+            max_offset_px=_number(selection, "max_offset_px", 350.0, float, 0.0, strict_low=True),
+            border_px=_number(selection, "border_px", 20.0, float, 0.0))
+    except ValueError as error:
+        raise ConfigError("selection.%s" % error) from error
+    shoulder = params.get("shoulder_position", list(CampaignConfig.shoulder_position))
+    if not (isinstance(shoulder, (list, tuple)) and len(shoulder) == 3
+            and all(isinstance(v, (int, float)) for v in shoulder)):
+        raise ConfigError("shoulder_position: must be [x, y, z] in metres (world), got %r" % (shoulder,))
+    config = CampaignConfig(
+        run_dir=run_dir,
+        trials=_number(params, "trials", 40, int, 1),
+        base_seed=_number(params, "base_seed", 1000, int, 0),
+        seed_attempts=_number(params, "seed_attempts", 5, int, 1),
+        control_law=control_law,
+        tracker_backend=str(params.get("tracker_backend", "klt")),
+        trial_timeout=_number(params, "trial_timeout", 40.0, float, 0.0, strict_low=True),
+        wall_timeout=_number(params, "wall_timeout", 300.0, float, 0.0, strict_low=True),
+        settle_frames=_number(params, "settle_frames", 3, int, 1),
+        lost_grace=_number(params, "lost_grace", 2.0, float, 0.0),
+        hold_after_reached=_number(params, "hold_after_reached", 0.5, float, 0.0),
+        preview_every=_number(params, "preview_every", 3, int, 1),
+        preview_scale=_number(params, "preview_scale", 0.5, float, 0.0, 1.0, strict_low=True),
+        jpeg_quality=_number(params, "jpeg_quality", 80, int, 1, 100),
+        shoulder_position=tuple(float(v) for v in shoulder),
+        min_reach=_number(params, "min_reach", 0.35, float, 0.0),
+        max_reach=_number(params, "max_reach", 1.0, float, 0.0, strict_low=True),
+        analyse_at_end=bool(params.get("analyse_at_end", True)),
+        selection=rules)
+    if config.min_reach >= config.max_reach:
+        raise ConfigError("min_reach (%g) must be < max_reach (%g)" % (config.min_reach, config.max_reach))
+    return config
+
+
+def is_reachable(config, position):
+    """A coarse workspace test: the target lies in the shell the shear can reach."""
+    distance = math.dist(config.shoulder_position, position)
+    return config.min_reach <= distance <= config.max_reach

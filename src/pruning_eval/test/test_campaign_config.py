@@ -1,0 +1,40 @@
+"""The trial manager's configuration: the shipped file loads, bad values name their key."""
+import os
+
+import pytest
+import yaml
+
+from pruning_eval import campaign_config
+
+CONFIG = os.path.join(os.path.dirname(__file__), "..", "config", "trial_manager.yaml")
+
+
+def shipped(**changes):
+    params = yaml.safe_load(open(CONFIG))
+    params["run_dir"] = "/tmp/run"
+    params.update(changes)
+    return params
+
+
+def test_shipped_config_loads():
+    config = campaign_config.load_campaign_config(shipped())
+    assert config.trials == 40 and config.selection.max_offset_px == 350.0
+    assert campaign_config.is_reachable(config, (0.0, 0.7, 1.2))
+    assert not campaign_config.is_reachable(config, (0.0, 2.0, 1.0))
+
+
+@pytest.mark.parametrize("key, value, message", [
+    ("trials", 0, "trials: must be >= 1"),
+    ("trials", 2.5, "trials: must be an integer"),
+    ("trial_timeout", -1.0, "trial_timeout: must be > 0"),
+    ("control_law", "pid", "control_law: must be one of"),
+    ("preview_scale", 2.0, "preview_scale"),
+    ("run_dir", "", "run_dir"),
+    ("shoulder_position", [0, 1], "shoulder_position"),
+    ("max_reach", 0.2, "min_reach (0.35) must be < max_reach"),
+    ("selection", {"min_offset_px": 400.0}, "selection."),
+    ("colour", 1, "unknown parameter(s) colour"),
+])
+def test_bad_values_are_named(key, value, message):
+    with pytest.raises(campaign_config.ConfigError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        campaign_config.load_campaign_config(shipped(**{key: value}))
