@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
-# Installs every Debian package the pruning stack needs (debian_packages.txt) and builds the
-# catkin workspace (Release, Debian's /usr/bin/python3). Idempotent: when everything is
-# installed it only runs an incremental build. Works from any directory.
+# Installs every Debian package the pruning stack needs (debian_packages.txt), the few PyPI
+# packages Debian lacks into .venv (pypi_packages.txt), and builds the catkin workspace
+# (Release, Debian's /usr/bin/python3). Idempotent: when everything is installed it only
+# runs an incremental build. Works from any directory.
 #
 #   ./catkin_ws_setup.sh [--no-build] [--jobs N]
 set -euo pipefail
 
 WORKSPACE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 PACKAGE_LIST="${PRUNING_DEBIAN_PACKAGES:-$WORKSPACE/debian_packages.txt}"  # overridable for the tests
+PYPI_LIST="$WORKSPACE/pypi_packages.txt"
+VENV="$WORKSPACE/.venv"
 OS_RELEASE_FILE="${PRUNING_OS_RELEASE_FILE:-/etc/os-release}"  # overridable for the tests
 BUILD=1
 JOBS="$(nproc)"
@@ -57,6 +60,20 @@ if [ ${#missing[@]} -gt 0 ]; then
   "${as_root[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
 else
   log "all ${#packages[@]} Debian packages are installed"
+fi
+
+# PyPI packages Debian lacks (benchmark peers) go into .venv, which sees Debian's packages.
+mapfile -t pypi_packages < <(sed -e 's/#.*//' -e 's/[[:space:]]//g' "$PYPI_LIST" | grep -v '^$' || true)
+if [ ${#pypi_packages[@]} -gt 0 ]; then
+  wanted="$(sha256sum "$PYPI_LIST" | cut -d' ' -f1)"
+  if [ "$(cat "$VENV/.pypi_packages.sha256" 2>/dev/null)" != "$wanted" ]; then
+    log "installing ${#pypi_packages[@]} PyPI packages into $VENV: ${pypi_packages[*]}"
+    [ -x "$VENV/bin/python" ] || /usr/bin/python3 -m venv --system-site-packages "$VENV"
+    "$VENV/bin/python" -m pip install -q --disable-pip-version-check "${pypi_packages[@]}"
+    echo "$wanted" > "$VENV/.pypi_packages.sha256"
+  else
+    log "all ${#pypi_packages[@]} PyPI packages are installed in $VENV"
+  fi
 fi
 
 [ "$BUILD" -eq 1 ] || exit 0

@@ -7,4 +7,24 @@
   <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>
+  <build_depend>libepoxy-dev</build_depend>
+  <build_depend>pkg-config</build_depend>
+  <depend>bullet</depend>
+  <depend>eigen</depend>
+  <depend>geometry_msgs</depend>
+  <depend>kdl_parser</depend>
+  <depend>orocos_kdl</depend>
+  <depend>pruning_msgs</depend>
+  <depend>roscpp</depend>
+  <depend>rosgraph_msgs</depend>
+  <depend>sensor_msgs</depend>
+  <depend>std_msgs</depend>
+  <depend>trajectory_msgs</depend>
+  <depend>urdfdom</depend>
+  <exec_depend>pruning_description</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <test_depend>pruning_description</test_depend>
+  <test_depend>rospy</test_depend>
+  <test_depend>rostest</test_depend>
 </package>

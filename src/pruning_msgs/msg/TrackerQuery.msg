@@ -7,5 +7,7 @@ uint8 ADD = 0
 uint8 REMOVE = 1
 uint8 action       # ADD or REMOVE
 uint32 id          # chosen by the caller; unique among the live queries
-float64 u          # column [px], 0 = left edge of pixel 0, must lie inside the image
+# Pixel coordinates as OpenCV and ROS camera_info use them: the centre of the pixel in
+# column i, row j is (u, v) = (i, j); u = fx x/z + cx. Must lie inside the image.
+float64 u          # column [px]
 float64 v          # row [px]

@@ -1,0 +1,80 @@
+# pruning_sim_node parameters (loaded into the node's private namespace by
+# launch/pruning_sim.launch). The camera intrinsics and depth model come from
+# pruning_description/config/d435_640x480.yaml (~camera) and the joint limits from
+# pruning_description/config/ur5e_joint_limits.yaml (~joint_limits); the URDF from
+# /robot_description (or ~urdf_path). Every key is validated at start; a bad value stops the
+# node with a message naming the key.
+
+mode: lockstep            # lockstep: publish frame k, wait for the command stamped t_k; realtime: free-running at the camera rate
+lockstep_timeout: 1.0     # longest wall-clock wait for the command answering a frame [s] (> 0); then the frame counts as missed
+seed: 1                   # orchard generator seed (same seed -> same world); /sim/reset can change it
+urdf_path: ""             # URDF file; empty = the /robot_description parameter
+
+# Start pose (also the /sim/reset default) [rad]: camera_color_optical_frame at world
+# (0.00, 0.30, 1.20) looking horizontally along +y at the middle tree (trunk 0.55 m ahead).
+start_joint_positions:
+  shoulder_pan_joint: 0.451293
+  shoulder_lift_joint: -2.382420
+  elbow_joint: 2.498280
+  wrist_1_joint: -0.115853
+  wrist_2_joint: 0.451293
+  wrist_3_joint: -1.570796
+
+controller:
+  velocity_scale: 0.5      # fraction of each joint's max_velocity the position controller uses, (0, 1]
+  acceleration_scale: 1.0  # fraction of each joint's max_acceleration, (0, 1]
+
+orchard:                   # one row along world x; lengths [m]
+  num_trees: 5             # trees in the row [1, 50]
+  row_y: 0.85              # world y of the trunks (robot base_link at world (0, 0, 0.83))
+  center_x: 0.10           # world x of the middle tree's trunk
+  spacing_min: 0.9         # tree spacing, uniform in [spacing_min, spacing_max]
+  spacing_max: 1.2
+  leader_height_min: 2.8   # leader height, uniform in [min, max]
+  leader_height_max: 3.2
+  leader_base_diameter: 0.055  # leader diameter at the ground
+  leader_top_diameter: 0.012   # leader diameter at its tip
+  first_lateral_min: 0.9   # height of the lowest lateral, uniform in [min, max]
+  first_lateral_max: 1.1
+  lateral_gap_min: 0.08    # vertical gap between laterals, uniform in [min, max]
+  lateral_gap_max: 0.16
+  lateral_diameter_min: 0.010  # lateral diameter at the leader
+  lateral_diameter_max: 0.025
+  lateral_length_min: 0.30     # lateral length
+  lateral_length_max: 0.80
+  along_row_fraction: 0.75 # share of laterals trained along the row (+-x), the rest any azimuth [0, 1]
+  max_sub_branches: 3      # sub-branches per lateral, uniform in [0, max]
+  stub_length: 0.05        # pruning point: this far along the lateral from the leader surface (renewal stub)
+  num_wires: 4             # trellis wires, evenly spaced from wire_low to wire_high
+  wire_low: 0.6
+  wire_high: 3.0
+  wire_diameter: 0.004
+  wire_offset_y: 0.04      # wires run this far behind the trunks (+y)
+  trees_per_post: 3        # a post every this many tree spacings (and at both row ends)
+  post_diameter: 0.10
+  post_height: 3.2
+  tube_sides: 10           # facets of a branch tube in the render mesh [3, 32]
+
+wind:                      # branch sway: displacement amplitude * (s/L)^2 * sin(2 pi f t + phase)
+  amplitude: 0.0           # at branch tips [m], [0, 0.5]; 0 = still air
+  frequency: 0.5           # [Hz], [0, 10]
+
+occluder:                  # a bark-textured branch sweeping across the view between camera and row
+  enabled: false
+  y: 0.50                  # world y of its axis [m]
+  x_center: 0.10           # world x at the middle of its sweep [m]
+  z_center: 1.20           # world z of its middle [m]
+  length: 1.2              # [m] (> 0)
+  diameter: 0.03           # [m] (> 0)
+  tilt: 0.35               # from vertical about world y [rad]
+  sweep: 0.35              # half-amplitude of its motion along x [m] (>= 0)
+  period: 8.0              # of the sweep [s] (> 0)
+
+renderer:
+  egl_device: auto         # auto: NVIDIA EGL device if any, else Mesa surfaceless (llvmpipe); device | surfaceless
+  near_clip: 0.02          # [m], < camera/depth/min_z
+  far_clip: 60.0           # [m]
+  sky_color: [0.62, 0.74, 0.90]  # background RGB in [0, 1] (depth 0 there)
+
+contacts:
+  excluded_links: [world, warthog_base_link]  # robot links not checked (the mobile base stands on the ground)

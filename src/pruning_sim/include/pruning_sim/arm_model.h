@@ -1,0 +1,63 @@
+// Kinematic UR5e (+ camera, shear) from the URDF: forward kinematics and link collision parts.
+#ifndef PRUNING_SIM_ARM_MODEL_H
+#define PRUNING_SIM_ARM_MODEL_H
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace pruning_sim {
+
+// One primitive collision shape of a link (URDF <collision>), in the link frame.
+struct CollisionPart {
+  enum class Shape { kBox, kCylinder, kSphere };
+  std::string link;
+  Shape shape = Shape::kBox;
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();  // box: full extents; cylinder: (r, r, length) along z; sphere: (r, r, r)
+  Eigen::Isometry3d lMp = Eigen::Isometry3d::Identity();  // pose of the part in its link
+};
+
+// Joint limits of one actuated joint.
+struct JointLimit {
+  double min_position = -2 * M_PI;  // [rad]
+  double max_position = 2 * M_PI;
+  double max_velocity = M_PI;       // [rad/s]
+  double max_acceleration = 4.0;    // [rad/s^2]
+};
+
+// Forward kinematics of every link of the URDF tree (root: its first link, e.g. world).
+class ArmModel {
+ public:
+  // The six UR joints in SPEC order.
+  static const std::vector<std::string>& JointNames();
+
+  // Parses the URDF text; throws std::runtime_error on a bad model or missing joints.
+  explicit ArmModel(const std::string& urdf_xml);
+  ~ArmModel();
+
+  const std::string& root_link() const { return root_; }
+  // URDF limits (position, velocity) of the six joints (acceleration: the default above).
+  const std::vector<JointLimit>& urdf_limits() const { return urdf_limits_; }
+  // Poses of all links in the root frame for joint positions q (JointNames() order).
+  std::map<std::string, Eigen::Isometry3d> LinkPoses(const Eigen::VectorXd& q) const;
+  Eigen::Isometry3d LinkPose(const std::string& link, const Eigen::VectorXd& q) const;
+  // Collision parts of all links, except those in `exclude`.
+  std::vector<CollisionPart> CollisionParts(const std::vector<std::string>& exclude) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::string root_;
+  std::vector<JointLimit> urdf_limits_;
+};
+
+// Reads a whole file; throws std::runtime_error when it cannot.
+std::string ReadFile(const std::string& path);
+
+}  // namespace pruning_sim
+
+#endif  // PRUNING_SIM_ARM_MODEL_H

@@ -1,0 +1,56 @@
+// Bullet btCollisionWorld of the robot's links against the orchard (trees, wires, posts, ground).
+#ifndef PRUNING_SIM_COLLISION_SCENE_H
+#define PRUNING_SIM_COLLISION_SCENE_H
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "pruning_sim/arm_model.h"
+#include "pruning_sim/orchard.h"
+
+namespace pruning_sim {
+
+// One robot-world contact (the deepest point of that pair).
+struct ContactInfo {
+  std::string robot_link;
+  std::string world_object;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // world [m]
+  double penetration = 0.0;                            // [m], >= 0
+};
+
+// Only robot-world pairs are tested (robot-robot and world-world pairs are filtered out).
+class CollisionScene {
+ public:
+  CollisionScene();
+  ~CollisionScene();
+
+  // Replaces the world objects: every cylinder of the orchard and a ground plane.
+  void SetWorld(const Orchard& orchard);
+  // Adds a named world cylinder (e.g. the occluding branch); returns its handle.
+  int AddWorldCylinder(const CollisionCylinder& cylinder);
+  // Moves a world cylinder added by AddWorldCylinder.
+  void SetWorldCylinderPose(int handle, const Eigen::Isometry3d& wMo);
+  // Moves every swaying orchard cylinder to its wind-displaced pose.
+  void ApplyWind(double amplitude, double frequency, double time);
+  // Replaces the robot parts.
+  void SetRobot(const std::vector<CollisionPart>& parts);
+  // Poses of the robot links in the world.
+  void UpdateRobot(const std::map<std::string, Eigen::Isometry3d>& link_poses);
+  // Contacts with penetration >= 0 (touching counts).
+  std::vector<ContactInfo> Query();
+
+  size_t world_object_count() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pruning_sim
+
+#endif  // PRUNING_SIM_COLLISION_SCENE_H

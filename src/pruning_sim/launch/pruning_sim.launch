@@ -1,0 +1,24 @@
+<launch>
+  <!-- The Bullet orchard simulator with robot_state_publisher (tf of the robot). -->
+  <arg name="mode" default="lockstep" doc="lockstep | realtime"/>
+  <arg name="seed" default="1" doc="orchard seed"/>
+  <arg name="lockstep_timeout" default="1.0" doc="bounded wall wait for the command answering a frame [s]"/>
+  <arg name="config" default="$(find pruning_sim)/config/pruning_sim.yaml" doc="simulator parameters"/>
+  <arg name="description" default="true" doc="also load robot_description and start robot_state_publisher"/>
+  <arg name="debug" default="false" doc="run the node under gdb"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <include if="$(arg description)" file="$(find pruning_description)/launch/load_description.launch"/>
+  <param unless="$(arg description)" name="robot_description"
+         textfile="$(find pruning_description)/urdf/ur5e_pruning.urdf"/>
+
+  <node pkg="pruning_sim" type="pruning_sim_node" name="pruning_sim" output="screen" required="true"
+        launch-prefix="$(eval 'gdb -ex run --args' if str(arg('debug')).lower() == 'true' else '')">
+    <rosparam command="load" file="$(arg config)"/>
+    <rosparam command="load" ns="camera" file="$(find pruning_description)/config/d435_640x480.yaml"/>
+    <rosparam command="load" ns="joint_limits" file="$(find pruning_description)/config/ur5e_joint_limits.yaml"/>
+    <param name="mode" value="$(arg mode)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="lockstep_timeout" value="$(arg lockstep_timeout)"/>
+  </node>
+</launch>

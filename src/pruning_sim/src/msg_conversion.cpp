@@ -1,0 +1,139 @@
+#include "pruning_sim/msg_conversion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace pruning_sim {
+
+sensor_msgs::Image ToColorImage(const std::vector<uint8_t>& rgb, const CameraIntrinsics& camera,
+                                const ros::Time& stamp, const std::string& frame_id) {
+  sensor_msgs::Image msg;
+  msg.header.stamp = stamp;
+  msg.header.frame_id = frame_id;
+  msg.width = camera.width;
+  msg.height = camera.height;
+  msg.encoding = "rgb8";
+  msg.is_bigendian = 0;
+  msg.step = camera.width * 3;
+  msg.data = rgb;
+  return msg;
+}
+
+sensor_msgs::Image ToDepthImage(const std::vector<uint16_t>& depth, const CameraIntrinsics& camera,
+                                const ros::Time& stamp, const std::string& frame_id) {
+  sensor_msgs::Image msg;
+  msg.header.stamp = stamp;
+  msg.header.frame_id = frame_id;
+  msg.width = camera.width;
+  msg.height = camera.height;
+  msg.encoding = "16UC1";
+  msg.is_bigendian = 0;  // little-endian host (x86_64 / aarch64)
+  msg.step = camera.width * 2;
+  msg.data.resize(depth.size() * 2);
+  std::memcpy(msg.data.data(), depth.data(), msg.data.size());
+  return msg;
+}
+
+sensor_msgs::CameraInfo ToCameraInfo(const CameraIntrinsics& c, const ros::Time& stamp,
+                                     const std::string& frame_id) {
+  sensor_msgs::CameraInfo msg;
+  msg.header.stamp = stamp;
+  msg.header.frame_id = frame_id;
+  msg.width = c.width;
+  msg.height = c.height;
+  msg.distortion_model = "plumb_bob";
+  msg.D = {0.0, 0.0, 0.0, 0.0, 0.0};
+  msg.K = {c.fx, 0.0, c.cx, 0.0, c.fy, c.cy, 0.0, 0.0, 1.0};
+  msg.R = {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
+  msg.P = {c.fx, 0.0, c.cx, 0.0, 0.0, c.fy, c.cy, 0.0, 0.0, 0.0, 1.0, 0.0};
+  return msg;
+}
+
+sensor_msgs::JointState ToJointState(const std::vector<std::string>& names, const Eigen::VectorXd& q,
+                                     const Eigen::VectorXd& v, const ros::Time& stamp) {
+  sensor_msgs::JointState msg;
+  msg.header.stamp = stamp;
+  msg.name = names;
+  msg.position.assign(q.data(), q.data() + q.size());
+  msg.velocity.assign(v.data(), v.data() + v.size());
+  return msg;
+}
+
+pruning_msgs::PruningPoint ToPruningPoint(const PruningPointGt& p) {
+  pruning_msgs::PruningPoint msg;
+  msg.id = p.id;
+  msg.tree_id = p.tree_id;
+  msg.branch_id = p.branch_id;
+  msg.position.x = p.position.x();
+  msg.position.y = p.position.y();
+  msg.position.z = p.position.z();
+  msg.axis.x = p.axis.x();
+  msg.axis.y = p.axis.y();
+  msg.axis.z = p.axis.z();
+  msg.diameter = p.diameter;
+  msg.u = msg.v = msg.depth = std::nan("");
+  msg.in_view = msg.visible = false;
+  return msg;
+}
+
+pruning_msgs::PruningPoint ToPruningPoint(const PruningPointView& view) {
+  pruning_msgs::PruningPoint msg = ToPruningPoint(view.point);
+  msg.position.x = view.position.x();
+  msg.position.y = view.position.y();
+  msg.position.z = view.position.z();
+  msg.u = view.u;
+  msg.v = view.v;
+  msg.depth = view.depth;
+  msg.in_view = view.in_view;
+  msg.visible = view.visible;
+  return msg;
+}
+
+pruning_msgs::Contacts ToContacts(const std::vector<ContactInfo>& contacts, const ros::Time& stamp) {
+  pruning_msgs::Contacts msg;
+  msg.header.stamp = stamp;
+  msg.header.frame_id = "world";
+  for (const ContactInfo& c : contacts) {
+    pruning_msgs::Contact m;
+    m.robot_link = c.robot_link;
+    m.world_object = c.world_object;
+    m.position.x = c.position.x();
+    m.position.y = c.position.y();
+    m.position.z = c.position.z();
+    m.penetration = c.penetration;
+    msg.contacts.push_back(m);
+  }
+  return msg;
+}
+
+bool TargetFromTrajectory(const trajectory_msgs::JointTrajectory& msg,
+                          const std::vector<std::string>& names, const Eigen::VectorXd& current,
+                          Eigen::VectorXd* target, std::string* error) {
+  if (msg.points.empty()) {
+    *error = "trajectory has no point";
+    return false;
+  }
+  const trajectory_msgs::JointTrajectoryPoint& last = msg.points.back();
+  if (last.positions.size() != msg.joint_names.size()) {
+    *error = "trajectory: " + std::to_string(msg.joint_names.size()) + " joint names but " +
+             std::to_string(last.positions.size()) + " positions";
+    return false;
+  }
+  *target = current;
+  for (size_t i = 0; i < msg.joint_names.size(); ++i) {
+    const auto it = std::find(names.begin(), names.end(), msg.joint_names[i]);
+    if (it == names.end()) {
+      *error = "trajectory: unknown joint " + msg.joint_names[i];
+      return false;
+    }
+    if (!std::isfinite(last.positions[i])) {
+      *error = "trajectory: non-finite position for " + msg.joint_names[i];
+      return false;
+    }
+    (*target)[static_cast<int>(it - names.begin())] = last.positions[i];
+  }
+  return true;
+}
+
+}  // namespace pruning_sim

@@ -1,0 +1,339 @@
+#include "pruning_sim/orchard.h"
+
+#include <cmath>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Geometry>
+
+namespace pruning_sim {
+namespace {
+
+constexpr int kLateralSegments = 6;
+constexpr int kSubSegments = 3;
+constexpr int kLeaderSegments = 12;
+
+// Deterministic uniform draws (std distributions are implementation-defined; this is not).
+class Rng {
+ public:
+  explicit Rng(uint32_t seed) : engine_(seed) {}
+  double Uniform(double lo, double hi) {
+    const double unit = static_cast<double>(engine_() >> 11) * (1.0 / 9007199254740992.0);
+    return lo + (hi - lo) * unit;
+  }
+  int Int(int lo, int hi) { return lo + static_cast<int>(Uniform(0.0, 1.0) * (hi - lo + 1 - 1e-9)); }
+  double Normal(double sigma) {  // Box-Muller
+    const double u1 = Uniform(1e-12, 1.0), u2 = Uniform(0.0, 1.0);
+    return sigma * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  }
+
+ private:
+  std::mt19937_64 engine_;
+};
+
+void Require(bool ok, const std::string& field, const std::string& rule) {
+  if (!ok) throw std::invalid_argument("orchard." + field + ": " + rule);
+}
+
+// Point and tangent at arc length s along a polyline.
+void PointAt(const Branch& b, double s, Eigen::Vector3d* p, Eigen::Vector3d* t, double* r,
+             std::pair<SwayMode, SwayMode>* sway) {
+  double acc = 0.0;
+  for (size_t i = 0; i + 1 < b.points.size(); ++i) {
+    const double seg = (b.points[i + 1] - b.points[i]).norm();
+    if (acc + seg >= s || i + 2 == b.points.size()) {
+      const double f = std::min(1.0, std::max(0.0, (s - acc) / seg));
+      *p = b.points[i] + f * (b.points[i + 1] - b.points[i]);
+      *t = (b.points[i + 1] - b.points[i]).normalized();
+      *r = b.radii[i] + f * (b.radii[i + 1] - b.radii[i]);
+      const auto& s0 = b.sway[i];
+      const auto& s1 = b.sway[i + 1];
+      sway->first.direction = (1 - f) * s0.first.direction + f * s1.first.direction;
+      sway->first.phase = s0.first.phase;
+      sway->second.direction = (1 - f) * s0.second.direction + f * s1.second.direction;
+      sway->second.phase = s0.second.phase;
+      return;
+    }
+    acc += seg;
+  }
+}
+
+double Length(const Branch& b) {
+  double l = 0.0;
+  for (size_t i = 0; i + 1 < b.points.size(); ++i) l += (b.points[i + 1] - b.points[i]).norm();
+  return l;
+}
+
+// Grows a curved, slightly drooping tapered polyline from `start` along `direction`.
+void Grow(const Eigen::Vector3d& start, Eigen::Vector3d direction, double length, double r_base,
+          double r_tip, int segments, double bend_sigma, double droop, Rng* rng, Branch* b) {
+  direction.normalize();
+  Eigen::Vector3d p = start;
+  const double step = length / segments;
+  for (int i = 0; i <= segments; ++i) {
+    b->points.push_back(p);
+    b->radii.push_back(r_base + (r_tip - r_base) * static_cast<double>(i) / segments);
+    if (i == segments) break;
+    p += step * direction;
+    Eigen::Vector3d bend(rng->Normal(bend_sigma), rng->Normal(bend_sigma), rng->Normal(bend_sigma));
+    direction = (direction + bend - droop * Eigen::Vector3d::UnitZ()).normalized();
+  }
+}
+
+// Fills the sway modes: the own mode grows as (s / L)^2 along the branch.
+void SetSway(const Eigen::Vector3f& direction, float phase, const SwayMode& parent, Branch* b) {
+  const double total = Length(*b);
+  double acc = 0.0;
+  b->sway.clear();
+  for (size_t i = 0; i < b->points.size(); ++i) {
+    if (i > 0) acc += (b->points[i] - b->points[i - 1]).norm();
+    const double w = total > 0 ? (acc / total) * (acc / total) : 0.0;
+    SwayMode own;
+    own.direction = direction * static_cast<float>(w);
+    own.phase = phase;
+    b->sway.emplace_back(own, parent);
+  }
+}
+
+Eigen::Vector3f RandomSwayDirection(Rng* rng) {
+  // Mostly vertical bobbing with some horizontal motion.
+  Eigen::Vector3f d(static_cast<float>(rng->Uniform(-0.5, 0.5)),
+                    static_cast<float>(rng->Uniform(-0.5, 0.5)), 1.0f);
+  return d.normalized();
+}
+
+}  // namespace
+
+void ValidateOrchardParams(const OrchardParams& p) {
+  Require(p.num_trees >= 1 && p.num_trees <= 50, "num_trees", "must be in [1, 50]");
+  Require(p.spacing_min > 0.2 && p.spacing_max >= p.spacing_min, "spacing_min/spacing_max",
+          "need 0.2 < spacing_min <= spacing_max");
+  Require(p.leader_height_min > p.first_lateral_max + 0.3 &&
+              p.leader_height_max >= p.leader_height_min,
+          "leader_height_min/max", "need first_lateral_max + 0.3 < min <= max");
+  Require(p.leader_base_diameter > p.leader_top_diameter && p.leader_top_diameter > 0,
+          "leader_base_diameter", "need base > top > 0");
+  Require(p.first_lateral_min > 0 && p.first_lateral_max >= p.first_lateral_min,
+          "first_lateral_min/max", "need 0 < min <= max");
+  Require(p.lateral_gap_min > 0.01 && p.lateral_gap_max >= p.lateral_gap_min,
+          "lateral_gap_min/max", "need 0.01 < min <= max");
+  Require(p.lateral_diameter_min > 0 && p.lateral_diameter_max >= p.lateral_diameter_min,
+          "lateral_diameter_min/max", "need 0 < min <= max");
+  Require(p.lateral_length_min > p.stub_length + 0.05 &&
+              p.lateral_length_max >= p.lateral_length_min,
+          "lateral_length_min/max", "need stub_length + 0.05 < min <= max");
+  Require(p.along_row_fraction >= 0 && p.along_row_fraction <= 1, "along_row_fraction",
+          "must be in [0, 1]");
+  Require(p.max_sub_branches >= 0 && p.max_sub_branches <= 10, "max_sub_branches",
+          "must be in [0, 10]");
+  Require(p.stub_length > 0, "stub_length", "must be > 0");
+  Require(p.num_wires >= 0 && p.num_wires <= 10, "num_wires", "must be in [0, 10]");
+  Require(p.wire_high >= p.wire_low && p.wire_low > 0, "wire_low/wire_high", "need 0 < low <= high");
+  Require(p.wire_diameter > 0, "wire_diameter", "must be > 0");
+  Require(p.trees_per_post >= 1, "trees_per_post", "must be >= 1");
+  Require(p.post_diameter > 0 && p.post_height > 0, "post_diameter/post_height", "must be > 0");
+  Require(p.tube_sides >= 3 && p.tube_sides <= 32, "tube_sides", "must be in [3, 32]");
+}
+
+Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
+  ValidateOrchardParams(params);
+  Rng rng(seed);
+  Orchard orchard;
+  orchard.seed = seed;
+  orchard.params = params;
+
+  // Trunk positions: the middle tree at center_x, neighbours at random spacings.
+  std::vector<double> spacing(std::max(0, params.num_trees - 1));
+  for (double& s : spacing) s = rng.Uniform(params.spacing_min, params.spacing_max);
+  orchard.trunk_x.assign(params.num_trees, params.center_x);
+  const int mid = params.num_trees / 2;
+  for (int t = mid + 1; t < params.num_trees; ++t) orchard.trunk_x[t] = orchard.trunk_x[t - 1] + spacing[t - 1];
+  for (int t = mid - 1; t >= 0; --t) orchard.trunk_x[t] = orchard.trunk_x[t + 1] - spacing[t];
+
+  uint32_t next_branch_id = 0;
+  uint32_t next_point_id = 0;
+  const SwayMode no_sway;
+  for (int t = 0; t < params.num_trees; ++t) {
+    const double x0 = orchard.trunk_x[t] + rng.Normal(0.01);
+    const double y0 = params.row_y + rng.Normal(0.01);
+    const double height = rng.Uniform(params.leader_height_min, params.leader_height_max);
+    const double r_base = 0.5 * params.leader_base_diameter * rng.Uniform(0.9, 1.1);
+    const double r_top = 0.5 * params.leader_top_diameter;
+
+    Branch leader;
+    leader.id = next_branch_id++;
+    leader.tree_id = static_cast<uint32_t>(t);
+    leader.type = Branch::Type::kLeader;
+    Grow(Eigen::Vector3d(x0, y0, orchard.ground_z), Eigen::Vector3d::UnitZ(), height, r_base, r_top,
+         kLeaderSegments, 0.015, 0.0, &rng, &leader);
+    leader.sway.assign(leader.points.size(), {no_sway, no_sway});
+    orchard.branches.push_back(leader);
+
+    double h = rng.Uniform(params.first_lateral_min, params.first_lateral_max);
+    while (h < height - 0.3) {
+      Eigen::Vector3d attach, leader_axis;
+      double leader_r = 0.0;
+      std::pair<SwayMode, SwayMode> unused;
+      PointAt(leader, h, &attach, &leader_axis, &leader_r, &unused);
+
+      double azimuth;
+      if (rng.Uniform(0, 1) < params.along_row_fraction) {
+        azimuth = (rng.Uniform(0, 1) < 0.5 ? 0.0 : M_PI) + rng.Normal(0.45);
+      } else {
+        azimuth = rng.Uniform(-M_PI, M_PI);
+      }
+      const double from_vertical = rng.Uniform(35.0, 115.0) * M_PI / 180.0;
+      const Eigen::Vector3d dir(std::sin(from_vertical) * std::cos(azimuth),
+                                std::sin(from_vertical) * std::sin(azimuth),
+                                std::cos(from_vertical));
+      // Laterals higher up are shorter and thinner (spindle shape).
+      const double rel = (h - params.first_lateral_min) / std::max(0.1, height - params.first_lateral_min);
+      const double length = params.lateral_length_min +
+          (params.lateral_length_max - params.lateral_length_min) *
+          std::min(1.0, std::max(0.0, (1.0 - 0.7 * rel) * rng.Uniform(0.5, 1.0) + 0.15 * rng.Uniform(0, 1)));
+      const double diameter = std::min(params.lateral_diameter_max,
+          params.lateral_diameter_min + (params.lateral_diameter_max - params.lateral_diameter_min) *
+          rng.Uniform(0.0, 1.0) * (1.0 - 0.5 * rel));
+      const double r_lat = std::min(0.5 * diameter, 0.9 * leader_r);
+
+      Branch lateral;
+      lateral.id = next_branch_id++;
+      lateral.tree_id = static_cast<uint32_t>(t);
+      lateral.parent_id = static_cast<int>(leader.id);
+      lateral.type = Branch::Type::kLateral;
+      // Start on the leader axis, so the tube grows out of the trunk without a gap.
+      Grow(attach, dir, length + leader_r, r_lat, 0.35 * r_lat, kLateralSegments, 0.09,
+           0.03 * length, &rng, &lateral);
+      SetSway(RandomSwayDirection(&rng), static_cast<float>(rng.Uniform(0, 2 * M_PI)), no_sway,
+              &lateral);
+      orchard.branches.push_back(lateral);
+
+      PruningPointGt cut;
+      cut.id = next_point_id++;
+      cut.tree_id = lateral.tree_id;
+      cut.branch_id = lateral.id;
+      double r_cut = 0.0;
+      PointAt(lateral, leader_r + params.stub_length, &cut.position, &cut.axis, &r_cut, &cut.sway);
+      cut.diameter = 2.0 * r_cut;
+      orchard.pruning_points.push_back(cut);
+
+      const int subs = rng.Int(0, params.max_sub_branches);
+      const double lat_len = Length(lateral);
+      for (int s = 0; s < subs; ++s) {
+        const double at = lat_len * rng.Uniform(0.35, 0.9);
+        Eigen::Vector3d p, tangent;
+        double r_parent = 0.0;
+        std::pair<SwayMode, SwayMode> parent_sway;
+        PointAt(lateral, at, &p, &tangent, &r_parent, &parent_sway);
+        Eigen::Vector3d side = tangent.cross(Eigen::Vector3d(rng.Normal(1), rng.Normal(1), rng.Normal(1)));
+        if (side.norm() < 1e-3) side = tangent.unitOrthogonal();
+        const Eigen::Vector3d sub_dir = (tangent + 1.2 * side.normalized() +
+                                         0.5 * Eigen::Vector3d::UnitZ()).normalized();
+        Branch sub;
+        sub.id = next_branch_id++;
+        sub.tree_id = static_cast<uint32_t>(t);
+        sub.parent_id = static_cast<int>(lateral.id);
+        sub.type = Branch::Type::kSubBranch;
+        const double r_sub = std::max(0.002, r_parent * rng.Uniform(0.4, 0.7));
+        Grow(p, sub_dir, rng.Uniform(0.08, 0.25), r_sub, 0.4 * r_sub, kSubSegments, 0.08, 0.01,
+             &rng, &sub);
+        SetSway(RandomSwayDirection(&rng), static_cast<float>(rng.Uniform(0, 2 * M_PI)),
+                parent_sway.first, &sub);
+        orchard.branches.push_back(sub);
+      }
+      h += rng.Uniform(params.lateral_gap_min, params.lateral_gap_max);
+    }
+  }
+
+  // Trellis: wires along the row behind the trunks, posts every few trees.
+  const double x_lo = orchard.trunk_x.front() - 0.6, x_hi = orchard.trunk_x.back() + 0.6;
+  for (int w = 0; w < params.num_wires; ++w) {
+    const double z = params.num_wires == 1 ? params.wire_low
+        : params.wire_low + (params.wire_high - params.wire_low) * w / (params.num_wires - 1);
+    CollisionCylinder wire;
+    wire.name = "wire_" + std::to_string(w);
+    wire.p0 = Eigen::Vector3d(x_lo, params.row_y + params.wire_offset_y, z);
+    wire.p1 = Eigen::Vector3d(x_hi, params.row_y + params.wire_offset_y, z);
+    wire.radius = 0.5 * params.wire_diameter;
+    orchard.wires.push_back(wire);
+  }
+  std::vector<int> post_slots;  // slot t: between tree t-1 and t (0 and num_trees: row ends)
+  for (int t = 0; t < params.num_trees; t += params.trees_per_post) post_slots.push_back(t);
+  post_slots.push_back(params.num_trees);
+  for (size_t i = 0; i < post_slots.size(); ++i) {
+    const int t = post_slots[i];
+    double x;
+    if (t == 0) x = orchard.trunk_x.front() - 0.5 * params.spacing_min;
+    else if (t >= params.num_trees) x = orchard.trunk_x.back() + 0.5 * params.spacing_min;
+    else x = 0.5 * (orchard.trunk_x[t - 1] + orchard.trunk_x[t]);
+    CollisionCylinder post;
+    post.name = "post_" + std::to_string(i);
+    post.p0 = Eigen::Vector3d(x, params.row_y + params.wire_offset_y + 0.5 * params.post_diameter,
+                              orchard.ground_z);
+    post.p1 = post.p0 + Eigen::Vector3d(0, 0, params.post_height);
+    post.radius = 0.5 * params.post_diameter;
+    orchard.posts.push_back(post);
+  }
+  return orchard;
+}
+
+std::string Orchard::BranchName(const Branch& branch) const {
+  std::ostringstream os;
+  os << "tree_" << branch.tree_id << '/';
+  if (branch.type == Branch::Type::kLeader) os << "leader";
+  else os << "branch_" << branch.id;
+  return os.str();
+}
+
+Mesh Orchard::BuildMesh() const {
+  Mesh mesh;
+  Appearance bark;
+  bark.color = Eigen::Vector3f(0.62f, 0.48f, 0.38f);
+  for (const Branch& b : branches) {
+    Appearance a = bark;
+    const float tint = 0.9f + 0.2f * static_cast<float>((b.id * 2654435761u) % 1000) / 1000.0f;
+    a.color *= tint;
+    AppendTube(b.points, b.radii, b.sway, params.tube_sides, a, &mesh);
+  }
+  Appearance steel;
+  steel.color = Eigen::Vector3f(0.55f, 0.57f, 0.6f);
+  steel.tex_mix = 0.0f;
+  const SwayMode none;
+  for (const CollisionCylinder& w : wires) {
+    AppendTube({w.p0, w.p1}, {w.radius, w.radius}, {{none, none}, {none, none}}, 6, steel, &mesh);
+  }
+  Appearance wood;
+  wood.color = Eigen::Vector3f(0.75f, 0.68f, 0.55f);
+  wood.uv_scale = 1.0f / 0.3f;
+  for (const CollisionCylinder& p : posts) {
+    AppendTube({p.p0, p.p1}, {p.radius, p.radius}, {{none, none}, {none, none}}, 12, wood, &mesh);
+  }
+  Appearance soil;
+  soil.color = Eigen::Vector3f(0.45f, 0.5f, 0.3f);
+  soil.uv_scale = 1.0f / 0.5f;
+  AppendGround(0.5 * (trunk_x.front() + trunk_x.back()), params.row_y, ground_z, 40.0, soil, &mesh);
+  return mesh;
+}
+
+std::vector<CollisionCylinder> Orchard::CollisionCylinders() const {
+  std::vector<CollisionCylinder> out;
+  for (const Branch& b : branches) {
+    const std::string name = BranchName(b);
+    for (size_t i = 0; i + 1 < b.points.size(); ++i) {
+      CollisionCylinder c;
+      c.name = name;
+      c.p0 = b.points[i];
+      c.p1 = b.points[i + 1];
+      c.radius = std::max(b.radii[i], b.radii[i + 1]);
+      c.sway0 = b.sway[i];
+      c.sway1 = b.sway[i + 1];
+      out.push_back(c);
+    }
+  }
+  out.insert(out.end(), wires.begin(), wires.end());
+  out.insert(out.end(), posts.begin(), posts.end());
+  return out;
+}
+
+}  // namespace pruning_sim

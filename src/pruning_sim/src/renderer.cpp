@@ -1,0 +1,458 @@
+#include "pruning_sim/renderer.h"
+
+#include <cmath>
+#include <cstring>
+#include <sstream>
+#include <stdexcept>
+
+#include <epoxy/egl.h>
+#include <epoxy/gl.h>
+
+namespace pruning_sim {
+namespace {
+
+const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec2 a_uv;
+layout(location = 3) in vec3 a_color;
+layout(location = 4) in float a_tex_mix;
+layout(location = 5) in vec4 a_sway1;
+layout(location = 6) in vec4 a_sway2;
+uniform mat4 u_projection;
+uniform mat4 u_view;
+uniform mat4 u_model;
+uniform vec3 u_wind;  // amplitude [m], sin(w t), cos(w t)
+out vec3 v_normal;
+out vec3 v_world;
+out vec2 v_uv;
+out vec3 v_color;
+out float v_tex_mix;
+out float v_z;
+void main() {
+  // sin(w t + phase) = sin(w t) cos(phase) + cos(w t) sin(phase)
+  float s1 = u_wind.y * cos(a_sway1.w) + u_wind.z * sin(a_sway1.w);
+  float s2 = u_wind.y * cos(a_sway2.w) + u_wind.z * sin(a_sway2.w);
+  vec3 p = a_position + u_wind.x * (a_sway1.xyz * s1 + a_sway2.xyz * s2);
+  vec4 world = u_model * vec4(p, 1.0);
+  vec4 camera = u_view * world;
+  v_z = camera.z;
+  v_world = world.xyz;
+  v_normal = mat3(u_model) * a_normal;
+  v_uv = a_uv;
+  v_color = a_color;
+  v_tex_mix = a_tex_mix;
+  gl_Position = u_projection * camera;
+}
+)";
+
+const char* kFragmentShader = R"(#version 330 core
+in vec3 v_normal;
+in vec3 v_world;
+in vec2 v_uv;
+in vec3 v_color;
+in float v_tex_mix;
+in float v_z;
+uniform sampler2D u_bark;
+uniform vec3 u_sun;
+uniform vec3 u_camera_position;
+layout(location = 0) out vec4 o_color;
+layout(location = 1) out float o_depth;
+void main() {
+  vec3 n = normalize(v_normal);
+  if (dot(n, u_camera_position - v_world) < 0.0) n = -n;  // two-sided lighting
+  float diffuse = max(dot(n, u_sun), 0.0);
+  float sky = 0.5 + 0.5 * n.z;
+  vec3 tex = texture(u_bark, v_uv).rgb;
+  vec3 albedo = v_color * mix(vec3(1.0), 1.6 * tex, v_tex_mix);
+  vec3 c = albedo * (0.30 + 0.55 * diffuse + 0.25 * sky);
+  o_color = vec4(clamp(c, 0.0, 1.0), 1.0);
+  o_depth = v_z;
+}
+)";
+
+GLuint Compile(GLenum type, const char* source) {
+  GLuint shader = glCreateShader(type);
+  glShaderSource(shader, 1, &source, nullptr);
+  glCompileShader(shader);
+  GLint ok = 0;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetShaderInfoLog(shader, sizeof(log), nullptr, log);
+    throw std::runtime_error(std::string("Renderer: shader compile failed: ") + log);
+  }
+  return shader;
+}
+
+// Tileable value noise on a periodic lattice.
+class PeriodicNoise {
+ public:
+  PeriodicNoise(int period, uint32_t seed) : period_(period), values_(period * period) {
+    uint64_t x = seed * 0x9E3779B97F4A7C15ULL + 1;
+    for (float& v : values_) {
+      x ^= x << 13; x ^= x >> 7; x ^= x << 17;
+      v = static_cast<float>(x >> 40) / static_cast<float>(1 << 24);
+    }
+  }
+  float At(double x, double y) const {  // x, y in [0, 1): one period
+    const double fx = x * period_, fy = y * period_;
+    const int ix = static_cast<int>(std::floor(fx)), iy = static_cast<int>(std::floor(fy));
+    const double tx = fx - ix, ty = fy - iy;
+    const double sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
+    auto v = [&](int i, int j) { return values_[Wrap(j) * period_ + Wrap(i)]; };
+    const double a = v(ix, iy) + sx * (v(ix + 1, iy) - v(ix, iy));
+    const double b = v(ix, iy + 1) + sx * (v(ix + 1, iy + 1) - v(ix, iy + 1));
+    return static_cast<float>(a + sy * (b - a));
+  }
+
+ private:
+  int Wrap(int i) const { return ((i % period_) + period_) % period_; }
+  int period_;
+  std::vector<float> values_;
+};
+
+}  // namespace
+
+std::vector<uint8_t> MakeBarkTexture(int size, uint32_t seed) {
+  // Multi-octave noise (periods 4..128 per tile) plus longitudinal fissures and lenticels:
+  // high-frequency, non-repetitive detail a point tracker can lock onto.
+  std::vector<PeriodicNoise> octaves;
+  const int periods[] = {4, 8, 16, 32, 64, 128};
+  for (int i = 0; i < 6; ++i) octaves.emplace_back(periods[i], seed * 31u + i);
+  PeriodicNoise warp(8, seed * 31u + 99);
+  PeriodicNoise spots(96, seed * 31u + 7);
+  std::vector<uint8_t> rgba(static_cast<size_t>(size) * size * 4);
+  for (int j = 0; j < size; ++j) {
+    for (int i = 0; i < size; ++i) {
+      const double x = (i + 0.5) / size, y = (j + 0.5) / size;
+      // Octave weights peak at periods 32-64 per tile (2.5-1.25 mm on an 8 cm tile).
+      const double weights[] = {0.35, 0.5, 0.8, 1.0, 0.9, 0.6};
+      double n = 0.0, norm = 0.0;
+      for (size_t k = 0; k < octaves.size(); ++k) {
+        n += weights[k] * octaves[k].At(x, y);
+        norm += weights[k];
+      }
+      n /= norm;
+      // Fissures run along the branch (texture v): dark lines at about 10 per tile around.
+      const double fissure_phase = x * 16.0 + 2.0 * warp.At(x, y);
+      const double fissure = std::pow(std::abs(std::sin(M_PI * fissure_phase)), 0.35);
+      double lum = (0.5 + 2.2 * (n - 0.5)) * (0.35 + 0.65 * fissure);
+      const double s = spots.At(x, y);
+      if (s > 0.86) lum += 0.35 * (s - 0.86) / 0.14;  // lenticels: small light dots
+      lum = std::min(1.0, std::max(0.0, lum));
+      const double warm = octaves[1].At(y, x);
+      uint8_t* p = &rgba[(static_cast<size_t>(j) * size + i) * 4];
+      p[0] = static_cast<uint8_t>(255.0 * std::min(1.0, lum * (0.95 + 0.15 * warm)));
+      p[1] = static_cast<uint8_t>(255.0 * std::min(1.0, lum * 0.92));
+      p[2] = static_cast<uint8_t>(255.0 * std::min(1.0, lum * (0.85 - 0.1 * warm)));
+      p[3] = 255;
+    }
+  }
+  return rgba;
+}
+
+Eigen::Matrix4d ProjectionMatrix(const CameraIntrinsics& c, double n, double f) {
+  // Window x = u + 0.5 (GL pixel i spans [i, i + 1), its centre is u = i); window row = v, so
+  // GL's bottom row (read first by glReadPixels) is image row 0.
+  Eigen::Matrix4d p = Eigen::Matrix4d::Zero();
+  p(0, 0) = 2.0 * c.fx / c.width;
+  p(0, 2) = 2.0 * (c.cx + 0.5) / c.width - 1.0;
+  p(1, 1) = 2.0 * c.fy / c.height;
+  p(1, 2) = 2.0 * (c.cy + 0.5) / c.height - 1.0;
+  p(2, 2) = (f + n) / (f - n);
+  p(2, 3) = -2.0 * f * n / (f - n);
+  p(3, 2) = 1.0;
+  return p;
+}
+
+struct Renderer::Impl {
+  EGLDisplay display = EGL_NO_DISPLAY;
+  EGLContext context = EGL_NO_CONTEXT;
+  std::string egl_path;
+  GLuint program = 0, fbo = 0, color_rb = 0, depth_rb = 0, zbuf_rb = 0, texture = 0;
+  GLint loc_projection = -1, loc_view = -1, loc_model = -1, loc_wind = -1, loc_sun = -1,
+        loc_camera = -1, loc_bark = -1;
+  struct GpuMesh {
+    GLuint vao = 0, vbo = 0, ibo = 0;
+    GLsizei count = 0;
+    Eigen::Matrix4f model = Eigen::Matrix4f::Identity();
+    bool visible = true;
+  };
+  std::vector<GpuMesh> meshes;
+  Eigen::Vector3f wind = Eigen::Vector3f(0.0f, 0.0f, 1.0f);
+  size_t triangles = 0;
+
+  void MakeCurrent() {
+    if (!eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context)) {
+      throw std::runtime_error("Renderer: eglMakeCurrent failed");
+    }
+  }
+};
+
+namespace {
+
+bool TryContext(EGLDisplay display, EGLContext* context) {
+  EGLint major = 0, minor = 0;
+  if (display == EGL_NO_DISPLAY || !eglInitialize(display, &major, &minor)) return false;
+  if (!eglBindAPI(EGL_OPENGL_API)) return false;
+  const EGLint config_attribs[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+  EGLConfig config = nullptr;
+  EGLint num = 0;
+  eglChooseConfig(display, config_attribs, &config, 1, &num);
+  if (num == 0) config = EGL_NO_CONFIG_KHR;  // EGL_KHR_no_config_context (Mesa surfaceless)
+  const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
+                                    EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                                    EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+  *context = eglCreateContext(display, config, EGL_NO_CONTEXT, context_attribs);
+  if (*context == EGL_NO_CONTEXT) {
+    eglTerminate(display);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+Renderer::Renderer(const RendererOptions& options) : options_(options), impl_(new Impl) {
+  const CameraIntrinsics& cam = options.camera;
+  if (cam.width <= 0 || cam.height <= 0 || !(cam.fx > 0) || !(cam.fy > 0)) {
+    throw std::invalid_argument("Renderer: bad camera intrinsics");
+  }
+  if (!(options.near_clip > 0) || !(options.far_clip > options.near_clip)) {
+    throw std::invalid_argument("Renderer: need 0 < near_clip < far_clip");
+  }
+  const std::string& want = options.egl_device;
+  if (want != "auto" && want != "device" && want != "surfaceless") {
+    throw std::invalid_argument("Renderer: egl_device must be auto | device | surfaceless, got " + want);
+  }
+  // 1) A hardware EGL device (NVIDIA): the first device that is not Mesa's software one.
+  if ((want == "auto" || want == "device") && epoxy_has_egl_extension(EGL_NO_DISPLAY, "EGL_EXT_device_enumeration")) {
+    EGLDeviceEXT devices[16];
+    EGLint count = 0;
+    if (eglQueryDevicesEXT(16, devices, &count)) {
+      for (int pass = 0; pass < 2 && impl_->context == EGL_NO_CONTEXT; ++pass) {
+        for (EGLint i = 0; i < count; ++i) {
+          const char* ext = eglQueryDeviceStringEXT(devices[i], EGL_EXTENSIONS);
+          const bool software = ext && std::strstr(ext, "EGL_MESA_device_software");
+          // pass 0: hardware devices; pass 1 (only when a device was asked for): any device
+          if (software != (pass == 1)) continue;
+          if (pass == 1 && want != "device") continue;
+          EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr);
+          if (TryContext(d, &impl_->context)) {
+            impl_->display = d;
+            impl_->egl_path = software ? "EGL device (software)" : "EGL device";
+            break;
+          }
+        }
+      }
+    }
+  }
+  // 2) Mesa's surfaceless platform (llvmpipe without a GPU).
+  if (impl_->context == EGL_NO_CONTEXT && (want == "auto" || want == "surfaceless") &&
+      epoxy_has_egl_extension(EGL_NO_DISPLAY, "EGL_MESA_platform_surfaceless")) {
+    EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+    if (TryContext(d, &impl_->context)) {
+      impl_->display = d;
+      impl_->egl_path = "EGL_MESA_platform_surfaceless";
+    }
+  }
+  if (impl_->context == EGL_NO_CONTEXT) {
+    throw std::runtime_error("Renderer: no EGL display gives an OpenGL 3.3 core context (egl_device=" + want + ")");
+  }
+  impl_->MakeCurrent();
+
+  GLuint vs = Compile(GL_VERTEX_SHADER, kVertexShader);
+  GLuint fs = Compile(GL_FRAGMENT_SHADER, kFragmentShader);
+  impl_->program = glCreateProgram();
+  glAttachShader(impl_->program, vs);
+  glAttachShader(impl_->program, fs);
+  glLinkProgram(impl_->program);
+  GLint ok = 0;
+  glGetProgramiv(impl_->program, GL_LINK_STATUS, &ok);
+  if (!ok) throw std::runtime_error("Renderer: shader link failed");
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  impl_->loc_projection = glGetUniformLocation(impl_->program, "u_projection");
+  impl_->loc_view = glGetUniformLocation(impl_->program, "u_view");
+  impl_->loc_model = glGetUniformLocation(impl_->program, "u_model");
+  impl_->loc_wind = glGetUniformLocation(impl_->program, "u_wind");
+  impl_->loc_sun = glGetUniformLocation(impl_->program, "u_sun");
+  impl_->loc_camera = glGetUniformLocation(impl_->program, "u_camera_position");
+  impl_->loc_bark = glGetUniformLocation(impl_->program, "u_bark");
+
+  // Off-screen framebuffer: RGBA8 colour, R32F linear depth, 24-bit z-buffer.
+  glGenFramebuffers(1, &impl_->fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, impl_->fbo);
+  glGenRenderbuffers(1, &impl_->color_rb);
+  glBindRenderbuffer(GL_RENDERBUFFER, impl_->color_rb);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, cam.width, cam.height);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, impl_->color_rb);
+  glGenRenderbuffers(1, &impl_->depth_rb);
+  glBindRenderbuffer(GL_RENDERBUFFER, impl_->depth_rb);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_R32F, cam.width, cam.height);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, impl_->depth_rb);
+  glGenRenderbuffers(1, &impl_->zbuf_rb);
+  glBindRenderbuffer(GL_RENDERBUFFER, impl_->zbuf_rb);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, cam.width, cam.height);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, impl_->zbuf_rb);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    throw std::runtime_error("Renderer: framebuffer incomplete");
+  }
+  const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+  glDrawBuffers(2, buffers);
+  glViewport(0, 0, cam.width, cam.height);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDisable(GL_CULL_FACE);
+
+  // Bark texture, mipmapped, repeating.
+  const int tex_size = 512;
+  const std::vector<uint8_t> bark = MakeBarkTexture(tex_size, options.texture_seed);
+  glGenTextures(1, &impl_->texture);
+  glBindTexture(GL_TEXTURE_2D, impl_->texture);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, tex_size, tex_size, 0, GL_RGBA, GL_UNSIGNED_BYTE, bark.data());
+  glGenerateMipmap(GL_TEXTURE_2D);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameterf(GL_TEXTURE_2D, GL_TEXTURE_LOD_BIAS, -0.7f);  // keep the fine bark detail
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  if (glGetError() != GL_NO_ERROR) throw std::runtime_error("Renderer: GL error during setup");
+}
+
+Renderer::~Renderer() {
+  if (impl_->context != EGL_NO_CONTEXT) {
+    eglMakeCurrent(impl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, impl_->context);
+    ClearMeshes();
+    glDeleteTextures(1, &impl_->texture);
+    glDeleteRenderbuffers(1, &impl_->color_rb);
+    glDeleteRenderbuffers(1, &impl_->depth_rb);
+    glDeleteRenderbuffers(1, &impl_->zbuf_rb);
+    glDeleteFramebuffers(1, &impl_->fbo);
+    glDeleteProgram(impl_->program);
+    eglMakeCurrent(impl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    eglDestroyContext(impl_->display, impl_->context);
+    // No eglTerminate: the display is shared by every Renderer of the process.
+  }
+}
+
+int Renderer::AddMesh(const Mesh& mesh) {
+  impl_->MakeCurrent();
+  Impl::GpuMesh g;
+  glGenVertexArrays(1, &g.vao);
+  glBindVertexArray(g.vao);
+  glGenBuffers(1, &g.vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, g.vbo);
+  glBufferData(GL_ARRAY_BUFFER, mesh.vertices.size() * sizeof(Vertex), mesh.vertices.data(), GL_STATIC_DRAW);
+  glGenBuffers(1, &g.ibo);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ibo);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, mesh.indices.size() * sizeof(uint32_t), mesh.indices.data(), GL_STATIC_DRAW);
+  const GLsizei stride = sizeof(Vertex);
+  const struct { GLuint loc; GLint size; size_t offset; } attribs[] = {
+      {0, 3, offsetof(Vertex, position)}, {1, 3, offsetof(Vertex, normal)},
+      {2, 2, offsetof(Vertex, uv)},       {3, 3, offsetof(Vertex, color)},
+      {4, 1, offsetof(Vertex, tex_mix)},  {5, 4, offsetof(Vertex, sway1)},
+      {6, 4, offsetof(Vertex, sway2)}};
+  for (const auto& a : attribs) {
+    glEnableVertexAttribArray(a.loc);
+    glVertexAttribPointer(a.loc, a.size, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(a.offset));
+  }
+  glBindVertexArray(0);
+  g.count = static_cast<GLsizei>(mesh.indices.size());
+  impl_->triangles += mesh.indices.size() / 3;
+  impl_->meshes.push_back(g);
+  return static_cast<int>(impl_->meshes.size()) - 1;
+}
+
+void Renderer::ClearMeshes() {
+  impl_->MakeCurrent();
+  for (Impl::GpuMesh& g : impl_->meshes) {
+    glDeleteBuffers(1, &g.vbo);
+    glDeleteBuffers(1, &g.ibo);
+    glDeleteVertexArrays(1, &g.vao);
+  }
+  impl_->meshes.clear();
+  impl_->triangles = 0;
+}
+
+void Renderer::SetModelPose(int handle, const Eigen::Isometry3d& wMo) {
+  if (handle < 0 || handle >= static_cast<int>(impl_->meshes.size())) {
+    throw std::out_of_range("Renderer::SetModelPose: bad handle");
+  }
+  impl_->meshes[handle].model = wMo.matrix().cast<float>();
+}
+
+void Renderer::SetVisible(int handle, bool visible) {
+  if (handle < 0 || handle >= static_cast<int>(impl_->meshes.size())) {
+    throw std::out_of_range("Renderer::SetVisible: bad handle");
+  }
+  impl_->meshes[handle].visible = visible;
+}
+
+void Renderer::SetWind(double amplitude, double frequency, double time) {
+  const double w = std::fmod(2.0 * M_PI * frequency * time, 2.0 * M_PI);
+  impl_->wind = Eigen::Vector3f(static_cast<float>(amplitude), static_cast<float>(std::sin(w)),
+                                static_cast<float>(std::cos(w)));
+}
+
+void Renderer::Render(const Eigen::Isometry3d& wMc, RenderOutput* out) {
+  impl_->MakeCurrent();
+  const CameraIntrinsics& cam = options_.camera;
+  glBindFramebuffer(GL_FRAMEBUFFER, impl_->fbo);
+  const GLfloat sky[4] = {options_.sky_color[0], options_.sky_color[1], options_.sky_color[2], 1.0f};
+  const GLfloat zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  const GLfloat one = 1.0f;
+  glClearBufferfv(GL_COLOR, 0, sky);
+  glClearBufferfv(GL_COLOR, 1, zero);
+  glClearBufferfv(GL_DEPTH, 0, &one);
+
+  glUseProgram(impl_->program);
+  const Eigen::Matrix4f projection =
+      ProjectionMatrix(cam, options_.near_clip, options_.far_clip).cast<float>();
+  const Eigen::Matrix4f view = wMc.inverse().matrix().cast<float>();
+  const Eigen::Vector3f sun = options_.sun_direction.normalized();
+  const Eigen::Vector3f camera_position = wMc.translation().cast<float>();
+  glUniformMatrix4fv(impl_->loc_projection, 1, GL_FALSE, projection.data());  // column-major
+  glUniformMatrix4fv(impl_->loc_view, 1, GL_FALSE, view.data());
+  glUniform3fv(impl_->loc_wind, 1, impl_->wind.data());
+  glUniform3fv(impl_->loc_sun, 1, sun.data());
+  glUniform3fv(impl_->loc_camera, 1, camera_position.data());
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, impl_->texture);
+  glUniform1i(impl_->loc_bark, 0);
+  for (const Impl::GpuMesh& g : impl_->meshes) {
+    if (!g.visible) continue;
+    glUniformMatrix4fv(impl_->loc_model, 1, GL_FALSE, g.model.data());
+    glBindVertexArray(g.vao);
+    glDrawElements(GL_TRIANGLES, g.count, GL_UNSIGNED_INT, nullptr);
+  }
+  glBindVertexArray(0);
+
+  const size_t pixels = static_cast<size_t>(cam.width) * cam.height;
+  out->rgb.resize(pixels * 3);
+  out->depth.resize(pixels);
+  glReadBuffer(GL_COLOR_ATTACHMENT0);
+  glReadPixels(0, 0, cam.width, cam.height, GL_RGB, GL_UNSIGNED_BYTE, out->rgb.data());
+  glReadBuffer(GL_COLOR_ATTACHMENT1);
+  glReadPixels(0, 0, cam.width, cam.height, GL_RED, GL_FLOAT, out->depth.data());
+  const GLenum err = glGetError();
+  if (err != GL_NO_ERROR) {
+    std::ostringstream os;
+    os << "Renderer: GL error 0x" << std::hex << err << " while rendering";
+    throw std::runtime_error(os.str());
+  }
+}
+
+std::string Renderer::Description() const {
+  impl_->MakeCurrent();
+  std::ostringstream os;
+  os << reinterpret_cast<const char*>(glGetString(GL_RENDERER)) << " | OpenGL "
+     << reinterpret_cast<const char*>(glGetString(GL_VERSION)) << " | " << impl_->egl_path;
+  return os.str();
+}
+
+size_t Renderer::triangle_count() const { return impl_->triangles; }
+
+}  // namespace pruning_sim

@@ -1,0 +1,183 @@
+#include "pruning_sim/simulator.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace pruning_sim {
+namespace {
+
+template <typename T>
+void Check(bool ok, const std::string& key, const std::string& rule, const T& value) {
+  if (!ok) {
+    std::ostringstream os;
+    os << key << " (pruning_sim.yaml): " << rule << ", got " << value;
+    throw std::invalid_argument(os.str());
+  }
+}
+
+}  // namespace
+
+Eigen::VectorXd DefaultStartPose() {
+  Eigen::VectorXd q(6);
+  q << 0.451293, -2.382420, 2.498280, -0.115853, 0.451293, -1.570796;
+  return q;
+}
+
+void ValidateSimConfig(const SimConfig& c) {
+  Check(c.dt > 0 && c.dt <= 1.0, "dt", "must be in (0, 1] s", c.dt);
+  Check(c.start_q.size() == 6, "start_joint_positions", "needs 6 values", c.start_q.size());
+  for (int i = 0; i < c.start_q.size(); ++i) {
+    Check(std::isfinite(c.start_q[i]), "start_joint_positions", "must be finite", c.start_q[i]);
+  }
+  try {
+    ValidateOrchardParams(c.orchard);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string(e.what()) + " (pruning_sim.yaml)");
+  }
+  Check(c.camera.width > 0 && c.camera.height > 0, "camera/image_width,image_height", "must be > 0", c.camera.width);
+  Check(c.camera.fx > 0 && c.camera.fy > 0, "camera/fx,fy", "must be > 0", c.camera.fx);
+  Check(c.depth.min_z > 0 && c.depth.max_z > c.depth.min_z, "camera/depth/min_z,max_z", "need 0 < min_z < max_z", c.depth.min_z);
+  Check(c.depth.baseline > 0, "camera/depth/baseline", "must be > 0", c.depth.baseline);
+  Check(c.depth.subpixel >= 0, "camera/depth/subpixel", "must be >= 0", c.depth.subpixel);
+  Check(c.depth.noise_factor >= 0, "camera/depth/noise_factor", "must be >= 0", c.depth.noise_factor);
+  Check(c.depth.depth_unit > 0, "camera/depth/depth_unit", "must be > 0", c.depth.depth_unit);
+  Check(c.depth.max_z / c.depth.depth_unit <= 65535.0, "camera/depth/max_z", "must fit 16 bits of depth_unit", c.depth.max_z);
+  Check(c.joint_limits.size() == 6, "joint_limits", "needs the 6 UR joints", c.joint_limits.size());
+  for (const JointLimit& l : c.joint_limits) {
+    Check(l.max_position > l.min_position, "joint_limits/*/max_position", "must be > min_position", l.max_position);
+    Check(l.max_velocity > 0, "joint_limits/*/max_velocity", "must be > 0", l.max_velocity);
+    Check(l.max_acceleration > 0, "joint_limits/*/max_acceleration", "must be > 0", l.max_acceleration);
+  }
+  Check(c.velocity_scale > 0 && c.velocity_scale <= 1.0, "controller/velocity_scale", "must be in (0, 1]", c.velocity_scale);
+  Check(c.acceleration_scale > 0 && c.acceleration_scale <= 1.0, "controller/acceleration_scale", "must be in (0, 1]", c.acceleration_scale);
+  Check(c.wind.amplitude >= 0 && c.wind.amplitude <= 0.5, "wind/amplitude", "must be in [0, 0.5] m", c.wind.amplitude);
+  Check(c.wind.frequency >= 0 && c.wind.frequency <= 10, "wind/frequency", "must be in [0, 10] Hz", c.wind.frequency);
+  const OccluderParams& o = c.occluder;
+  Check(o.length > 0, "occluder/length", "must be > 0", o.length);
+  Check(o.diameter > 0, "occluder/diameter", "must be > 0", o.diameter);
+  Check(o.sweep >= 0, "occluder/sweep", "must be >= 0", o.sweep);
+  Check(o.period > 0, "occluder/period", "must be > 0", o.period);
+  Check(c.renderer.near_clip > 0 && c.renderer.far_clip > c.renderer.near_clip, "renderer/near_clip,far_clip",
+        "need 0 < near_clip < far_clip", c.renderer.near_clip);
+  Check(c.renderer.near_clip < c.depth.min_z, "renderer/near_clip", "must be < camera/depth/min_z", c.renderer.near_clip);
+  const std::string& d = c.renderer.egl_device;
+  Check(d == "auto" || d == "device" || d == "surfaceless", "renderer/egl_device", "must be auto | device | surfaceless", d);
+}
+
+Simulator::Simulator(const SimConfig& config, const std::string& urdf_xml) : config_(config) {
+  ValidateSimConfig(config_);
+  config_.renderer.camera = config_.camera;
+  arm_.reset(new ArmModel(urdf_xml));
+  std::vector<JointLimit> limits = config_.joint_limits;
+  for (JointLimit& l : limits) {
+    l.max_velocity *= config_.velocity_scale;
+    l.max_acceleration *= config_.acceleration_scale;
+  }
+  controller_.reset(new JointController(limits));
+  renderer_.reset(new Renderer(config_.renderer));
+  collision_.reset(new CollisionScene);
+  collision_->SetRobot(arm_->CollisionParts(config_.contact_excluded_links));
+  Reset(config_.seed, config_.start_q);
+}
+
+Simulator::~Simulator() = default;
+
+void Simulator::Reset(uint32_t seed, const Eigen::VectorXd& q) {
+  seed_ = seed;
+  orchard_ = GenerateOrchard(config_.orchard, seed);
+  noiser_.reset(new DepthNoiser(config_.depth, config_.camera.fx, seed));
+  renderer_->ClearMeshes();
+  renderer_->AddMesh(orchard_.BuildMesh());
+  collision_->SetWorld(orchard_);
+  occluder_mesh_ = occluder_object_ = -1;
+  if (config_.occluder.enabled) {
+    // Modelled in its own frame (centre at the origin), moved by OccluderPose().
+    const OccluderParams& o = config_.occluder;
+    const Eigen::Vector3d half(0.0, 0.0, 0.5 * o.length);
+    Mesh mesh;
+    Appearance bark;
+    bark.color = Eigen::Vector3f(0.55f, 0.45f, 0.37f);
+    const SwayMode none;
+    AppendTube({-half, Eigen::Vector3d(0.01, 0, 0), half}, {0.5 * o.diameter, 0.45 * o.diameter, 0.35 * o.diameter},
+               {{none, none}, {none, none}, {none, none}}, config_.orchard.tube_sides, bark, &mesh);
+    occluder_mesh_ = renderer_->AddMesh(mesh);
+    CollisionCylinder c;
+    c.name = "occluder";
+    c.p0 = -half;
+    c.p1 = half;
+    c.radius = 0.5 * o.diameter;
+    occluder_object_ = collision_->AddWorldCylinder(c);
+  }
+  controller_->Reset(q);
+  last_depth_.clear();
+  UpdateDynamic();
+}
+
+void Simulator::SetJointTarget(const Eigen::VectorXd& q) { controller_->SetTarget(q); }
+
+Eigen::Isometry3d Simulator::OccluderPose() const {
+  const OccluderParams& o = config_.occluder;
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::AngleAxisd(o.tilt, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  t.translation() = Eigen::Vector3d(o.x_center + o.sweep * std::sin(2.0 * M_PI * time() / o.period), o.y, o.z_center);
+  return t;
+}
+
+void Simulator::UpdateDynamic() {
+  renderer_->SetWind(config_.wind.amplitude, config_.wind.frequency, time());
+  if (config_.wind.amplitude > 0) collision_->ApplyWind(config_.wind.amplitude, config_.wind.frequency, time());
+  if (occluder_mesh_ >= 0) {
+    const Eigen::Isometry3d pose = OccluderPose();
+    renderer_->SetModelPose(occluder_mesh_, pose);
+    collision_->SetWorldCylinderPose(occluder_object_, pose);
+  }
+  collision_->UpdateRobot(arm_->LinkPoses(controller_->position()));
+  contacts_ = collision_->Query();
+}
+
+void Simulator::Step() {
+  controller_->Step(config_.dt);
+  ++frame_;
+  UpdateDynamic();
+}
+
+void Simulator::Render(RenderOutput* out, std::vector<uint16_t>* depth_counts) {
+  last_wMc_ = CameraPose();
+  renderer_->Render(last_wMc_, out);
+  last_depth_ = out->depth;
+  if (depth_counts) noiser_->Apply(out->depth, frame_, depth_counts);
+}
+
+std::vector<PruningPointView> Simulator::ProjectPruningPoints() const {
+  const Eigen::Isometry3d cMw = last_wMc_.inverse();
+  const CameraIntrinsics& cam = config_.camera;
+  std::vector<PruningPointView> out;
+  for (const PruningPointGt& p : orchard_.pruning_points) {
+    PruningPointView view;
+    view.point = p;
+    view.position = p.position + SwayOffset(p.sway.first, p.sway.second, config_.wind.amplitude,
+                                            config_.wind.frequency, time());
+    const Eigen::Vector3d pc = cMw * view.position;
+    view.depth = pc.z();
+    if (ProjectPoint(cam, pc, &view.u, &view.v) && pc.z() > config_.renderer.near_clip) {
+      view.in_view = InImage(cam, view.u, view.v);
+    }
+    if (view.in_view && !last_depth_.empty()) {
+      const int i = static_cast<int>(std::lround(view.u)), j = static_cast<int>(std::lround(view.v));
+      const float d = last_depth_[static_cast<size_t>(j) * cam.width + i];
+      // The surface seen at the point is the branch's own front face (about one radius nearer).
+      view.visible = d <= 0.0f || d >= pc.z() - (0.5 * p.diameter + 0.02);
+    }
+    out.push_back(view);
+  }
+  return out;
+}
+
+Eigen::Isometry3d Simulator::CameraPose() const { return LinkPose("camera_color_optical_frame"); }
+
+Eigen::Isometry3d Simulator::LinkPose(const std::string& link) const {
+  return arm_->LinkPose(link, controller_->position());
+}
+
+}  // namespace pruning_sim

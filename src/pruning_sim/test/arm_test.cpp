@@ -1,0 +1,110 @@
+// Kinematic arm from the URDF, joint position controller limits, Bullet contacts.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "pruning_sim/arm_model.h"
+#include "pruning_sim/collision_scene.h"
+#include "pruning_sim/joint_controller.h"
+#include "pruning_sim/simulator.h"
+
+namespace pruning_sim {
+namespace {
+
+std::string Urdf() { return ReadFile(PRUNING_URDF_PATH); }
+
+TEST(ArmModelTest, StartPoseLooksAtTheRow) {
+  const ArmModel arm(Urdf());
+  EXPECT_EQ(arm.root_link(), "world");
+  const Eigen::VectorXd q = DefaultStartPose();
+  const Eigen::Isometry3d wMc = arm.LinkPose("camera_color_optical_frame", q);
+  EXPECT_NEAR((wMc.translation() - Eigen::Vector3d(0.0, 0.30, 1.20)).norm(), 0.0, 1e-4);
+  EXPECT_NEAR(wMc.linear().col(2).dot(Eigen::Vector3d::UnitY()), 1.0, 1e-4);   // z forward = +y
+  EXPECT_NEAR(wMc.linear().col(1).dot(-Eigen::Vector3d::UnitZ()), 1.0, 1e-4);  // y down
+  const Eigen::Isometry3d wMt = arm.LinkPose("pruner_tcp", q);
+  EXPECT_NEAR((wMt.translation() - wMc * Eigen::Vector3d(0, 0, 0.2)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(arm.LinkPose("base_link", q).translation().z(), 0.83, 1e-12);
+  EXPECT_GE(arm.CollisionParts({}).size(), 10u);
+}
+
+TEST(JointControllerTest, MovesWithinVelocityAccelerationAndPositionLimits) {
+  std::vector<JointLimit> limits(6);
+  for (JointLimit& l : limits) {
+    l.max_velocity = 1.0;
+    l.max_acceleration = 3.0;
+  }
+  limits[2].min_position = -M_PI;
+  limits[2].max_position = M_PI;
+  JointController c(limits);
+  c.Reset(Eigen::VectorXd::Zero(6));
+  Eigen::VectorXd target(6);
+  target << 1.0, -0.5, 10.0, 0.01, 0.0, -2.0;  // elbow beyond its limit: clamped
+  c.SetTarget(target);
+  EXPECT_DOUBLE_EQ(c.target()[2], M_PI);
+  const double dt = 1.0 / 30.0;
+  Eigen::VectorXd q_prev = c.position(), v_prev = c.velocity();
+  for (int k = 0; k < 300; ++k) {
+    c.Step(dt);
+    for (int i = 0; i < 6; ++i) {
+      const double v = (c.position()[i] - q_prev[i]) / dt;
+      EXPECT_LE(std::abs(v), limits[i].max_velocity + 1e-9) << "joint " << i << " step " << k;
+      EXPECT_LE(std::abs(c.velocity()[i] - v_prev[i]), limits[i].max_acceleration * dt + 1e-9);
+      EXPECT_LE(c.position()[i], limits[i].max_position + 1e-12);
+    }
+    q_prev = c.position();
+    v_prev = c.velocity();
+  }
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(c.position()[i], c.target()[i], 1e-6) << "joint " << i;
+  EXPECT_LT(c.velocity().norm(), 1e-6);
+  // A 1 rad move takes at least 1 s at 1 rad/s (plus the ramps).
+  c.Reset(Eigen::VectorXd::Zero(6));
+  target.setZero();
+  target[0] = 1.0;
+  c.SetTarget(target);
+  for (int k = 0; k < 30; ++k) c.Step(dt);
+  EXPECT_LT(c.position()[0], 1.0 - 0.1);
+}
+
+TEST(ContactTest, ShearTouchingABranchIsReported) {
+  const ArmModel arm(Urdf());
+  const Eigen::VectorXd q = DefaultStartPose();
+  const auto poses = arm.LinkPoses(q);
+  // The lower shear blade (URDF: box on shear_link at (-0.03, 0.0075, 0.1725) in tool0).
+  const Eigen::Vector3d blade = poses.at("shear_link") * Eigen::Vector3d(-0.03, 0.0075, 0.1725);
+  Orchard orchard;
+  Branch b;
+  b.id = 0;
+  b.tree_id = 7;
+  b.type = Branch::Type::kLateral;
+  b.points = {blade - Eigen::Vector3d(0.2, 0, 0), blade + Eigen::Vector3d(0.2, 0, 0)};
+  b.radii = {0.01, 0.01};
+  b.sway.resize(2);
+  orchard.branches.push_back(b);
+  orchard.trunk_x = {0.0};
+  orchard.ground_z = 0.0;
+
+  CollisionScene scene;
+  scene.SetRobot(arm.CollisionParts({"world", "warthog_base_link"}));
+  scene.SetWorld(orchard);
+  scene.UpdateRobot(poses);
+  std::vector<ContactInfo> contacts = scene.Query();
+  bool shear = false;
+  for (const ContactInfo& c : contacts) {
+    if (c.robot_link == "shear_link" && c.world_object == "tree_7/branch_0") {
+      shear = true;
+      EXPECT_GE(c.penetration, 0.0);
+      EXPECT_LT((c.position - blade).norm(), 0.05);
+    }
+    EXPECT_NE(c.world_object, "ground");  // the arm is far above the ground
+  }
+  EXPECT_TRUE(shear);
+
+  // The same branch 0.3 m further away: no contact.
+  for (Eigen::Vector3d& p : orchard.branches[0].points) p += Eigen::Vector3d(0, 0.3, 0);
+  scene.SetWorld(orchard);
+  scene.UpdateRobot(poses);
+  EXPECT_TRUE(scene.Query().empty());
+}
+
+}  // namespace
+}  // namespace pruning_sim

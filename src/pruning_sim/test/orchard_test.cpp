@@ -1,0 +1,107 @@
+// Orchard generator: determinism, tall-spindle facts, pruning ground truth.
+#include <cstring>
+
+#include <gtest/gtest.h>
+
+#include "pruning_sim/orchard.h"
+
+namespace pruning_sim {
+namespace {
+
+TEST(OrchardTest, SameSeedGivesSameWorld) {
+  const OrchardParams params;
+  const Orchard a = GenerateOrchard(params, 42);
+  const Orchard b = GenerateOrchard(params, 42);
+  ASSERT_EQ(a.branches.size(), b.branches.size());
+  for (size_t i = 0; i < a.branches.size(); ++i) {
+    ASSERT_EQ(a.branches[i].points.size(), b.branches[i].points.size());
+    for (size_t k = 0; k < a.branches[i].points.size(); ++k) {
+      EXPECT_EQ(a.branches[i].points[k], b.branches[i].points[k]);
+      EXPECT_EQ(a.branches[i].radii[k], b.branches[i].radii[k]);
+    }
+  }
+  ASSERT_EQ(a.pruning_points.size(), b.pruning_points.size());
+  for (size_t i = 0; i < a.pruning_points.size(); ++i) {
+    EXPECT_EQ(a.pruning_points[i].position, b.pruning_points[i].position);
+    EXPECT_EQ(a.pruning_points[i].branch_id, b.pruning_points[i].branch_id);
+  }
+  const Mesh ma = a.BuildMesh(), mb = b.BuildMesh();
+  ASSERT_EQ(ma.vertices.size(), mb.vertices.size());
+  EXPECT_EQ(0, std::memcmp(ma.vertices.data(), mb.vertices.data(), ma.vertices.size() * sizeof(Vertex)));
+  EXPECT_EQ(ma.indices, mb.indices);
+
+  const Orchard c = GenerateOrchard(params, 43);
+  ASSERT_FALSE(c.pruning_points.empty());
+  EXPECT_NE(a.pruning_points[0].position, c.pruning_points[0].position);
+}
+
+TEST(OrchardTest, TallSpindleFacts) {
+  OrchardParams params;
+  for (uint32_t seed = 1; seed <= 5; ++seed) {
+    const Orchard o = GenerateOrchard(params, seed);
+    ASSERT_EQ(o.trunk_x.size(), 5u);
+    for (size_t t = 1; t < o.trunk_x.size(); ++t) {
+      const double spacing = o.trunk_x[t] - o.trunk_x[t - 1];
+      EXPECT_GE(spacing, params.spacing_min - 1e-9);
+      EXPECT_LE(spacing, params.spacing_max + 1e-9);
+    }
+    int laterals = 0, subs = 0;
+    for (const Branch& b : o.branches) {
+      if (b.type == Branch::Type::kLeader) {
+        const double h = b.points.back().z() - b.points.front().z();
+        EXPECT_GT(h, 2.6);
+        EXPECT_LT(h, 3.3);
+      } else if (b.type == Branch::Type::kLateral) {
+        ++laterals;
+        EXPECT_GE(b.points.front().z(), params.first_lateral_min - 0.05);
+        EXPECT_GE(2 * b.radii.front(), params.lateral_diameter_min - 1e-9);
+        EXPECT_LE(2 * b.radii.front(), params.lateral_diameter_max + 1e-9);
+        EXPECT_GT(b.radii.front(), b.radii.back());  // tapered
+        double length = 0.0;
+        for (size_t k = 1; k < b.points.size(); ++k) length += (b.points[k] - b.points[k - 1]).norm();
+        EXPECT_GE(length, params.lateral_length_min);  // measured from the leader axis
+        EXPECT_LE(length, params.lateral_length_max + 0.04);
+      } else {
+        ++subs;
+        EXPECT_GE(b.parent_id, 0);
+      }
+    }
+    EXPECT_GT(laterals, 5 * 8);
+    EXPECT_GT(subs, 0);
+    EXPECT_EQ(o.wires.size(), 4u);
+    EXPECT_NEAR(o.wires.front().p0.z(), 0.6, 1e-9);
+    EXPECT_NEAR(o.wires.back().p0.z(), 3.0, 1e-9);
+    EXPECT_GE(o.posts.size(), 2u);
+    // One cut point per lateral, on the lateral, close to the trunk.
+    EXPECT_EQ(static_cast<int>(o.pruning_points.size()), laterals);
+    for (const PruningPointGt& p : o.pruning_points) {
+      const Branch& lateral = o.branches[p.branch_id];
+      ASSERT_EQ(lateral.id, p.branch_id);
+      EXPECT_EQ(lateral.type, Branch::Type::kLateral);
+      const Eigen::Vector3d base = lateral.points.front();  // on the leader axis
+      const double from_axis = (p.position - base).norm();
+      EXPECT_GT(from_axis, params.stub_length);
+      EXPECT_LT(from_axis, params.stub_length + 0.04);
+      EXPECT_NEAR(p.axis.norm(), 1.0, 1e-9);
+      EXPECT_GT(p.diameter, 0.003);
+      EXPECT_LT(p.diameter, params.lateral_diameter_max + 1e-9);
+    }
+  }
+}
+
+TEST(OrchardTest, RejectsBadParameters) {
+  OrchardParams params;
+  params.spacing_max = 0.5;  // < spacing_min
+  EXPECT_THROW(GenerateOrchard(params, 1), std::invalid_argument);
+  params = OrchardParams();
+  params.tube_sides = 2;
+  try {
+    ValidateOrchardParams(params);
+    FAIL() << "tube_sides = 2 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("tube_sides"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace pruning_sim

@@ -1,0 +1,158 @@
+// Simulator: default scene visibility, stepping, wind, occluder, configuration checks.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "pruning_sim/simulator.h"
+
+namespace pruning_sim {
+namespace {
+
+std::string Urdf() { return ReadFile(PRUNING_URDF_PATH); }
+
+TEST(SimulatorTest, DefaultStartPoseSeesSeveralPruningPoints) {
+  Simulator sim(SimConfig(), Urdf());
+  RenderOutput out;
+  std::vector<uint16_t> depth;
+  sim.Render(&out, &depth);
+  int good = 0;
+  const CameraIntrinsics& cam = sim.config().camera;
+  for (const PruningPointView& v : sim.ProjectPruningPoints()) {
+    if (!v.visible) continue;
+    const double r = std::hypot(v.u - cam.cx, v.v - cam.cy);
+    if (r >= 50 && r <= 350) ++good;
+    // The rendered depth near a visible point is the branch surface, in front of its axis.
+    const int i = static_cast<int>(std::lround(v.u)), j = static_cast<int>(std::lround(v.v));
+    const double d = out.depth[j * cam.width + i];
+    EXPECT_NEAR(d, v.depth, 0.5 * v.point.diameter + 0.02) << "point " << v.point.id;
+  }
+  EXPECT_GE(good, 3);
+  EXPECT_TRUE(sim.contacts().empty());
+}
+
+TEST(SimulatorTest, StepAdvancesTimeAndFollowsTheTarget) {
+  Simulator sim(SimConfig(), Urdf());
+  const uint64_t k = sim.frame();
+  EXPECT_EQ(k, 1u);
+  Eigen::VectorXd target = sim.config().start_q;
+  target[0] += 0.1;
+  sim.SetJointTarget(target);
+  for (int i = 0; i < 60; ++i) sim.Step();
+  EXPECT_EQ(sim.frame(), k + 60);
+  EXPECT_NEAR(sim.time(), (k + 60) / 30.0, 1e-12);
+  EXPECT_NEAR(sim.controller().position()[0], target[0], 1e-6);
+  // Reset: same seed, same world; time goes on.
+  const Eigen::Vector3d p0 = sim.orchard().pruning_points[3].position;
+  sim.Reset(sim.seed(), sim.config().start_q);
+  EXPECT_EQ(sim.orchard().pruning_points[3].position, p0);
+  EXPECT_EQ(sim.frame(), k + 60);
+}
+
+TEST(SimulatorTest, OccluderHidesPointsAndWindMovesThem) {
+  SimConfig config;
+  Simulator still(config, Urdf());
+  RenderOutput out;
+  still.Render(&out, nullptr);
+  int visible_still = 0;
+  for (const PruningPointView& v : still.ProjectPruningPoints()) visible_still += v.visible;
+
+  config.occluder.enabled = true;
+  config.occluder.sweep = 0.0;
+  config.occluder.diameter = 0.4;  // a thick branch right in front of the camera
+  config.occluder.tilt = 0.0;
+  config.occluder.x_center = 0.0;
+  config.occluder.y = 0.5;
+  Simulator occluded(config, Urdf());
+  occluded.Render(&out, nullptr);
+  int visible_occluded = 0;
+  for (const PruningPointView& v : occluded.ProjectPruningPoints()) visible_occluded += v.visible;
+  EXPECT_LT(visible_occluded, visible_still);
+
+  config = SimConfig();
+  config.wind.amplitude = 0.05;
+  config.wind.frequency = 1.0;
+  Simulator windy(config, Urdf());
+  windy.Render(&out, nullptr);
+  const std::vector<PruningPointView> a = windy.ProjectPruningPoints();
+  for (int i = 0; i < 7; ++i) windy.Step();  // about a quarter period
+  windy.Render(&out, nullptr);
+  const std::vector<PruningPointView> b = windy.ProjectPruningPoints();
+  double moved = 0;
+  for (size_t i = 0; i < a.size(); ++i) moved = std::max(moved, (a[i].position - b[i].position).norm());
+  EXPECT_GT(moved, 1e-5);
+  EXPECT_LT(moved, 0.05);
+}
+
+// Damped least-squares IK on pruner_tcp position, orientation held (test helper only).
+Eigen::VectorXd TcpIk(const ArmModel& arm, Eigen::VectorXd q, const Eigen::Vector3d& target) {
+  const Eigen::Matrix3d r_goal = arm.LinkPose("pruner_tcp", q).linear();
+  for (int it = 0; it < 500; ++it) {
+    const Eigen::Isometry3d t = arm.LinkPose("pruner_tcp", q);
+    Eigen::VectorXd e(6);
+    e.head<3>() = target - t.translation();
+    const Eigen::AngleAxisd aa(r_goal * t.linear().transpose());
+    e.tail<3>() = aa.angle() * aa.axis();
+    if (e.norm() < 1e-8) break;
+    Eigen::MatrixXd j(6, 6);
+    for (int k = 0; k < 6; ++k) {
+      Eigen::VectorXd dq = q;
+      dq[k] += 1e-6;
+      const Eigen::Isometry3d t2 = arm.LinkPose("pruner_tcp", dq);
+      j.block<3, 1>(0, k) = (t2.translation() - t.translation()) / 1e-6;
+      const Eigen::AngleAxisd d(t2.linear() * t.linear().transpose());
+      j.block<3, 1>(3, k) = d.angle() * d.axis() / 1e-6;
+    }
+    const Eigen::MatrixXd jjt = j * j.transpose() + 1e-4 * Eigen::MatrixXd::Identity(6, 6);
+    q += 0.5 * j.transpose() * jjt.ldlt().solve(e);
+  }
+  return q;
+}
+
+TEST(SimulatorTest, ShearDrivenIntoABranchReportsTheContact) {
+  Simulator sim(SimConfig(), Urdf());
+  RenderOutput out;
+  sim.Render(&out, nullptr);
+  // The visible pruning point nearest the image centre.
+  const CameraIntrinsics& cam = sim.config().camera;
+  const PruningPointView* best = nullptr;
+  const std::vector<PruningPointView> views = sim.ProjectPruningPoints();
+  for (const PruningPointView& v : views) {
+    if (v.visible && (!best || std::hypot(v.u - cam.cx, v.v - cam.cy) < std::hypot(best->u - cam.cx, best->v - cam.cy))) best = &v;
+  }
+  ASSERT_NE(best, nullptr);
+  // Put the shear's cutting point 2 cm beyond the branch axis (through the branch).
+  const Eigen::Vector3d goal = best->position + Eigen::Vector3d(0, 0.02, 0);
+  const Eigen::VectorXd q = TcpIk(sim.arm(), sim.controller().position(), goal);
+  ASSERT_LT((sim.arm().LinkPose("pruner_tcp", q).translation() - goal).norm(), 1e-4);
+  sim.SetJointTarget(q);
+  const std::string branch = "tree_" + std::to_string(best->point.tree_id) + "/branch_" +
+                             std::to_string(best->point.branch_id);
+  bool touched = false;
+  for (int k = 0; k < 300 && !touched; ++k) {
+    sim.Step();
+    for (const ContactInfo& c : sim.contacts()) {
+      if (c.robot_link == "shear_link" && c.world_object == branch) touched = true;
+    }
+  }
+  EXPECT_TRUE(touched) << "no shear_link contact with " << branch;
+}
+
+TEST(SimulatorTest, BadConfigurationNamesTheKey) {
+  SimConfig config;
+  config.velocity_scale = -1;
+  try {
+    ValidateSimConfig(config);
+    FAIL() << "negative velocity_scale accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("controller/velocity_scale"), std::string::npos) << e.what();
+  }
+  config = SimConfig();
+  config.renderer.egl_device = "glx";
+  EXPECT_THROW(ValidateSimConfig(config), std::invalid_argument);
+  config = SimConfig();
+  config.orchard.num_trees = 0;
+  EXPECT_THROW(Simulator(config, Urdf()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace pruning_sim
