@@ -1,5 +1,93 @@
 cmake_minimum_required(VERSION 3.16)
 project(pruning_visp_servo)
 
-find_package(catkin REQUIRED)
-catkin_package()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(catkin REQUIRED COMPONENTS
+  geometry_msgs kdl_parser pruning_msgs roscpp sensor_msgs std_msgs trajectory_msgs urdf)
+find_package(Eigen3 REQUIRED)
+find_package(orocos_kdl REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(VISP REQUIRED COMPONENTS visp_core visp_vs visp_visual_features visp_robot)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES ${PROJECT_NAME}_control ${PROJECT_NAME}_ik
+  CATKIN_DEPENDS geometry_msgs kdl_parser pruning_msgs roscpp sensor_msgs std_msgs
+    trajectory_msgs urdf
+  DEPENDS EIGEN3 VISP orocos_kdl urdfdom)
+
+include_directories(include)
+include_directories(SYSTEM ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR} ${orocos_kdl_INCLUDE_DIRS}
+  ${urdfdom_INCLUDE_DIRS} ${VISP_INCLUDE_DIRS})
+
+# ROS-free IK core: KDL chain from the URDF, the paper's iterative IK, the analytic UR IK.
+add_library(${PROJECT_NAME}_ik
+  src/arm_model.cpp
+  src/fast_ik_solver.cpp
+  src/paper_ik_solver.cpp
+  src/ur_analytic_ik.cpp)
+target_link_libraries(${PROJECT_NAME}_ik PUBLIC
+  ${kdl_parser_LIBRARIES} ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES})
+
+# ROS-free control core: laws (paper, ViSP IBVS), robust depth, run state machine, controller.
+add_library(${PROJECT_NAME}_control
+  src/control_law.cpp
+  src/robust_depth.cpp
+  src/servo_controller.cpp
+  src/servo_params.cpp
+  src/servo_state_machine.cpp)
+target_link_libraries(${PROJECT_NAME}_control PUBLIC ${PROJECT_NAME}_ik ${VISP_LIBRARIES})
+
+# The node: thin glue between ROS topics and the control core (its headers stay in src/:
+# include/ is ROS-free).
+add_executable(visp_servo_node
+  src/msg_conversion.cpp
+  src/servo_node.cpp
+  src/visp_servo_node.cpp)
+target_link_libraries(visp_servo_node ${PROJECT_NAME}_control ${catkin_LIBRARIES})
+add_dependencies(visp_servo_node ${catkin_EXPORTED_TARGETS})
+
+# IK benchmark (the trac_ik protocol); run through scripts/benchmark_ik.
+add_executable(${PROJECT_NAME}_benchmark_ik src/benchmark_ik.cpp)
+target_link_libraries(${PROJECT_NAME}_benchmark_ik ${PROJECT_NAME}_ik)
+
+install(TARGETS ${PROJECT_NAME}_control ${PROJECT_NAME}_ik
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(TARGETS ${PROJECT_NAME}_benchmark_ik visp_servo_node
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(PROGRAMS scripts/benchmark_ik DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  set(PRUNING_URDF_PATH
+    "${CMAKE_CURRENT_SOURCE_DIR}/../pruning_description/urdf/ur5e_pruning.urdf")
+  catkin_add_gtest(${PROJECT_NAME}_ik_test test/ik_test.cpp)
+  target_compile_definitions(${PROJECT_NAME}_ik_test PRIVATE
+    PRUNING_URDF_PATH="${PRUNING_URDF_PATH}")
+  target_link_libraries(${PROJECT_NAME}_ik_test ${PROJECT_NAME}_ik gtest_main)
+
+  catkin_add_gtest(${PROJECT_NAME}_control_test
+    test/control_law_test.cpp test/robust_depth_test.cpp test/servo_controller_test.cpp
+    test/servo_params_test.cpp)
+  target_compile_definitions(${PROJECT_NAME}_control_test PRIVATE
+    PRUNING_URDF_PATH="${PRUNING_URDF_PATH}")
+  target_link_libraries(${PROJECT_NAME}_control_test ${PROJECT_NAME}_control gtest_main)
+
+  catkin_add_gtest(${PROJECT_NAME}_msg_conversion_test
+    src/msg_conversion.cpp test/msg_conversion_test.cpp)
+  target_link_libraries(${PROJECT_NAME}_msg_conversion_test ${PROJECT_NAME}_control
+    ${catkin_LIBRARIES} gtest_main)
+  target_include_directories(${PROJECT_NAME}_msg_conversion_test PRIVATE src)
+  add_dependencies(${PROJECT_NAME}_msg_conversion_test ${catkin_EXPORTED_TARGETS})
+
+  add_rostest(test/visp_servo_node.test)
+endif()

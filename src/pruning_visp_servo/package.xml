@@ -7,4 +7,20 @@
   <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>
+  <depend>eigen</depend>
+  <depend>geometry_msgs</depend>
+  <depend>kdl_parser</depend>
+  <depend>orocos_kdl</depend>
+  <depend>pruning_msgs</depend>
+  <depend>roscpp</depend>
+  <depend>sensor_msgs</depend>
+  <depend>std_msgs</depend>
+  <depend>trajectory_msgs</depend>
+  <depend>urdf</depend>
+  <depend>urdfdom</depend>
+  <depend>visp</depend>
+  <exec_depend>pruning_description</exec_depend>
+  <test_depend>roslib</test_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>rospy</test_depend>
 </package>

@@ -1,0 +1,71 @@
+# visp_servo_node parameters (pruning_visp_servo). Loaded with <rosparam> into the node's
+# private namespace; every key is optional (absent = the default written here), unknown keys
+# and bad values make the node exit with a message naming the key.
+# Camera frame = camera_color_optical_frame: x right, y down, z forward.
+
+control_law: paper            # paper (SPEC 5.1, the paper's law) | ibvs (ViSP IBVS)
+control_period: 0.0333333333  # dt of one cycle = one camera frame [s] (D435 at 30 fps)
+stop_depth: 0.20              # robust target depth that ends the run (= pruner_tcp distance) [m]
+stop_depth_tolerance: 0.001   # the stop counts within this of stop_depth [m]
+align_before_approach: true   # centre the target before advancing (ALIGNING -> APPROACHING)
+align_threshold_px: 15.0      # pixel error that switches ALIGNING -> APPROACHING [px]
+realign_threshold_px: 60.0    # pixel error that switches back APPROACHING -> ALIGNING [px]
+reach_pixel_tolerance_px: 1.0 # ibvs: at stop_depth, REACHED once the error is below this [px]
+reach_settle_cycles: 30       # ibvs: ... or after this many cycles at stop_depth [cycles]
+reference_resync_distance: 0.01  # commanded-vs-measured camera pose gap that resets the
+                                 # integrated reference [m] (rotation: 10x, in rad)
+
+paper:                        # the paper's proportional law
+  gain_lateral: 4.0e-5        # K_x: optical-x (right) step per px of error e_u [m/px]
+  gain_vertical: 4.0e-5       # K_z: optical-y (down) step per px of error e_v [m/px]
+  forward_step: 0.002         # constant optical-z (forward) step per cycle while approaching [m]
+  max_lateral_step: 0.01      # clamp of the x and y steps per cycle [m]
+
+ibvs:                         # ViSP vpServo EYEINHAND_CAMERA, features (x, y) + log(Z/Z*)
+  gain_at_zero: 3.0           # adaptive gain lambda at |e| = 0 [1/s]
+  gain_at_infinity: 1.0       # adaptive gain lambda for large |e| [1/s]
+  gain_slope_at_zero: 30.0    # slope of lambda(|e|) at 0 [1/s per unit error]
+  max_linear_velocity: 0.1    # saturation of each of vx, vy, vz [m/s]
+  max_angular_velocity: 0.3   # saturation of each of wx, wy, wz [rad/s]
+  translation_only: true      # camera DoF (vx, vy, vz) only: orientation held like the paper
+  interaction: current        # interaction matrix: current | desired | mean
+
+depth:                        # robust depth at the tracked pixel
+  window_half_size: 3         # window of (2h+1)^2 pixels around the point [px]
+  min_z: 0.17                 # D435 min-Z at 640x480: nearer readings are not data [m]
+  max_z: 10.0                 # farther readings are not data [m]
+  min_valid_fraction: 0.3     # fewer valid pixels in the window = no depth [0..1]
+
+safety:                       # SPEC 9
+  min_confidence: 0.5         # tracker confidence below this = target not seen [0..1]
+  lost_after_frames: 3        # consecutive unseen frames before LOST (holds from the first) [frames]
+  lost_timeout: 3.0           # LOST for longer than this -> FAULT [s]
+  stale_timeout: 0.1          # tracked points / joint states older than this -> hold [s]
+  fault_timeout: 1.0          # stale (or no tracked points) for longer than this -> FAULT [s]
+  run_timeout: 60.0           # a run longer than this -> FAULT [s]
+  depth_memory: 0.5           # ibvs may reuse the last valid depth for this long [s]
+  depth_timeout: 2.0          # no valid depth at the target for this long -> FAULT [s]
+  max_ik_failures: 3          # consecutive IK failures (each a hold) before FAULT [cycles]
+  max_joint_step: 0.15        # largest joint change accepted per cycle [rad]
+
+ik:                           # per-cycle IK on the chain frames/base -> frames/camera
+  solver: paper               # paper (SPEC 5 iterative DLS) | fast (closed-form UR + Newton)
+  jacobian: finite_difference # paper solver: finite_difference (the paper) | analytic (KDL)
+  max_iterations: 1000        # paper solver iteration budget
+  position_tolerance: 1.0e-4  # paper solver convergence, position [m]
+  rotation_tolerance: 1.0e-3  # paper solver convergence, rotation [rad]
+  damping: 1.0e-4             # lambda of J^T (J J^T + lambda I)^-1
+  max_joint_step: 0.1         # per-iteration joint step clamp [rad]
+  max_wrist_step: 0.05        # per-iteration clamp of the wrist joints ("small wrist moves") [rad]
+  timeout: 0.02               # wall-clock budget of one solve (< control_period) [s]
+
+frames:
+  base: base_link                      # IK chain root (URDF link)
+  camera: camera_color_optical_frame   # IK chain tip = the camera the laws move (URDF link)
+
+input:
+  depth_buffer_size: 10       # aligned depth frames kept to pair with tracked points by stamp
+  depth_stamp_tolerance: 0.005  # largest stamp gap accepted for that pairing [s]
+  depth_unit: 0.001           # metres per 16UC1 count (realsense2_camera: millimetres)
+  depth_wait: 0.05            # tracked points wait this long (wall clock) for their depth
+                              # frame if it comes after them; then they run without it [s]

@@ -1,0 +1,24 @@
+<?xml version="1.0"?>
+<!-- The visual servo node (pruning_visp_servo). Needs robot_description, /joint_states,
+     the aligned depth + camera_info and /tracker/points. -->
+<launch>
+  <arg name="config" default="$(find pruning_visp_servo)/config/visp_servo.yaml"
+       doc="YAML with every parameter of the node"/>
+  <arg name="control_law" default="paper" doc="paper | ibvs (overrides the YAML)"/>
+  <arg name="load_description" default="false"
+       doc="load pruning_description's URDF into robot_description"/>
+  <arg name="use_sim_time" default="false" doc="follow /clock (the simulator)"/>
+  <arg name="debug" default="false" doc="run the node in gdb"/>
+  <arg unless="$(arg debug)" name="launch_prefix" value=""/>
+  <arg if="$(arg debug)" name="launch_prefix" value="gdb -ex run --args"/>
+
+  <param name="use_sim_time" value="$(arg use_sim_time)"/>
+  <param if="$(arg load_description)" name="robot_description"
+         textfile="$(find pruning_description)/urdf/ur5e_pruning.urdf"/>
+
+  <node pkg="pruning_visp_servo" type="visp_servo_node" name="visp_servo" output="screen"
+        launch-prefix="$(arg launch_prefix)">
+    <rosparam command="load" file="$(arg config)"/>
+    <param name="control_law" value="$(arg control_law)"/>
+  </node>
+</launch>

@@ -1,0 +1,145 @@
+#include "pruning_visp_servo/control_law.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <visp3/core/vpCameraParameters.h>
+#include <visp3/core/vpExponentialMap.h>
+#include <visp3/core/vpImagePoint.h>
+#include <visp3/robot/vpRobot.h>
+#include <visp3/visual_features/vpFeatureBuilder.h>
+#include <visp3/visual_features/vpFeatureDepth.h>
+#include <visp3/visual_features/vpFeaturePoint.h>
+#include <visp3/vs/vpAdaptiveGain.h>
+#include <visp3/vs/vpServo.h>
+
+namespace pruning_visp_servo {
+
+std::string ToString(ControlLawType law) {
+  return law == ControlLawType::kPaper ? "paper" : "ibvs";
+}
+
+bool ParseControlLaw(const std::string& name, ControlLawType* law) {
+  if (name == "paper") {
+    *law = ControlLawType::kPaper;
+  } else if (name == "ibvs") {
+    *law = ControlLawType::kIbvs;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+bool ParseInteractionMatrixType(const std::string& name, InteractionMatrixType* type) {
+  if (name == "current") {
+    *type = InteractionMatrixType::kCurrent;
+  } else if (name == "desired") {
+    *type = InteractionMatrixType::kDesired;
+  } else if (name == "mean") {
+    *type = InteractionMatrixType::kMean;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+Eigen::Isometry3d IntegrateTwist(const Vector6d& twist, double dt) {
+  vpColVector v(6);
+  for (int i = 0; i < 6; ++i) v[i] = twist[i];
+  const vpHomogeneousMatrix cMcnext = vpExponentialMap::direct(v, dt);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    pose.translation()[r] = cMcnext[r][3];
+    for (int c = 0; c < 3; ++c) pose.linear()(r, c) = cMcnext[r][c];
+  }
+  return pose;
+}
+
+CameraStep PaperLaw::Compute(double error_u, double error_v, double forward_step,
+                             double dt) const {
+  const double limit = params_.max_lateral_step;
+  // Optical x (right): a target right of the centre (e_u < 0) moves the camera right (+x).
+  const double step_x = std::clamp(-params_.gain_lateral * error_u, -limit, limit);
+  // Optical y (down): a target below the centre (e_v < 0) moves the camera down (+y).
+  const double step_y = std::clamp(-params_.gain_vertical * error_v, -limit, limit);
+  // Optical z (forward): toward the target, never backward.
+  const double step_z = std::clamp(forward_step, 0.0, params_.forward_step);
+  CameraStep step;
+  step.cMcnext.translation() << step_x, step_y, step_z;  // orientation held: R = I
+  if (dt > 0.0) step.twist.head<3>() = step.cMcnext.translation() / dt;
+  return step;
+}
+
+struct IbvsLaw::Task {
+  vpServo servo;
+  vpFeaturePoint point;
+  vpFeaturePoint point_desired;
+  vpFeatureDepth depth;
+  vpFeatureDepth depth_desired;
+  vpCameraParameters camera;
+};
+
+IbvsLaw::IbvsLaw(const IbvsParams& params, const CameraIntrinsics& intrinsics,
+                 double desired_depth)
+    : task_(new Task()), params_(params), intrinsics_(intrinsics), desired_depth_(desired_depth) {
+  if (!intrinsics.Valid()) throw std::invalid_argument("IbvsLaw: invalid camera intrinsics");
+  if (!(desired_depth > 0.0)) throw std::invalid_argument("IbvsLaw: desired depth must be > 0");
+  task_->camera.initPersProjWithoutDistortion(intrinsics.fx, intrinsics.fy, intrinsics.cx,
+                                              intrinsics.cy);
+  task_->point_desired.buildFrom(0.0, 0.0, desired_depth);
+  task_->point.buildFrom(0.0, 0.0, desired_depth);
+  task_->depth.buildFrom(0.0, 0.0, desired_depth, 0.0);
+  task_->depth_desired.buildFrom(0.0, 0.0, desired_depth, 0.0);
+  vpServo& servo = task_->servo;
+  servo.setServo(vpServo::EYEINHAND_CAMERA);
+  switch (params_.interaction) {
+    case InteractionMatrixType::kCurrent: servo.setInteractionMatrixType(vpServo::CURRENT); break;
+    case InteractionMatrixType::kDesired: servo.setInteractionMatrixType(vpServo::DESIRED); break;
+    case InteractionMatrixType::kMean: servo.setInteractionMatrixType(vpServo::MEAN); break;
+  }
+  servo.setLambda(vpAdaptiveGain(params_.gain_at_zero, params_.gain_at_infinity,
+                                 params_.gain_slope_at_zero));
+  servo.addFeature(task_->point, task_->point_desired);
+  servo.addFeature(task_->depth, task_->depth_desired);
+  if (params_.translation_only) {
+    vpColVector dof(6, 0.0);
+    dof[0] = dof[1] = dof[2] = 1.0;
+    servo.setCameraDoF(dof);
+  }
+}
+
+IbvsLaw::~IbvsLaw() { task_->servo.kill(); }
+
+CameraStep IbvsLaw::Compute(double u, double v, double depth, bool advance, double dt) {
+  if (!(depth > 0.0) || !std::isfinite(u) || !std::isfinite(v) || !(dt > 0.0)) {
+    throw std::invalid_argument("IbvsLaw::Compute: needs finite u, v and depth, dt > 0");
+  }
+  // Pixel -> normalised coordinates (vpImagePoint takes row, column).
+  vpFeatureBuilder::create(task_->point, task_->camera, vpImagePoint(v, u));
+  task_->point.set_Z(depth);
+  const double x = task_->point.get_x(), y = task_->point.get_y();
+  task_->depth.buildFrom(x, y, depth, std::log(depth / desired_depth_));
+  const vpColVector v_c = task_->servo.computeControlLaw();
+  const vpColVector error = task_->servo.getError();
+  for (int i = 0; i < 3; ++i) last_error_[i] = error[i];
+
+  vpColVector v_max(6);
+  for (int i = 0; i < 3; ++i) {
+    v_max[i] = params_.max_linear_velocity;
+    v_max[i + 3] = params_.max_angular_velocity;
+  }
+  const vpColVector v_sat = vpRobot::saturateVelocities(v_c, v_max);
+  CameraStep step;
+  for (int i = 0; i < 6; ++i) step.twist[i] = v_sat[i];
+  if (!advance) {
+    step.twist[2] = 0.0;
+  } else {
+    // Never bring the target closer than Z*: the optical-z travel is at most Z - Z*.
+    step.twist[2] = std::min(step.twist[2], std::max(0.0, depth - desired_depth_) / dt);
+  }
+  step.cMcnext = IntegrateTwist(step.twist, dt);
+  return step;
+}
+
+}  // namespace pruning_visp_servo

@@ -1,0 +1,139 @@
+#include "pruning_visp_servo/paper_ik_solver.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+
+namespace pruning_visp_servo {
+
+std::string ToString(IkStatus status) {
+  switch (status) {
+    case IkStatus::kConverged: return "converged";
+    case IkStatus::kMaxIterations: return "max_iterations";
+    case IkStatus::kTimeout: return "timeout";
+    case IkStatus::kNoSolution: return "no_solution";
+    case IkStatus::kInvalidInput: return "invalid_input";
+  }
+  return "unknown";
+}
+
+PaperIkSolver::PaperIkSolver(std::shared_ptr<const ArmModel> arm, const PaperIkOptions& options)
+    : arm_(std::move(arm)),
+      options_(options),
+      fk_solver_(arm_->chain()),
+      jac_solver_(arm_->chain()),
+      joints_(kNumJoints),
+      jacobian_(kNumJoints) {
+  if (!(options_.damping >= 0.0) || !(options_.alpha_min > 0.0) ||
+      !(options_.alpha_max >= options_.alpha_min) || !(options_.alpha_gain > 0.0) ||
+      !(options_.max_joint_step > 0.0) || !(options_.max_wrist_step > 0.0) ||
+      !(options_.position_tolerance > 0.0) || !(options_.rotation_tolerance > 0.0) ||
+      options_.max_iterations < 1 || !(options_.finite_difference_step > 0.0) ||
+      !(options_.singular_step_scale > 0.0 && options_.singular_step_scale <= 1.0)) {
+    throw std::invalid_argument("PaperIkSolver: invalid options");
+  }
+}
+
+Eigen::Isometry3d PaperIkSolver::Fk(const Vector6d& q) {
+  joints_.data = q;
+  KDL::Frame frame;
+  fk_solver_.JntToCart(joints_, frame);
+  return ToEigen(frame);
+}
+
+Matrix6d PaperIkSolver::FiniteDifferenceJacobian(const Vector6d& q) {
+  // Column i: the pose change for a small move of joint i, in the same coordinates as the
+  // pose error (translation of the tip and rotation vector, both in the root frame).
+  const Eigen::Isometry3d rootMtip = Fk(q);
+  const double h = options_.finite_difference_step;
+  Matrix6d jacobian;
+  for (int i = 0; i < kNumJoints; ++i) {
+    Vector6d q_plus = q;
+    q_plus[i] += h;
+    jacobian.col(i) = PoseError(Fk(q_plus), rootMtip) / h;
+  }
+  return jacobian;
+}
+
+Matrix6d PaperIkSolver::AnalyticJacobian(const Vector6d& q) {
+  joints_.data = q;
+  jac_solver_.JntToJac(joints_, jacobian_);
+  return jacobian_.data;
+}
+
+IkResult PaperIkSolver::Solve(const Eigen::Isometry3d& rootMtarget, const Vector6d& seed) {
+  IkResult result;
+  result.q = seed;
+  if (!seed.allFinite() || !rootMtarget.matrix().allFinite()) {
+    result.status = IkStatus::kInvalidInput;
+    return result;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  Vector6d q = arm_->ClampToLimits(seed);
+  const Vector6d& lower = arm_->lower_limits();
+  const Vector6d& upper = arm_->upper_limits();
+  const std::vector<bool>& is_wrist = arm_->is_wrist();
+  Eigen::Isometry3d rootMtip = Fk(q);
+  Vector6d error = PoseError(rootMtarget, rootMtip);
+  int iteration = 0;
+  result.status = IkStatus::kMaxIterations;
+  while (true) {
+    const double position_error = error.head<3>().norm();
+    const double rotation_error = error.tail<3>().norm();
+    if (position_error < options_.position_tolerance &&
+        rotation_error < options_.rotation_tolerance) {
+      result.status = IkStatus::kConverged;
+      break;
+    }
+    if (iteration >= options_.max_iterations) break;
+    if (options_.timeout_s > 0.0 && (iteration & 7) == 0 && iteration > 0) {
+      const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start;
+      if (elapsed.count() > options_.timeout_s) {
+        result.status = IkStatus::kTimeout;
+        break;
+      }
+    }
+    ++iteration;
+
+    Matrix6d jacobian;
+    if (options_.jacobian == JacobianType::kAnalytic) {
+      jacobian = AnalyticJacobian(q);
+    } else {
+      const double h = options_.finite_difference_step;
+      for (int i = 0; i < kNumJoints; ++i) {
+        Vector6d q_plus = q;
+        q_plus[i] += h;
+        jacobian.col(i) = PoseError(Fk(q_plus), rootMtip) / h;
+      }
+    }
+    const Matrix6d jjt = jacobian * jacobian.transpose();
+    const Matrix6d damped = jjt + options_.damping * Matrix6d::Identity();
+    const Vector6d dq = jacobian.transpose() * damped.ldlt().solve(error);
+
+    double alpha = std::clamp(options_.alpha_gain * (1.0 + error.norm()), options_.alpha_min,
+                              options_.alpha_max);
+    if (jjt.determinant() < options_.singular_det) alpha *= options_.singular_step_scale;
+    Vector6d step = alpha * dq;
+    double scale = 1.0;
+    for (int i = 0; i < kNumJoints; ++i) {
+      const double limit = is_wrist[i] ? std::min(options_.max_wrist_step, options_.max_joint_step)
+                                       : options_.max_joint_step;
+      const double magnitude = std::abs(step[i]);
+      if (magnitude > limit) scale = std::min(scale, limit / magnitude);
+    }
+    step *= scale;
+    q = (q + step).cwiseMax(lower).cwiseMin(upper);
+    rootMtip = Fk(q);
+    error = PoseError(rootMtarget, rootMtip);
+  }
+  result.q = q;
+  result.iterations = iteration;
+  result.position_residual = error.head<3>().norm();
+  result.rotation_residual = error.tail<3>().norm();
+  return result;
+}
+
+}  // namespace pruning_visp_servo

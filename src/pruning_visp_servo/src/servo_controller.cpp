@@ -1,0 +1,202 @@
+#include "pruning_visp_servo/servo_controller.h"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace pruning_visp_servo {
+namespace {
+
+std::string Format(const char* format, double a, double b = 0.0) {
+  char buffer[160];
+  std::snprintf(buffer, sizeof(buffer), format, a, b);
+  return buffer;
+}
+
+PaperIkOptions IkOptions(const ServoParams& params) {
+  PaperIkOptions options = params.paper_ik;
+  options.timeout_s = params.ik_timeout;
+  return options;
+}
+
+}  // namespace
+
+ServoController::ServoController(std::shared_ptr<const ArmModel> arm, const ServoParams& params)
+    : arm_(std::move(arm)),
+      params_(params),
+      state_machine_(params),
+      paper_ik_(arm_, IkOptions(params)),
+      paper_law_(params.paper),
+      law_(params.control_law) {
+  const std::vector<std::string> errors = ValidateServoParams(params_);
+  if (!errors.empty()) throw std::invalid_argument("ServoController: " + errors.front());
+  if (arm_->root_link() != params_.base_frame || arm_->tip_link() != params_.camera_frame) {
+    throw std::invalid_argument("ServoController: the arm model must be the chain " +
+                                params_.base_frame + " -> " + params_.camera_frame);
+  }
+  if (params_.ik_solver == IkSolverType::kFast) {
+    FastIkOptions options;
+    options.timeout_s = params_.ik_timeout;
+    fast_ik_ = std::make_unique<FastIkSolver>(arm_, options);  // throws if not a UR chain
+  }
+}
+
+bool ServoController::Start(uint32_t target_id, std::optional<ControlLawType> law,
+                            const std::optional<CameraIntrinsics>& intrinsics, double now,
+                            std::string* message) {
+  if (!intrinsics || !intrinsics->Valid()) {
+    *message = "no valid camera_info received yet: cannot start";
+    return false;
+  }
+  intrinsics_ = *intrinsics;
+  law_ = law ? *law : params_.control_law;
+  target_id_ = target_id;
+  ibvs_law_.reset();
+  if (law_ == ControlLawType::kIbvs) {
+    ibvs_law_ = std::make_unique<IbvsLaw>(params_.ibvs, intrinsics_, params_.stop_depth);
+  }
+  held_rotation_.reset();
+  reference_.reset();
+  state_machine_.Start(now, law_);
+  *message = "run started on target " + std::to_string(target_id) + " with law " +
+             ToString(law_);
+  return true;
+}
+
+bool ServoController::SolveIk(const Eigen::Isometry3d& baseMcamera, const Vector6d& q,
+                              Vector6d* q_command, int* iterations, std::string* reason) {
+  const IkResult result = params_.ik_solver == IkSolverType::kFast
+                              ? fast_ik_->Solve(baseMcamera, q)
+                              : paper_ik_.Solve(baseMcamera, q);
+  *iterations = result.iterations;
+  if (!result.ok()) {
+    *reason = "IK " + ToString(result.status) + " after " + std::to_string(result.iterations) +
+              " iterations" +
+              Format(", residual %.2g m / %.2g rad", result.position_residual,
+                     result.rotation_residual);
+    return false;
+  }
+  const double jump = (result.q - q).cwiseAbs().maxCoeff();
+  if (jump > params_.max_joint_step) {
+    *reason = Format("IK solution jumps %.3f rad > safety/max_joint_step %.3f rad", jump,
+                     params_.max_joint_step);
+    return false;
+  }
+  *q_command = result.q;
+  return true;
+}
+
+CycleOutput ServoController::Step(const CycleInput& input) {
+  CycleOutput out;
+  out.have_command = input.have_joints && input.q.allFinite();
+  out.q_command = input.q;
+  out.phase = state_machine_.phase();
+  out.reason = state_machine_.reason();
+  out.cycles = state_machine_.cycles();
+  if (!state_machine_.running()) return out;
+
+  CycleObservation o;
+  o.now = input.now;
+  // Stale or unusable inputs: hold (SPEC 9).
+  if (!out.have_command) {
+    o.inputs_stale = true;
+    o.stale_reason = "no joint states";
+  } else if (input.now - input.stamp > params_.stale_timeout) {
+    o.inputs_stale = true;
+    o.stale_reason = Format("tracked points are %.3f s old", input.now - input.stamp);
+  } else if (std::abs(input.stamp - input.joints_stamp) > params_.stale_timeout) {
+    o.inputs_stale = true;
+    o.stale_reason =
+        Format("joint states are %.3f s away from the image", input.stamp - input.joints_stamp);
+  } else if (input.target && !input.target->fresh) {
+    o.inputs_stale = true;
+    o.stale_reason = "the tracker repeated its last estimate (not fresh)";
+  }
+  // Is the target seen?
+  const TargetObservation* target = input.target ? &*input.target : nullptr;
+  if (!target) {
+    o.unseen_reason = "target id " + std::to_string(target_id_) + " not in the tracked points";
+  } else if (!target->visible) {
+    o.unseen_reason = "the tracker reports the target invisible";
+  } else if (!(target->confidence >= params_.min_confidence)) {
+    o.unseen_reason = Format("tracker confidence %.2f < safety/min_confidence %.2f",
+                             target->confidence, params_.min_confidence);
+  } else if (!std::isfinite(target->u) || !std::isfinite(target->v) || target->u < 0.0 ||
+             target->v < 0.0 || target->u >= intrinsics_.width ||
+             target->v >= intrinsics_.height) {
+    o.unseen_reason = "tracked pixel is NaN or outside the image";
+  } else {
+    o.target_seen = true;
+    out.error_u = intrinsics_.cx - target->u;
+    out.error_v = intrinsics_.cy - target->v;
+    out.pixel_error = std::hypot(out.error_u, out.error_v);
+    o.pixel_error = out.pixel_error;
+    if (input.depth) {
+      const DepthEstimate estimate = RobustDepthAt(*input.depth, target->u, target->v,
+                                                   params_.depth);
+      o.depth_valid = estimate.valid;
+      o.depth = estimate.depth;
+      o.depth_mostly_empty = estimate.mostly_empty;
+      if (estimate.valid) out.depth = estimate.depth;
+    }
+  }
+  const Verdict verdict = state_machine_.Update(o);
+  out.phase = verdict.phase;
+  out.reason = verdict.reason;
+  out.cycles = state_machine_.cycles();
+  if (!verdict.may_move) return out;
+
+  const double dt = params_.control_period;
+  const Eigen::Isometry3d measured = arm_->Fk(input.q);
+  if (!held_rotation_) held_rotation_ = measured.linear();
+  if (reference_) {
+    const Vector6d drift = PoseError(*reference_, measured);
+    if (drift.head<3>().norm() > params_.reference_resync_distance ||
+        drift.tail<3>().norm() > 10.0 * params_.reference_resync_distance) {
+      reference_.reset();
+    }
+  }
+  if (!reference_) reference_ = measured;
+  const Eigen::Isometry3d& baseMcamera = *reference_;
+  CameraStep step;
+  bool hold_orientation = true;
+  if (law_ == ControlLawType::kPaper) {
+    double forward = 0.0;
+    if (verdict.advance && o.depth_valid) {
+      forward = std::min(params_.paper.forward_step, std::max(0.0, o.depth - params_.stop_depth));
+    }
+    step = paper_law_.Compute(out.error_u, out.error_v, forward, dt);
+  } else {
+    double depth = o.depth;
+    if (!o.depth_valid) {
+      const double last = state_machine_.last_valid_depth();
+      const double age = input.now - state_machine_.last_valid_depth_time();
+      if (last > 0.0 && age <= params_.depth_memory) {
+        depth = last;
+      } else {
+        out.reason = "ibvs: no valid depth at the target yet (holding)";
+        return out;
+      }
+    }
+    step = ibvs_law_->Compute(target->u, target->v, depth, verdict.advance, dt);
+    hold_orientation = params_.ibvs.translation_only;
+  }
+  Eigen::Isometry3d baseMcamera_next = baseMcamera * step.cMcnext;
+  if (hold_orientation) baseMcamera_next.linear() = *held_rotation_;
+  Vector6d q_command;
+  std::string ik_reason;
+  if (!SolveIk(baseMcamera_next, input.q, &q_command, &out.ik_iterations, &ik_reason)) {
+    state_machine_.ReportIkFailure(input.now, ik_reason);
+    out.phase = state_machine_.phase();
+    out.reason = state_machine_.reason();
+    return out;
+  }
+  state_machine_.ReportIkSuccess();
+  reference_ = baseMcamera_next;
+  out.q_command = q_command;
+  out.moved = true;
+  out.twist = step.twist;
+  return out;
+}
+
+}  // namespace pruning_visp_servo

@@ -1,0 +1,315 @@
+#include "servo_node.h"
+
+#include <cmath>
+#include <set>
+
+#include <trajectory_msgs/JointTrajectory.h>
+
+#include "msg_conversion.h"
+
+namespace pruning_visp_servo {
+namespace {
+
+constexpr char kLogger[] = "visp_servo";
+constexpr char kConfigFile[] = "visp_servo.yaml";
+
+// Reads typed ~parameters, remembering every key it knows.
+class ParamReader {
+ public:
+  ParamReader(const ros::NodeHandle& nh, std::vector<std::string>* errors)
+      : nh_(nh), errors_(errors) {}
+
+  template <typename T>
+  void Get(const std::string& key, T* value) {
+    known_.insert(key);
+    if (!nh_.hasParam(key)) return;
+    T read;
+    if (!nh_.getParam(key, read)) {
+      errors_->push_back(Name(key) + ": wrong type");
+      return;
+    }
+    *value = read;
+  }
+
+  template <typename T>
+  void GetEnum(const std::string& key, bool (*parse)(const std::string&, T*),
+               const std::string& allowed, T* value) {
+    std::string text;
+    known_.insert(key);
+    if (!nh_.hasParam(key)) return;
+    if (!nh_.getParam(key, text) || !parse(text, value)) {
+      errors_->push_back(Name(key) + ": must be one of " + allowed + ", got '" + text + "'");
+    }
+  }
+
+  void CheckUnknownKeys() {
+    std::vector<std::string> names;
+    if (!ros::param::getParamNames(names)) return;
+    const std::string prefix = nh_.getNamespace() + "/";
+    for (const std::string& name : names) {
+      if (name.compare(0, prefix.size(), prefix) != 0) continue;
+      const std::string key = name.substr(prefix.size());
+      if (known_.count(key) == 0) errors_->push_back(Name(key) + ": unknown parameter");
+    }
+  }
+
+  static std::string Name(const std::string& key) {
+    return "~" + key + " (" + kConfigFile + ")";
+  }
+
+ private:
+  const ros::NodeHandle& nh_;
+  std::vector<std::string>* errors_;
+  std::set<std::string> known_;
+};
+
+}  // namespace
+
+bool LoadServoParams(const ros::NodeHandle& private_nh, ServoParams* p,
+                     std::vector<std::string>* errors) {
+  const size_t errors_before = errors->size();
+  ParamReader r(private_nh, errors);
+  r.GetEnum("control_law", &ParseControlLaw, "paper | ibvs", &p->control_law);
+  r.Get("control_period", &p->control_period);
+  r.Get("stop_depth", &p->stop_depth);
+  r.Get("stop_depth_tolerance", &p->stop_depth_tolerance);
+  r.Get("align_before_approach", &p->align_before_approach);
+  r.Get("align_threshold_px", &p->align_threshold_px);
+  r.Get("realign_threshold_px", &p->realign_threshold_px);
+  r.Get("reach_pixel_tolerance_px", &p->reach_pixel_tolerance_px);
+  r.Get("reach_settle_cycles", &p->reach_settle_cycles);
+  r.Get("reference_resync_distance", &p->reference_resync_distance);
+  r.Get("paper/gain_lateral", &p->paper.gain_lateral);
+  r.Get("paper/gain_vertical", &p->paper.gain_vertical);
+  r.Get("paper/forward_step", &p->paper.forward_step);
+  r.Get("paper/max_lateral_step", &p->paper.max_lateral_step);
+  r.Get("ibvs/gain_at_zero", &p->ibvs.gain_at_zero);
+  r.Get("ibvs/gain_at_infinity", &p->ibvs.gain_at_infinity);
+  r.Get("ibvs/gain_slope_at_zero", &p->ibvs.gain_slope_at_zero);
+  r.Get("ibvs/max_linear_velocity", &p->ibvs.max_linear_velocity);
+  r.Get("ibvs/max_angular_velocity", &p->ibvs.max_angular_velocity);
+  r.Get("ibvs/translation_only", &p->ibvs.translation_only);
+  r.GetEnum("ibvs/interaction", &ParseInteractionMatrixType, "current | desired | mean",
+            &p->ibvs.interaction);
+  r.Get("depth/window_half_size", &p->depth.window_half_size);
+  r.Get("depth/min_z", &p->depth.min_z);
+  r.Get("depth/max_z", &p->depth.max_z);
+  r.Get("depth/min_valid_fraction", &p->depth.min_valid_fraction);
+  r.Get("safety/min_confidence", &p->min_confidence);
+  r.Get("safety/lost_after_frames", &p->lost_after_frames);
+  r.Get("safety/lost_timeout", &p->lost_timeout);
+  r.Get("safety/stale_timeout", &p->stale_timeout);
+  r.Get("safety/fault_timeout", &p->fault_timeout);
+  r.Get("safety/run_timeout", &p->run_timeout);
+  r.Get("safety/depth_memory", &p->depth_memory);
+  r.Get("safety/depth_timeout", &p->depth_timeout);
+  r.Get("safety/max_ik_failures", &p->max_ik_failures);
+  r.Get("safety/max_joint_step", &p->max_joint_step);
+  r.GetEnum("ik/solver", &ParseIkSolver, "paper | fast", &p->ik_solver);
+  r.GetEnum("ik/jacobian", &ParseJacobianType, "finite_difference | analytic",
+            &p->paper_ik.jacobian);
+  r.Get("ik/max_iterations", &p->paper_ik.max_iterations);
+  r.Get("ik/position_tolerance", &p->paper_ik.position_tolerance);
+  r.Get("ik/rotation_tolerance", &p->paper_ik.rotation_tolerance);
+  r.Get("ik/damping", &p->paper_ik.damping);
+  r.Get("ik/max_joint_step", &p->paper_ik.max_joint_step);
+  r.Get("ik/max_wrist_step", &p->paper_ik.max_wrist_step);
+  r.Get("ik/timeout", &p->ik_timeout);
+  r.Get("frames/base", &p->base_frame);
+  r.Get("frames/camera", &p->camera_frame);
+  r.Get("input/depth_buffer_size", &p->depth_buffer_size);
+  r.Get("input/depth_stamp_tolerance", &p->depth_stamp_tolerance);
+  r.Get("input/depth_unit", &p->depth_unit);
+  r.Get("input/depth_wait", &p->depth_wait);
+  r.CheckUnknownKeys();
+  for (const std::string& error : ValidateServoParams(*p)) {
+    const size_t colon = error.find(": ");
+    errors->push_back(ParamReader::Name(error.substr(0, colon)) + error.substr(colon));
+  }
+  return errors->size() == errors_before;
+}
+
+ServoNode::ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmModel> arm,
+                     const ServoParams& params)
+    : nh_(nh), arm_(arm), controller_(arm, params) {
+  command_pub_ = nh_.advertise<trajectory_msgs::JointTrajectory>(
+      "scaled_pos_joint_traj_controller/command", 10);
+  state_pub_ = nh_.advertise<pruning_msgs::ServoState>("servo/state", 10);
+  info_sub_ = nh_.subscribe("camera/color/camera_info", 1, &ServoNode::OnCameraInfo, this);
+  depth_sub_ = nh_.subscribe("camera/aligned_depth_to_color/image_raw", 5, &ServoNode::OnDepth,
+                             this);
+  joints_sub_ = nh_.subscribe("joint_states", 10, &ServoNode::OnJointStates, this);
+  points_sub_ = nh_.subscribe("tracker/points", 10, &ServoNode::OnTrackedPoints, this);
+  start_srv_ = nh_.advertiseService("servo/start", &ServoNode::OnStart, this);
+  abort_srv_ = nh_.advertiseService("servo/abort", &ServoNode::OnAbort, this);
+  watchdog_ = nh_.createTimer(ros::Duration(0.1), &ServoNode::OnWatchdog, this);
+  depth_wait_timer_ = nh_.createWallTimer(ros::WallDuration(std::max(params.depth_wait, 1e-3)),
+                                          &ServoNode::OnDepthWaitTimeout, this,
+                                          /*oneshot=*/true, /*autostart=*/false);
+  ROS_INFO_NAMED(kLogger, "visp_servo: chain %s -> %s, law %s, IK %s, stop at %.3f m",
+                 params.base_frame.c_str(), params.camera_frame.c_str(),
+                 ToString(params.control_law).c_str(),
+                 params.ik_solver == IkSolverType::kFast ? "fast" : "paper", params.stop_depth);
+}
+
+const DepthImage* ServoNode::DepthFor(const ros::Time& stamp) const {
+  const double t = stamp.toSec();
+  const DepthImage* best = nullptr;
+  double best_gap = controller_.params().depth_stamp_tolerance;
+  for (const DepthImage& image : depth_buffer_) {
+    const double gap = std::abs(image.stamp - t);
+    if (gap <= best_gap) {
+      best_gap = gap;
+      best = &image;
+    }
+  }
+  return best;
+}
+
+void ServoNode::OnTrackedPoints(const pruning_msgs::TrackedPoints::ConstPtr& msg) {
+  const bool was_waiting = !pending_.empty();
+  pending_.push_back(msg);
+  ProcessPending(false);
+  if (!pending_.empty() && !was_waiting) {  // the oldest waiting message starts the clock
+    depth_wait_timer_.stop();
+    depth_wait_timer_.setPeriod(ros::WallDuration(controller_.params().depth_wait));
+    depth_wait_timer_.start();
+  }
+}
+
+void ServoNode::ProcessPending(bool force) {
+  const double wait = controller_.params().depth_wait;
+  while (!pending_.empty()) {
+    const pruning_msgs::TrackedPoints::ConstPtr msg = pending_.front();
+    // Newer depth frames than the points mean theirs will not come.
+    const double stamp = msg->header.stamp.toSec();
+    const bool depth_passed =
+        !depth_buffer_.empty() &&
+        depth_buffer_.back().stamp > stamp + controller_.params().depth_stamp_tolerance;
+    if (!force && wait > 0.0 && !DepthFor(msg->header.stamp) && !depth_passed) break;
+    pending_.pop_front();
+    RunCycle(*msg);
+  }
+  if (pending_.empty()) depth_wait_timer_.stop();
+}
+
+void ServoNode::OnDepthWaitTimeout(const ros::WallTimerEvent& /*event*/) {
+  if (!pending_.empty()) {
+    ROS_WARN_THROTTLE_NAMED(2.0, kLogger,
+                            "visp_servo: no depth frame with the tracked points' stamp within "
+                            "input/depth_wait: running the cycle without depth");
+  }
+  ProcessPending(true);
+}
+
+void ServoNode::RunCycle(const pruning_msgs::TrackedPoints& msg) {
+  CycleInput input;
+  input.stamp = msg.header.stamp.toSec();
+  input.now = ros::Time::now().toSec();
+  if (controller_.running()) input.target = FindTarget(msg, controller_.target_id());
+  input.have_joints = have_joints_;
+  input.q = q_;
+  input.joints_stamp = joints_stamp_.toSec();
+  input.depth = DepthFor(msg.header.stamp);
+  const Phase before = controller_.phase();
+  const CycleOutput output = controller_.Step(input);
+  std::optional<Vector6d> command;
+  if (output.have_command) command = output.q_command;
+  command_pub_.publish(ToJointTrajectory(arm_->joint_names(), command, msg.header.stamp,
+                                         controller_.params().control_period));
+  PublishState(output, msg.header.stamp);
+  if (output.phase != before) {
+    ROS_INFO_NAMED(kLogger, "visp_servo: %s -> %s (%s)", ToString(before).c_str(),
+                   ToString(output.phase).c_str(), output.reason.c_str());
+  } else if (controller_.running() && !output.moved) {
+    ROS_WARN_THROTTLE_NAMED(1.0, kLogger, "visp_servo: holding: %s", output.reason.c_str());
+  }
+}
+
+void ServoNode::PublishState(const CycleOutput& output, const ros::Time& stamp) {
+  state_pub_.publish(ToServoState(output, stamp, controller_.target_id(), controller_.law(),
+                                  arm_->joint_names()));
+}
+
+void ServoNode::OnDepth(const sensor_msgs::Image::ConstPtr& msg) {
+  DepthImage depth;
+  std::string error;
+  if (!FromDepthImage(*msg, controller_.params().depth_unit, &depth, &error)) {
+    ROS_WARN_THROTTLE_NAMED(2.0, kLogger, "visp_servo: depth image ignored: %s", error.c_str());
+    return;
+  }
+  depth_buffer_.push_back(std::move(depth));
+  while (static_cast<int>(depth_buffer_.size()) > controller_.params().depth_buffer_size) {
+    depth_buffer_.pop_front();
+  }
+  ProcessPending(false);
+}
+
+void ServoNode::OnCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg) {
+  std::string error;
+  std::optional<CameraIntrinsics> intrinsics = FromCameraInfo(*msg, &error);
+  if (!intrinsics) {
+    ROS_WARN_THROTTLE_NAMED(2.0, kLogger, "visp_servo: camera_info ignored: %s", error.c_str());
+    return;
+  }
+  intrinsics_ = intrinsics;
+}
+
+void ServoNode::OnJointStates(const sensor_msgs::JointState::ConstPtr& msg) {
+  Vector6d q;
+  std::string error;
+  if (!JointPositionsByName(*msg, arm_->joint_names(), &q, &error)) {
+    ROS_WARN_THROTTLE_NAMED(2.0, kLogger, "visp_servo: joint_states ignored: %s", error.c_str());
+    return;
+  }
+  q_ = q;
+  joints_stamp_ = msg->header.stamp;
+  have_joints_ = true;
+}
+
+bool ServoNode::OnStart(pruning_msgs::StartServo::Request& request,
+                        pruning_msgs::StartServo::Response& response) {
+  std::optional<ControlLawType> law;
+  if (!request.control_law.empty()) {
+    ControlLawType parsed;
+    if (!ParseControlLaw(request.control_law, &parsed)) {
+      response.success = false;
+      response.message = "unknown control_law '" + request.control_law + "' (paper | ibvs)";
+      return true;
+    }
+    law = parsed;
+  }
+  if (!have_joints_) {
+    response.success = false;
+    response.message = "no joint_states received yet: cannot start";
+    return true;
+  }
+  response.success = controller_.Start(request.target_id, law, intrinsics_,
+                                       ros::Time::now().toSec(), &response.message);
+  ROS_INFO_NAMED(kLogger, "visp_servo: start target %u: %s", request.target_id,
+                 response.message.c_str());
+  return true;
+}
+
+bool ServoNode::OnAbort(pruning_msgs::AbortServo::Request& request,
+                        pruning_msgs::AbortServo::Response& response) {
+  controller_.Abort(request.reason);
+  response.success = true;
+  response.message = controller_.reason();
+  ROS_INFO_NAMED(kLogger, "visp_servo: %s", response.message.c_str());
+  return true;
+}
+
+void ServoNode::OnWatchdog(const ros::TimerEvent& /*event*/) {
+  const ros::Time now = ros::Time::now();
+  if (controller_.Watchdog(now.toSec())) {
+    ROS_ERROR_NAMED(kLogger, "visp_servo: FAULT: %s", controller_.reason().c_str());
+    CycleOutput output;
+    output.phase = controller_.phase();
+    output.reason = controller_.reason();
+    output.have_command = false;
+    PublishState(output, now);
+  }
+}
+
+}  // namespace pruning_visp_servo

@@ -1,0 +1,71 @@
+// ROS glue of the visual servo: topics and services <-> ServoController.
+#ifndef PRUNING_VISP_SERVO_SERVO_NODE_H_
+#define PRUNING_VISP_SERVO_SERVO_NODE_H_
+
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <pruning_msgs/AbortServo.h>
+#include <pruning_msgs/StartServo.h>
+#include <pruning_msgs/TrackedPoints.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/JointState.h>
+
+#include "pruning_visp_servo/servo_controller.h"
+
+namespace pruning_visp_servo {
+
+// Reads every ~parameter into ServoParams (defaults for absent keys); appends
+// "~key (visp_servo.yaml): ..." for wrong types, unknown values and unknown keys, then the
+// messages of ValidateServoParams. Returns true when there is no error.
+bool LoadServoParams(const ros::NodeHandle& private_nh, ServoParams* params,
+                     std::vector<std::string>* errors);
+
+// Wires the topics of SPEC 3 to the controller; answers every TrackedPoints message with
+// exactly one JointTrajectory stamped like it.
+class ServoNode {
+ public:
+  ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmModel> arm, const ServoParams& params);
+
+ private:
+  void OnTrackedPoints(const pruning_msgs::TrackedPoints::ConstPtr& msg);
+  // Runs the cycles of the pending tracked points, oldest first; with force, also those
+  // whose depth frame has not arrived.
+  void ProcessPending(bool force);
+  void RunCycle(const pruning_msgs::TrackedPoints& msg);
+  void OnDepthWaitTimeout(const ros::WallTimerEvent& event);
+  void OnDepth(const sensor_msgs::Image::ConstPtr& msg);
+  void OnCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg);
+  void OnJointStates(const sensor_msgs::JointState::ConstPtr& msg);
+  bool OnStart(pruning_msgs::StartServo::Request& request,
+               pruning_msgs::StartServo::Response& response);
+  bool OnAbort(pruning_msgs::AbortServo::Request& request,
+               pruning_msgs::AbortServo::Response& response);
+  void OnWatchdog(const ros::TimerEvent& event);
+  const DepthImage* DepthFor(const ros::Time& stamp) const;
+  void PublishState(const CycleOutput& output, const ros::Time& stamp);
+
+  ros::NodeHandle nh_;
+  std::shared_ptr<const ArmModel> arm_;
+  ServoController controller_;
+  std::optional<CameraIntrinsics> intrinsics_;
+  bool have_joints_ = false;
+  Vector6d q_ = Vector6d::Zero();
+  ros::Time joints_stamp_;
+  std::deque<DepthImage> depth_buffer_;  // newest at the back
+  std::deque<pruning_msgs::TrackedPoints::ConstPtr> pending_;  // waiting for their depth
+  ros::WallTimer depth_wait_timer_;
+  ros::Subscriber points_sub_, depth_sub_, info_sub_, joints_sub_;
+  ros::Publisher command_pub_, state_pub_;
+  ros::ServiceServer start_srv_, abort_srv_;
+  ros::Timer watchdog_;
+};
+
+}  // namespace pruning_visp_servo
+
+#endif  // PRUNING_VISP_SERVO_SERVO_NODE_H_

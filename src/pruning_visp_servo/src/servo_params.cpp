@@ -1,0 +1,135 @@
+#include "pruning_visp_servo/servo_params.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace pruning_visp_servo {
+namespace {
+
+// Collects "key: must be ..., got value" messages.
+class Checker {
+ public:
+  void Positive(const std::string& key, double value) {
+    if (!(value > 0.0) || !std::isfinite(value)) Fail(key, "must be > 0", value);
+  }
+  void NonNegative(const std::string& key, double value) {
+    if (!(value >= 0.0) || !std::isfinite(value)) Fail(key, "must be >= 0", value);
+  }
+  void InRange(const std::string& key, double value, double lower, double upper) {
+    if (!(value >= lower && value <= upper)) {
+      std::ostringstream rule;
+      rule << "must be in [" << lower << ", " << upper << "]";
+      Fail(key, rule.str(), value);
+    }
+  }
+  void Rule(bool ok, const std::string& key, const std::string& message) {
+    if (!ok) errors_.push_back(key + ": " + message);
+  }
+  void Fail(const std::string& key, const std::string& rule, double value) {
+    std::ostringstream message;
+    message << key << ": " << rule << ", got " << value;
+    errors_.push_back(message.str());
+  }
+  std::vector<std::string> errors() const { return errors_; }
+
+ private:
+  std::vector<std::string> errors_;
+};
+
+}  // namespace
+
+bool ParseIkSolver(const std::string& name, IkSolverType* type) {
+  if (name == "paper") {
+    *type = IkSolverType::kPaper;
+  } else if (name == "fast") {
+    *type = IkSolverType::kFast;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+bool ParseJacobianType(const std::string& name, JacobianType* type) {
+  if (name == "finite_difference") {
+    *type = JacobianType::kFiniteDifference;
+  } else if (name == "analytic") {
+    *type = JacobianType::kAnalytic;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+std::vector<std::string> ValidateServoParams(const ServoParams& p) {
+  Checker check;
+  check.InRange("control_period", p.control_period, 1e-3, 1.0);
+  check.InRange("stop_depth", p.stop_depth, 0.05, 2.0);
+  check.InRange("stop_depth_tolerance", p.stop_depth_tolerance, 0.0, 0.05);
+  check.Positive("align_threshold_px", p.align_threshold_px);
+  check.Positive("realign_threshold_px", p.realign_threshold_px);
+  check.Rule(p.realign_threshold_px >= p.align_threshold_px, "realign_threshold_px",
+             "must be >= align_threshold_px");
+  check.Positive("reach_pixel_tolerance_px", p.reach_pixel_tolerance_px);
+  check.Rule(p.reach_settle_cycles >= 1, "reach_settle_cycles", "must be >= 1");
+
+  check.InRange("reference_resync_distance", p.reference_resync_distance, 1e-4, 0.1);
+  check.InRange("paper/gain_lateral", p.paper.gain_lateral, 1e-9, 1e-2);
+  check.InRange("paper/gain_vertical", p.paper.gain_vertical, 1e-9, 1e-2);
+  check.InRange("paper/forward_step", p.paper.forward_step, 0.0, 0.02);
+  check.InRange("paper/max_lateral_step", p.paper.max_lateral_step, 1e-6, 0.05);
+
+  check.Positive("ibvs/gain_at_zero", p.ibvs.gain_at_zero);
+  check.Positive("ibvs/gain_at_infinity", p.ibvs.gain_at_infinity);
+  check.Rule(p.ibvs.gain_at_zero >= p.ibvs.gain_at_infinity, "ibvs/gain_at_zero",
+             "must be >= ibvs/gain_at_infinity");
+  check.Positive("ibvs/gain_slope_at_zero", p.ibvs.gain_slope_at_zero);
+  check.InRange("ibvs/max_linear_velocity", p.ibvs.max_linear_velocity, 1e-6, 0.5);
+  check.InRange("ibvs/max_angular_velocity", p.ibvs.max_angular_velocity, 1e-6, 2.0);
+  if (p.control_law == ControlLawType::kIbvs) {
+    check.Rule(p.ibvs.gain_at_zero * p.control_period < 1.0, "ibvs/gain_at_zero",
+               "gain * control_period must be < 1 (discrete-time stability)");
+  }
+
+  check.Rule(p.depth.window_half_size >= 0 && p.depth.window_half_size <= 20,
+             "depth/window_half_size", "must be in [0, 20]");
+  check.NonNegative("depth/min_z", p.depth.min_z);
+  check.Positive("depth/max_z", p.depth.max_z);
+  check.Rule(p.depth.max_z > p.depth.min_z, "depth/max_z", "must be > depth/min_z");
+  check.InRange("depth/min_valid_fraction", p.depth.min_valid_fraction, 0.0, 1.0);
+  check.Rule(p.stop_depth >= p.depth.min_z, "stop_depth",
+             "must be >= depth/min_z (the stop must be seen by the depth sensor)");
+
+  check.InRange("safety/min_confidence", p.min_confidence, 0.0, 1.0);
+  check.Rule(p.lost_after_frames >= 1, "safety/lost_after_frames", "must be >= 1");
+  check.Positive("safety/lost_timeout", p.lost_timeout);
+  check.Positive("safety/stale_timeout", p.stale_timeout);
+  check.Positive("safety/fault_timeout", p.fault_timeout);
+  check.Rule(p.fault_timeout >= p.stale_timeout, "safety/fault_timeout",
+             "must be >= safety/stale_timeout");
+  check.Positive("safety/run_timeout", p.run_timeout);
+  check.NonNegative("safety/depth_memory", p.depth_memory);
+  check.Positive("safety/depth_timeout", p.depth_timeout);
+  check.Rule(p.max_ik_failures >= 1, "safety/max_ik_failures", "must be >= 1");
+  check.InRange("safety/max_joint_step", p.max_joint_step, 1e-4, 0.5);
+
+  check.Rule(p.paper_ik.max_iterations >= 1 && p.paper_ik.max_iterations <= 100000,
+             "ik/max_iterations", "must be in [1, 100000]");
+  check.Positive("ik/position_tolerance", p.paper_ik.position_tolerance);
+  check.Positive("ik/rotation_tolerance", p.paper_ik.rotation_tolerance);
+  check.NonNegative("ik/damping", p.paper_ik.damping);
+  check.InRange("ik/max_joint_step", p.paper_ik.max_joint_step, 1e-4, 1.0);
+  check.InRange("ik/max_wrist_step", p.paper_ik.max_wrist_step, 1e-4, 1.0);
+  check.Positive("ik/timeout", p.ik_timeout);
+  check.Rule(p.ik_timeout < p.control_period, "ik/timeout", "must be < control_period");
+
+  check.Rule(!p.base_frame.empty(), "frames/base", "must not be empty");
+  check.Rule(!p.camera_frame.empty(), "frames/camera", "must not be empty");
+  check.Rule(p.depth_buffer_size >= 1 && p.depth_buffer_size <= 100, "input/depth_buffer_size",
+             "must be in [1, 100]");
+  check.InRange("input/depth_stamp_tolerance", p.depth_stamp_tolerance, 0.0, 0.1);
+  check.InRange("input/depth_unit", p.depth_unit, 1e-6, 1.0);
+  check.InRange("input/depth_wait", p.depth_wait, 0.0, 0.5);
+  return check.errors();
+}
+
+}  // namespace pruning_visp_servo

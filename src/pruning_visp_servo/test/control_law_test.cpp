@@ -1,0 +1,149 @@
+// The control laws alone: signs of the paper's law and ViSP IBVS on a free-flying kinematic
+// camera looking at a static 3D point.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "pruning_visp_servo/control_law.h"
+
+namespace pruning_visp_servo {
+namespace {
+
+CameraIntrinsics D435() {
+  CameraIntrinsics intrinsics;
+  intrinsics.fx = intrinsics.fy = 615.0;
+  intrinsics.cx = 320.0;
+  intrinsics.cy = 240.0;
+  intrinsics.width = 640;
+  intrinsics.height = 480;
+  return intrinsics;
+}
+
+// Pixel and depth of a point given in the camera frame.
+void Project(const CameraIntrinsics& k, const Eigen::Vector3d& cP, double* u, double* v) {
+  *u = k.cx + k.fx * cP.x() / cP.z();
+  *v = k.cy + k.fy * cP.y() / cP.z();
+}
+
+TEST(PaperLawTest, TargetRightAndBelowMovesTheCameraRightAndDown) {
+  const PaperLaw law{PaperLawParams()};
+  const CameraIntrinsics k = D435();
+  // Target at (cx + 100, cy + 60): e = centre - target = (-100, -60).
+  const CameraStep step = law.Compute(k.cx - (k.cx + 100), k.cy - (k.cy + 60), 0.0, 1.0 / 30);
+  EXPECT_GT(step.cMcnext.translation().x(), 0.0) << "optical x (right) must grow";
+  EXPECT_GT(step.cMcnext.translation().y(), 0.0) << "optical y (down) must grow";
+  EXPECT_DOUBLE_EQ(step.cMcnext.translation().z(), 0.0);
+  EXPECT_TRUE(step.cMcnext.linear().isIdentity(1e-15)) << "orientation must be held";
+  // Left and above: the opposite.
+  const CameraStep back = law.Compute(+100, +60, 0.0, 1.0 / 30);
+  EXPECT_LT(back.cMcnext.translation().x(), 0.0);
+  EXPECT_LT(back.cMcnext.translation().y(), 0.0);
+}
+
+TEST(PaperLawTest, StepsAreProportionalClampedAndForwardIsConstant) {
+  PaperLawParams params;
+  params.gain_lateral = 1e-4;
+  params.gain_vertical = 2e-4;
+  params.forward_step = 0.003;
+  params.max_lateral_step = 0.005;
+  const PaperLaw law(params);
+  const CameraStep step = law.Compute(-10.0, 10.0, 0.003, 0.1);
+  EXPECT_NEAR(step.cMcnext.translation().x(), 1e-3, 1e-12);
+  EXPECT_NEAR(step.cMcnext.translation().y(), -2e-3, 1e-12);
+  EXPECT_NEAR(step.cMcnext.translation().z(), 0.003, 1e-12);
+  EXPECT_NEAR(step.twist[0], 1e-2, 1e-12);  // step / dt
+  const CameraStep big = law.Compute(-1000.0, 0.0, 0.01, 0.1);
+  EXPECT_NEAR(big.cMcnext.translation().x(), 0.005, 1e-12) << "lateral clamp";
+  EXPECT_NEAR(big.cMcnext.translation().z(), 0.003, 1e-12) << "forward never above the step";
+  EXPECT_NEAR(law.Compute(0.0, 0.0, -0.01, 0.1).cMcnext.translation().z(), 0.0, 1e-12)
+      << "never backward";
+}
+
+TEST(PaperLawTest, ClosedLoopOnAKinematicCameraCentresTheTarget) {
+  const PaperLaw law{PaperLawParams()};
+  const CameraIntrinsics k = D435();
+  Eigen::Isometry3d wMc = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d wP(0.06, 0.04, 0.5);
+  double u = 0, v = 0;
+  Project(k, wMc.inverse() * wP, &u, &v);
+  const double initial_error = std::hypot(k.cx - u, k.cy - v);
+  for (int cycle = 0; cycle < 300; ++cycle) {
+    Project(k, wMc.inverse() * wP, &u, &v);
+    wMc = wMc * law.Compute(k.cx - u, k.cy - v, 0.0, 1.0 / 30).cMcnext;
+  }
+  Project(k, wMc.inverse() * wP, &u, &v);
+  EXPECT_GT(initial_error, 80.0);
+  EXPECT_LT(std::hypot(k.cx - u, k.cy - v), 0.5);
+}
+
+TEST(IbvsLawTest, KinematicCameraConvergesOnAStaticPointAndStopsAtZStar) {
+  const CameraIntrinsics k = D435();
+  constexpr double kZStar = 0.20;
+  constexpr double kDt = 1.0 / 30;
+  IbvsLaw law(IbvsParams(), k, kZStar);
+  Eigen::Isometry3d wMc = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d wP(0.09, -0.06, 0.65);  // about (405, 183) px at Z = 0.65 m
+  double u = 0, v = 0;
+  double min_depth = 1e9;
+  for (int cycle = 0; cycle < 900; ++cycle) {
+    const Eigen::Vector3d cP = wMc.inverse() * wP;
+    min_depth = std::min(min_depth, cP.z());
+    Project(k, cP, &u, &v);
+    const CameraStep step = law.Compute(u, v, cP.z(), true, kDt);
+    EXPECT_LE(std::abs(step.twist[0]), IbvsParams().max_linear_velocity + 1e-12);
+    EXPECT_NEAR(step.twist.tail<3>().norm(), 0.0, 1e-12) << "translation-only by default";
+    wMc = wMc * step.cMcnext;
+  }
+  const Eigen::Vector3d cP = wMc.inverse() * wP;
+  Project(k, cP, &u, &v);
+  EXPECT_LT(std::hypot(k.cx - u, k.cy - v), 0.5) << "u " << u << " v " << v;
+  EXPECT_NEAR(cP.z(), kZStar, 1e-3);
+  EXPECT_GE(min_depth, kZStar - 1e-6) << "never nearer than Z*";
+}
+
+TEST(IbvsLawTest, SixDofVariantAlsoConverges) {
+  const CameraIntrinsics k = D435();
+  IbvsParams params;
+  params.translation_only = false;
+  IbvsLaw law(params, k, 0.25);
+  Eigen::Isometry3d wMc = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d wP(-0.05, 0.04, 0.5);
+  double u = 0, v = 0;
+  for (int cycle = 0; cycle < 900; ++cycle) {
+    const Eigen::Vector3d cP = wMc.inverse() * wP;
+    Project(k, cP, &u, &v);
+    wMc = wMc * law.Compute(u, v, cP.z(), true, 1.0 / 30).cMcnext;
+  }
+  const Eigen::Vector3d cP = wMc.inverse() * wP;
+  Project(k, cP, &u, &v);
+  EXPECT_LT(std::hypot(k.cx - u, k.cy - v), 0.5);
+  EXPECT_NEAR(cP.z(), 0.25, 1e-3);
+}
+
+TEST(IbvsLawTest, NotAdvancingKeepsTheDepth) {
+  IbvsLaw law(IbvsParams(), D435(), 0.2);
+  const CameraStep step = law.Compute(400.0, 300.0, 0.6, false, 1.0 / 30);
+  EXPECT_DOUBLE_EQ(step.twist[2], 0.0);
+  EXPECT_GT(step.twist[0], 0.0) << "target right: camera right";
+  EXPECT_GT(step.twist[1], 0.0) << "target below: camera down";
+}
+
+TEST(IbvsLawTest, RejectsBadInput) {
+  IbvsLaw law(IbvsParams(), D435(), 0.2);
+  EXPECT_THROW(law.Compute(320.0, 240.0, 0.0, true, 1.0 / 30), std::invalid_argument);
+  EXPECT_THROW(law.Compute(NAN, 240.0, 0.5, true, 1.0 / 30), std::invalid_argument);
+  EXPECT_THROW(IbvsLaw(IbvsParams(), CameraIntrinsics(), 0.2), std::invalid_argument);
+}
+
+TEST(ControlLawNames, ParseAndPrint) {
+  ControlLawType law;
+  EXPECT_TRUE(ParseControlLaw("ibvs", &law));
+  EXPECT_EQ(law, ControlLawType::kIbvs);
+  EXPECT_EQ(ToString(law), "ibvs");
+  EXPECT_TRUE(ParseControlLaw("paper", &law));
+  EXPECT_EQ(law, ControlLawType::kPaper);
+  EXPECT_FALSE(ParseControlLaw("PID", &law));
+}
+
+}  // namespace
+}  // namespace pruning_visp_servo

@@ -1,0 +1,332 @@
+// The servo core end to end on the real arm model: a kinematic arm (it reaches every command)
+// carrying the camera, a static 3D target, synthetic depth. Signs, state machine, stop.
+#include <cmath>
+#include <memory>
+
+#include <gtest/gtest.h>
+
+#include "pruning_visp_servo/servo_controller.h"
+
+namespace pruning_visp_servo {
+namespace {
+
+constexpr double kDt = 1.0 / 30;
+constexpr uint32_t kTargetId = 7;
+
+class ServoControllerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    arm_ = ArmModel::FromUrdfFile(PRUNING_URDF_PATH, "base_link", "camera_color_optical_frame");
+    q0_ << 0.0, -1.2, 1.5, -1.9, -1.57, 0.0;
+    intrinsics_.fx = intrinsics_.fy = 615.0;
+    intrinsics_.cx = 320.0;
+    intrinsics_.cy = 240.0;
+    intrinsics_.width = 640;
+    intrinsics_.height = 480;
+  }
+
+  std::unique_ptr<ServoController> Started(const ServoParams& params, ControlLawType law,
+                                           double now = 0.0) {
+    auto controller = std::make_unique<ServoController>(arm_, params);
+    std::string message;
+    EXPECT_TRUE(controller->Start(kTargetId, law, intrinsics_, now, &message)) << message;
+    return controller;
+  }
+
+  // A target given in the camera frame at q0, expressed in base_link.
+  Eigen::Vector3d TargetAhead(double x, double y, double z) const {
+    return arm_->Fk(q0_) * Eigen::Vector3d(x, y, z);
+  }
+
+  // The frame a camera at joints q sees of target bP at time t (depth: a plane at its Z).
+  CycleInput Frame(const Eigen::Vector3d& bP, const Vector6d& q, double t) {
+    const Eigen::Vector3d cP = arm_->Fk(q).inverse() * bP;
+    depth_.stamp = t;
+    depth_.width = intrinsics_.width;
+    depth_.height = intrinsics_.height;
+    depth_.depth_m.assign(static_cast<size_t>(depth_.width) * depth_.height,
+                          static_cast<float>(cP.z()));
+    CycleInput input;
+    input.stamp = input.now = input.joints_stamp = t;
+    TargetObservation target;
+    target.u = intrinsics_.cx + intrinsics_.fx * cP.x() / cP.z();
+    target.v = intrinsics_.cy + intrinsics_.fy * cP.y() / cP.z();
+    target.visible = true;
+    target.confidence = 0.9;
+    input.target = target;
+    input.have_joints = true;
+    input.q = q;
+    input.depth = &depth_;
+    return input;
+  }
+
+  // Runs the loop with a perfect arm until REACHED / FAULT or max_cycles.
+  CycleOutput RunToStop(ServoController* controller, const Eigen::Vector3d& bP, int max_cycles,
+                        Vector6d* q) {
+    *q = q0_;
+    CycleOutput output;
+    for (int cycle = 0; cycle < max_cycles; ++cycle) {
+      output = controller->Step(Frame(bP, *q, cycle * kDt));
+      if (output.moved) *q = output.q_command;
+      if (output.phase == Phase::kReached || output.phase == Phase::kFault) break;
+    }
+    return output;
+  }
+
+  Eigen::Vector3d CameraStep(const Vector6d& from, const Vector6d& to) const {
+    return (arm_->Fk(from).inverse() * arm_->Fk(to)).translation();
+  }
+
+  std::shared_ptr<const ArmModel> arm_;
+  Vector6d q0_;
+  CameraIntrinsics intrinsics_;
+  DepthImage depth_;
+};
+
+TEST_F(ServoControllerTest, TargetRightAndBelowMovesTheCameraRightAndDown) {
+  for (ControlLawType law : {ControlLawType::kPaper, ControlLawType::kIbvs}) {
+    auto controller = Started(ServoParams(), law);
+    // 0.1 m right and 0.06 m below the axis at 0.5 m: about (443, 314) px.
+    const CycleOutput out = controller->Step(Frame(TargetAhead(0.1, 0.06, 0.5), q0_, 0.0));
+    ASSERT_TRUE(out.moved) << ToString(law) << ": " << out.reason;
+    EXPECT_EQ(out.phase, Phase::kAligning);
+    EXPECT_LT(out.error_u, 0.0);
+    EXPECT_LT(out.error_v, 0.0);
+    const Eigen::Vector3d step = CameraStep(q0_, out.q_command);
+    EXPECT_GT(step.x(), 0.5e-3) << ToString(law) << ": camera must move right";
+    EXPECT_GT(step.y(), 0.3e-3) << ToString(law) << ": camera must move down";
+    EXPECT_NEAR(step.z(), 0.0, 2e-4) << ToString(law) << ": no advance while aligning";
+    // Mirror: left and above.
+    auto mirror = Started(ServoParams(), law);
+    const CycleOutput back = mirror->Step(Frame(TargetAhead(-0.1, -0.06, 0.5), q0_, 0.0));
+    ASSERT_TRUE(back.moved);
+    const Eigen::Vector3d back_step = CameraStep(q0_, back.q_command);
+    EXPECT_LT(back_step.x(), -0.5e-3);
+    EXPECT_LT(back_step.y(), -0.3e-3);
+  }
+}
+
+TEST_F(ServoControllerTest, PaperLawReachesTheStopDepthWithTheTargetCentred) {
+  ServoParams params;
+  auto controller = Started(params, ControlLawType::kPaper);
+  const Eigen::Vector3d bP = TargetAhead(0.07, -0.05, 0.45);
+  Vector6d q;
+  const CycleOutput out = RunToStop(controller.get(), bP, 600, &q);
+  ASSERT_EQ(out.phase, Phase::kReached) << out.reason;
+  const Eigen::Vector3d cP = arm_->Fk(q).inverse() * bP;
+  EXPECT_NEAR(cP.z(), params.stop_depth, params.stop_depth_tolerance + 1e-4);
+  EXPECT_LT(out.pixel_error, 20.0);
+  // Once REACHED, every further frame is a hold.
+  const CycleOutput after = controller->Step(Frame(bP, q, 30.0));
+  EXPECT_FALSE(after.moved);
+  EXPECT_EQ(after.q_command, q);
+  EXPECT_EQ(after.phase, Phase::kReached);
+}
+
+TEST_F(ServoControllerTest, IbvsReachesZStarWithSubPixelErrorAndTheTcpOnTheTarget) {
+  ServoParams params;
+  params.control_law = ControlLawType::kIbvs;
+  params.reach_pixel_tolerance_px = 0.5;
+  params.reach_settle_cycles = 1000;  // only the pixel criterion may end the run here
+  params.paper_ik.jacobian = JacobianType::kAnalytic;
+  auto controller = Started(params, ControlLawType::kIbvs);
+  const Eigen::Vector3d bP = TargetAhead(-0.08, 0.06, 0.55);
+  Vector6d q;
+  const CycleOutput out = RunToStop(controller.get(), bP, 900, &q);
+  ASSERT_EQ(out.phase, Phase::kReached) << out.reason;
+  const Eigen::Vector3d cP = arm_->Fk(q).inverse() * bP;
+  const double u = intrinsics_.cx + intrinsics_.fx * cP.x() / cP.z();
+  const double v = intrinsics_.cy + intrinsics_.fy * cP.y() / cP.z();
+  EXPECT_LT(std::hypot(u - intrinsics_.cx, v - intrinsics_.cy), 0.5);
+  EXPECT_NEAR(cP.z(), params.stop_depth, params.stop_depth_tolerance + 1e-4);
+  // pruner_tcp is 0.20 m along optical z: centred at the stop depth = TCP on the target.
+  const Eigen::Vector3d tcp_error = cP - Eigen::Vector3d(0.0, 0.0, 0.20);
+  EXPECT_LT(tcp_error.norm(), 3e-3);
+}
+
+TEST_F(ServoControllerTest, FastIkGivesTheSameFirstCommand) {
+  ServoParams paper_params;
+  paper_params.paper_ik.jacobian = JacobianType::kAnalytic;
+  ServoParams fast_params = paper_params;
+  fast_params.ik_solver = IkSolverType::kFast;
+  const Eigen::Vector3d bP = TargetAhead(0.05, 0.05, 0.5);
+  const CycleOutput a = Started(paper_params, ControlLawType::kPaper)->Step(Frame(bP, q0_, 0));
+  const CycleOutput b = Started(fast_params, ControlLawType::kPaper)->Step(Frame(bP, q0_, 0));
+  ASSERT_TRUE(a.moved && b.moved);
+  EXPECT_LT((CameraStep(q0_, a.q_command) - CameraStep(q0_, b.q_command)).norm(), 2e-4);
+}
+
+TEST_F(ServoControllerTest, InvisibleTargetHoldsAtOnceThenLostThenFault) {
+  ServoParams params;
+  auto controller = Started(params, ControlLawType::kPaper);
+  const Eigen::Vector3d bP = TargetAhead(0.05, 0.0, 0.5);
+  double t = 0.0;
+  for (int frame = 1; frame <= params.lost_after_frames; ++frame, t += kDt) {
+    CycleInput input = Frame(bP, q0_, t);
+    input.target->visible = false;
+    const CycleOutput out = controller->Step(input);
+    EXPECT_FALSE(out.moved);
+    EXPECT_EQ(out.q_command, q0_) << "a hold is the current joint positions";
+    EXPECT_EQ(out.phase, frame < params.lost_after_frames ? Phase::kAligning : Phase::kLost);
+  }
+  // Seen again before the timeout: back to ALIGNING and moving.
+  CycleOutput out = controller->Step(Frame(bP, q0_, t));
+  EXPECT_EQ(out.phase, Phase::kAligning);
+  EXPECT_TRUE(out.moved);
+  // Low confidence counts as unseen; LOST longer than lost_timeout is a FAULT.
+  for (t += kDt; t < 1.0 + params.lost_timeout + 0.2; t += kDt) {
+    CycleInput input = Frame(bP, q0_, t);
+    input.target->confidence = 0.1;
+    out = controller->Step(input);
+    EXPECT_FALSE(out.moved);
+    if (out.phase == Phase::kFault) break;
+  }
+  EXPECT_EQ(out.phase, Phase::kFault) << out.reason;
+  EXPECT_NE(out.reason.find("lost"), std::string::npos) << out.reason;
+}
+
+TEST_F(ServoControllerTest, MissingTargetIdOrBadPixelHolds) {
+  auto controller = Started(ServoParams(), ControlLawType::kPaper);
+  CycleInput input = Frame(TargetAhead(0.05, 0.0, 0.5), q0_, 0.0);
+  input.target.reset();
+  EXPECT_FALSE(controller->Step(input).moved);
+  input = Frame(TargetAhead(0.05, 0.0, 0.5), q0_, kDt);
+  input.target->u = NAN;
+  EXPECT_FALSE(controller->Step(input).moved);
+  input = Frame(TargetAhead(0.05, 0.0, 0.5), q0_, 2 * kDt);
+  input.target->v = 480.0;
+  EXPECT_FALSE(controller->Step(input).moved);
+}
+
+TEST_F(ServoControllerTest, StaleInputHoldsThenFaultsAfterTheTimeout) {
+  ServoParams params;
+  auto controller = Started(params, ControlLawType::kPaper);
+  const Eigen::Vector3d bP = TargetAhead(0.05, 0.0, 0.5);
+  // Tracked points older than stale_timeout: hold, phase unchanged.
+  CycleInput input = Frame(bP, q0_, 0.0);
+  input.now = 0.5;
+  CycleOutput out = controller->Step(input);
+  EXPECT_FALSE(out.moved);
+  EXPECT_EQ(out.phase, Phase::kAligning);
+  EXPECT_NE(out.reason.find("old"), std::string::npos) << out.reason;
+  // A repeated (not fresh) estimate and joint states far from the image: hold.
+  input = Frame(bP, q0_, 0.6);
+  input.target->fresh = false;
+  EXPECT_FALSE(controller->Step(input).moved);
+  input = Frame(bP, q0_, 0.7);
+  input.joints_stamp = 0.2;
+  EXPECT_FALSE(controller->Step(input).moved);
+  // Still stale past fault_timeout: FAULT, and it holds from then on.
+  for (double t = 0.8; t < 0.5 + params.fault_timeout + 0.2; t += kDt) {
+    input = Frame(bP, q0_, t);
+    input.now = t + 1.0;
+    out = controller->Step(input);
+    EXPECT_FALSE(out.moved);
+  }
+  EXPECT_EQ(out.phase, Phase::kFault);
+  out = controller->Step(Frame(bP, q0_, 5.0));
+  EXPECT_FALSE(out.moved);
+  EXPECT_EQ(out.phase, Phase::kFault);
+}
+
+TEST_F(ServoControllerTest, NoJointStatesGivesNoCommandAndNoMotion) {
+  auto controller = Started(ServoParams(), ControlLawType::kPaper);
+  CycleInput input = Frame(TargetAhead(0.05, 0.0, 0.5), q0_, 0.0);
+  input.have_joints = false;
+  const CycleOutput out = controller->Step(input);
+  EXPECT_FALSE(out.have_command);
+  EXPECT_FALSE(out.moved);
+}
+
+TEST_F(ServoControllerTest, RunTimeoutAndWatchdogFault) {
+  ServoParams params;
+  params.run_timeout = 0.5;
+  auto controller = Started(params, ControlLawType::kPaper);
+  const Eigen::Vector3d bP = TargetAhead(0.2, 0.0, 0.5);
+  CycleOutput out;
+  for (double t = 0.0; t < 1.0; t += kDt) out = controller->Step(Frame(bP, q0_, t));
+  EXPECT_EQ(out.phase, Phase::kFault);
+  EXPECT_NE(out.reason.find("timeout"), std::string::npos);
+
+  auto watched = Started(ServoParams(), ControlLawType::kPaper, 10.0);
+  watched->Step(Frame(bP, q0_, 10.0));
+  EXPECT_FALSE(watched->Watchdog(10.5));
+  EXPECT_TRUE(watched->Watchdog(11.5));
+  EXPECT_EQ(watched->phase(), Phase::kFault);
+}
+
+TEST_F(ServoControllerTest, InvalidDepthIsNotUsedForTheStopNorToAdvance) {
+  ServoParams params;
+  auto controller = Started(params, ControlLawType::kPaper);
+  // Target centred (APPROACHING at once) but the depth image has no data.
+  const Eigen::Vector3d bP = TargetAhead(0.0, 0.0, 0.21);
+  CycleOutput out;
+  for (int cycle = 0; cycle < 10; ++cycle) {
+    CycleInput input = Frame(bP, q0_, cycle * kDt);
+    depth_.depth_m.assign(depth_.depth_m.size(), 0.0f);
+    out = controller->Step(input);
+    EXPECT_NE(out.phase, Phase::kReached);
+    EXPECT_TRUE(std::isnan(out.depth));
+    if (out.moved) EXPECT_NEAR(CameraStep(q0_, out.q_command).z(), 0.0, 2e-4) << "no advance";
+  }
+  EXPECT_EQ(out.phase, Phase::kApproaching);
+  // Without valid depth for depth_timeout: FAULT.
+  for (double t = 10 * kDt; t < params.depth_timeout + 0.5; t += kDt) {
+    CycleInput input = Frame(bP, q0_, t);
+    depth_.depth_m.assign(depth_.depth_m.size(), 0.0f);
+    out = controller->Step(input);
+  }
+  EXPECT_EQ(out.phase, Phase::kFault);
+}
+
+TEST_F(ServoControllerTest, IkFailureHoldsThenFaults) {
+  ServoParams params;
+  params.paper_ik.max_iterations = 1;  // cannot converge in one iteration
+  auto controller = Started(params, ControlLawType::kPaper);
+  const Eigen::Vector3d bP = TargetAhead(0.1, 0.0, 0.5);
+  CycleOutput out;
+  for (int cycle = 0; cycle < params.max_ik_failures; ++cycle) {
+    out = controller->Step(Frame(bP, q0_, cycle * kDt));
+    EXPECT_FALSE(out.moved);
+    EXPECT_EQ(out.q_command, q0_);
+  }
+  EXPECT_EQ(out.phase, Phase::kFault);
+  EXPECT_NE(out.reason.find("IK"), std::string::npos);
+}
+
+TEST_F(ServoControllerTest, IdleAndAbortHold) {
+  ServoController controller(arm_, ServoParams());
+  const Eigen::Vector3d bP = TargetAhead(0.1, 0.0, 0.5);
+  CycleOutput out = controller.Step(Frame(bP, q0_, 0.0));
+  EXPECT_EQ(out.phase, Phase::kIdle);
+  EXPECT_FALSE(out.moved);
+  EXPECT_TRUE(out.have_command);
+  std::string message;
+  ASSERT_TRUE(controller.Start(kTargetId, std::nullopt, intrinsics_, 0.0, &message));
+  EXPECT_TRUE(controller.Step(Frame(bP, q0_, kDt)).moved);
+  controller.Abort("test");
+  out = controller.Step(Frame(bP, q0_, 2 * kDt));
+  EXPECT_EQ(out.phase, Phase::kIdle);
+  EXPECT_FALSE(out.moved);
+}
+
+TEST_F(ServoControllerTest, StartNeedsCameraIntrinsics) {
+  ServoController controller(arm_, ServoParams());
+  std::string message;
+  EXPECT_FALSE(controller.Start(kTargetId, std::nullopt, std::nullopt, 0.0, &message));
+  EXPECT_NE(message.find("camera_info"), std::string::npos);
+  EXPECT_FALSE(controller.Start(kTargetId, std::nullopt, CameraIntrinsics(), 0.0, &message));
+  EXPECT_EQ(controller.phase(), Phase::kIdle);
+}
+
+TEST_F(ServoControllerTest, RejectsAWrongChainOrBadParameters) {
+  ServoParams params;
+  params.camera_frame = "tool0";
+  EXPECT_THROW(ServoController(arm_, params), std::invalid_argument);
+  params = ServoParams();
+  params.paper.gain_lateral = -1.0;
+  EXPECT_THROW(ServoController(arm_, params), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace pruning_visp_servo
