@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
-# The main job. Installs and builds (catkin_ws_setup.sh), then runs what the stack can run
-# headless today and writes it under results/<run>/:
-#   - the robot description check (URDF parse, frame tree, generator in sync).
-# The 40-trial evaluation campaign (issue #6) will take this script's place as the main job.
+# The main job: installs and builds (catkin_ws_setup.sh), then runs the headless evaluation
+# campaign (launch/campaign.launch) and writes bags, per-trial results and the report under
+# results/<run>/. Started again with the same run name, a campaign resumes where it stopped.
 #
-#   ./run_campaign.sh [RUN_NAME]
+#   ./run_campaign.sh [RUN_NAME] [roslaunch args, e.g. trials:=5 control_law:=paper]
 set -euo pipefail
 
 WORKSPACE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-RUN_NAME="${1:-$(date +%Y%m%d-%H%M%S)}"
+RUN_NAME="campaign-$(date +%Y%m%d-%H%M%S)"
+if [ $# -gt 0 ] && [[ "$1" != *":="* ]]; then RUN_NAME="$1"; shift; fi
 "$WORKSPACE/catkin_ws_setup.sh"
 
 export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"
@@ -16,24 +16,19 @@ set +u  # Debian's ROS profile scripts read unset variables
 # shellcheck disable=SC1091
 source "$WORKSPACE/devel/setup.bash"
 set -u
+# The ROS master and every node bind to the loopback interface only (SPEC §9).
+export ROS_HOSTNAME=localhost
+export ROS_MASTER_URI="${ROS_MASTER_URI:-http://localhost:11311}"
 
 RUN_DIR="$WORKSPACE/results/$RUN_NAME"
 mkdir -p "$RUN_DIR"
-URDF="$WORKSPACE/src/pruning_description/urdf/ur5e_pruning.urdf"
-REPORT="$RUN_DIR/description_check.txt"
-{
-  echo "# Robot description check ($(date -u +%FT%TZ))"
-  check_urdf "$URDF"
-  generated="$(mktemp)"
-  # Debian 12 packages no rosrun: call the devel-space wrapper directly.
-  "$WORKSPACE/devel/lib/pruning_description/generate_urdf" --output "$generated"
-  if cmp -s "$generated" "$URDF"; then
-    echo "urdf/ur5e_pruning.urdf is the generator's output for config/*.yaml"
-  else
-    echo "urdf/ur5e_pruning.urdf differs from the generator's output: regenerate it"
-    exit 1
-  fi
-  rm -f "$generated"
-} | tee "$REPORT"
-echo "run_campaign.sh: report written to $REPORT"
-echo "run_campaign.sh: the 40-trial evaluation campaign is not implemented yet (issue #6)"
+echo "run_campaign.sh: campaign $RUN_NAME -> $RUN_DIR"
+started=$(date +%s)
+roslaunch "$WORKSPACE/launch/campaign.launch" run_dir:="$RUN_DIR" "$@" 2>&1 | tee "$RUN_DIR/campaign.log"
+echo "run_campaign.sh: campaign took $(( $(date +%s) - started )) s wall clock"
+if [ ! -f "$RUN_DIR/report/report.md" ]; then
+  echo "run_campaign.sh: no report was written (see $RUN_DIR/campaign.log)" >&2
+  exit 1
+fi
+cat "$RUN_DIR/report/report.md"
+echo "run_campaign.sh: report in $RUN_DIR/report/ (report.md, trials.csv, summary.json, figures)"

@@ -77,7 +77,7 @@ def write_trial_bag(path, frames=40, aligning=10, reached_at=30, target_id=7):
                 preview = CompressedImage(format="jpeg", data=jpeg)
                 preview.header.stamp = stamp
                 bag.write(bag_reader.CAMERA_PREVIEW, preview, stamp)
-        verdict = TrialResult(trial_index=3, outcome="REACHED", reason="depth 0.200 m")
+        verdict = TrialResult(trial_index=3, outcome="REACHED" if reached_at < frames else "TIMEOUT")
         bag.write(bag_reader.TRIAL_RESULT, verdict, rospy.Time(100.0 + frames * DT))
 
 
@@ -137,3 +137,13 @@ def test_a_bag_without_servo_states_is_a_clear_problem(tmp_path):
         bag.write(bag_reader.CAMERA_INFO, CameraInfo(), rospy.Time(1.0))
     with pytest.raises(bag_reader.BagProblem, match="/servo/state"):
         bag_reader.analyse_bag(path)
+
+
+def test_report_of_trials_that_all_failed(tmp_path):
+    run = tmp_path / "run"
+    (run / "bags").mkdir(parents=True)
+    write_trial_bag(str(run / "bags" / "trial_000.bag"), reached_at=1000)  # never reaches
+    summary = report.write_report(str(run), progress=False)
+    assert summary["total_trials"] == 1 and summary["reached"] == 0
+    assert summary["success_10mm"] == 0.0
+    assert (run / "report" / "initial_positions.png").stat().st_size > 0

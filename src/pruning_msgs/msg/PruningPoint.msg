@@ -2,7 +2,9 @@
 uint32 id
 uint32 tree_id
 uint32 branch_id
-geometry_msgs/Point position   # cut point on the branch axis [m]
+# The cut point on the branch surface that faces the robot: the point the camera sees and
+# whose depth stops the servo (the branch axis is diameter/2 behind it) [m].
+geometry_msgs/Point position
 geometry_msgs/Vector3 axis     # unit vector along the branch at the cut
 float64 diameter               # branch diameter at the cut [m]
 # Its projection in the current colour image (filled by ListPruningPoints).

@@ -214,8 +214,15 @@ Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
       cut.tree_id = lateral.tree_id;
       cut.branch_id = lateral.id;
       double r_cut = 0.0;
-      PointAt(lateral, leader_r + params.stub_length, &cut.position, &cut.axis, &r_cut, &cut.sway);
+      PointAt(lateral, leader_r + params.stub_length, &cut.axis_point, &cut.axis, &r_cut,
+              &cut.sway);
       cut.diameter = 2.0 * r_cut;
+      // Move the cut to the surface facing the robot (the row's side at y = 0): the part of
+      // that direction perpendicular to the branch is the surface normal there.
+      const Eigen::Vector3d toward_robot(0.0, params.row_y > 0.0 ? -1.0 : 1.0, 0.0);
+      Eigen::Vector3d normal = toward_robot - toward_robot.dot(cut.axis) * cut.axis;
+      normal = normal.norm() > 1e-6 ? normal.normalized() : Eigen::Vector3d(0.0, 0.0, -1.0);
+      cut.position = cut.axis_point + r_cut * normal;
       orchard.pruning_points.push_back(cut);
 
       const int subs = rng.Int(0, params.max_sub_branches);

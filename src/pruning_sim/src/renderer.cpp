@@ -126,7 +126,7 @@ std::vector<uint8_t> MakeBarkTexture(int size, uint32_t seed) {
   for (int j = 0; j < size; ++j) {
     for (int i = 0; i < size; ++i) {
       const double x = (i + 0.5) / size, y = (j + 0.5) / size;
-      // Octave weights peak at periods 32-64 per tile (2.5-1.25 mm on an 8 cm tile).
+      // Octave weights peak at periods 32-64 per tile (9-5 mm on the 0.3 m wood tile).
       const double weights[] = {0.35, 0.5, 0.8, 1.0, 0.9, 0.6};
       double n = 0.0, norm = 0.0;
       for (size_t k = 0; k < octaves.size(); ++k) {
@@ -137,7 +137,8 @@ std::vector<uint8_t> MakeBarkTexture(int size, uint32_t seed) {
       // Fissures run along the branch (texture v): dark lines at about 10 per tile around.
       const double fissure_phase = x * 16.0 + 2.0 * warp.At(x, y);
       const double fissure = std::pow(std::abs(std::sin(M_PI * fissure_phase)), 0.35);
-      double lum = (0.5 + 2.2 * (n - 0.5)) * (0.35 + 0.65 * fissure);
+      // Fissures are kept faint: strong lines along the branch leave a tracker no grip along it.
+      double lum = (0.5 + 2.2 * (n - 0.5)) * (0.75 + 0.25 * fissure);
       const double s = spots.At(x, y);
       if (s > 0.86) lum += 0.35 * (s - 0.86) / 0.14;  // lenticels: small light dots
       lum = std::min(1.0, std::max(0.0, lum));

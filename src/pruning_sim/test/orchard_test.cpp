@@ -83,6 +83,10 @@ TEST(OrchardTest, TallSpindleFacts) {
       EXPECT_GT(from_axis, params.stub_length);
       EXPECT_LT(from_axis, params.stub_length + 0.04);
       EXPECT_NEAR(p.axis.norm(), 1.0, 1e-9);
+      // On the surface (one radius from the axis, across the branch), facing the robot.
+      EXPECT_NEAR((p.position - p.axis_point).norm(), 0.5 * p.diameter, 1e-9);
+      EXPECT_NEAR((p.position - p.axis_point).dot(p.axis), 0.0, 1e-9);
+      EXPECT_LT(p.position.y(), p.axis_point.y());
       EXPECT_GT(p.diameter, 0.003);
       EXPECT_LT(p.diameter, params.lateral_diameter_max + 1e-9);
     }

@@ -15,6 +15,14 @@ reach_settle_cycles: 30       # ibvs: ... or after this many cycles at stop_dept
 reference_resync_distance: 0.01  # commanded-vs-measured camera pose gap that resets the
                                  # integrated reference [m] (rotation: 10x, in rad)
 
+stop:                         # the stop at stop_depth
+  compensate_branch_radius: false # true for pruning points on the branch AXIS (e.g. from a 3D
+                                  # tree model): the camera sees the surface, one radius nearer,
+                                  # so stop (and the ibvs Z*) at stop_depth - r, r estimated
+                                  # from the depth image while approaching (depth/branch_*).
+                                  # false: the target is the visible surface point (the
+                                  # simulator's ground truth, SPEC 4): stop at stop_depth
+
 paper:                        # the paper's proportional law
   gain_lateral: 4.0e-5        # K_x: optical-x (right) step per px of error e_u [m/px]
   gain_vertical: 4.0e-5       # K_z: optical-y (down) step per px of error e_v [m/px]
@@ -35,6 +43,13 @@ depth:                        # robust depth at the tracked pixel
   min_z: 0.17                 # D435 min-Z at 640x480: nearer readings are not data [m]
   max_z: 10.0                 # farther readings are not data [m]
   min_valid_fraction: 0.3     # fewer valid pixels in the window = no depth [0..1]
+  branch_depth_band: 0.02     # branch radius: pixels within this of the target depth are the
+                              # branch's silhouette [m]
+  max_branch_radius: 0.02     # branch radius estimates are clamped to this [m]; silhouettes
+                              # wider than twice this are not a branch (no compensation)
+  branch_max_z: 0.4           # the radius is estimated only while the target depth is below
+                              # this (the branch is then many pixels wide) [m]
+  branch_samples: 10          # the radius used is the median of the last this many estimates
 
 safety:                       # SPEC 9
   min_confidence: 0.5         # tracker confidence below this = target not seen [0..1]

@@ -80,17 +80,22 @@ struct IbvsLaw::Task {
   vpCameraParameters camera;
 };
 
+void IbvsLaw::SetDesiredDepth(double desired_depth) {
+  if (!(desired_depth > 0.0)) throw std::invalid_argument("IbvsLaw: desired depth must be > 0");
+  desired_depth_ = desired_depth;
+  task_->point_desired.buildFrom(0.0, 0.0, desired_depth);
+  task_->depth_desired.buildFrom(0.0, 0.0, desired_depth, 0.0);
+}
+
 IbvsLaw::IbvsLaw(const IbvsParams& params, const CameraIntrinsics& intrinsics,
                  double desired_depth)
     : task_(new Task()), params_(params), intrinsics_(intrinsics), desired_depth_(desired_depth) {
   if (!intrinsics.Valid()) throw std::invalid_argument("IbvsLaw: invalid camera intrinsics");
-  if (!(desired_depth > 0.0)) throw std::invalid_argument("IbvsLaw: desired depth must be > 0");
   task_->camera.initPersProjWithoutDistortion(intrinsics.fx, intrinsics.fy, intrinsics.cx,
                                               intrinsics.cy);
-  task_->point_desired.buildFrom(0.0, 0.0, desired_depth);
+  SetDesiredDepth(desired_depth);
   task_->point.buildFrom(0.0, 0.0, desired_depth);
   task_->depth.buildFrom(0.0, 0.0, desired_depth, 0.0);
-  task_->depth_desired.buildFrom(0.0, 0.0, desired_depth, 0.0);
   vpServo& servo = task_->servo;
   servo.setServo(vpServo::EYEINHAND_CAMERA);
   switch (params_.interaction) {

@@ -1,5 +1,6 @@
 #include "pruning_visp_servo/servo_controller.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -57,6 +58,8 @@ bool ServoController::Start(uint32_t target_id, std::optional<ControlLawType> la
   }
   held_rotation_.reset();
   reference_.reset();
+  branch_radii_.clear();
+  branch_radius_ = 0.0;
   state_machine_.Start(now, law_);
   *message = "run started on target " + std::to_string(target_id) + " with law " +
              ToString(law_);
@@ -84,6 +87,22 @@ bool ServoController::SolveIk(const Eigen::Isometry3d& baseMcamera, const Vector
   }
   *q_command = result.q;
   return true;
+}
+
+void ServoController::UpdateBranchRadius(const DepthImage& image, double u, double v,
+                                         double depth) {
+  if (!params_.compensate_branch_radius || !(depth < params_.depth.branch_max_z)) return;
+  const double radius = EstimateBranchRadius(image, u, v, depth, intrinsics_.fx, params_.depth);
+  if (!std::isfinite(radius)) return;
+  branch_radii_.push_back(radius);
+  if (branch_radii_.size() > static_cast<size_t>(params_.depth.branch_samples)) {
+    branch_radii_.pop_front();
+  }
+  std::vector<double> sorted(branch_radii_.begin(), branch_radii_.end());
+  std::sort(sorted.begin(), sorted.end());
+  const size_t middle = sorted.size() / 2;
+  branch_radius_ =
+      sorted.size() % 2 ? sorted[middle] : 0.5 * (sorted[middle - 1] + sorted[middle]);
 }
 
 CycleOutput ServoController::Step(const CycleInput& input) {
@@ -137,9 +156,14 @@ CycleOutput ServoController::Step(const CycleInput& input) {
       o.depth_valid = estimate.valid;
       o.depth = estimate.depth;
       o.depth_mostly_empty = estimate.mostly_empty;
-      if (estimate.valid) out.depth = estimate.depth;
+      if (estimate.valid) {
+        out.depth = estimate.depth;
+        UpdateBranchRadius(*input.depth, target->u, target->v, estimate.depth);
+      }
     }
   }
+  o.branch_radius = branch_radius_;
+  if (branch_radius_ > 0.0) out.branch_radius = branch_radius_;
   const Verdict verdict = state_machine_.Update(o);
   out.phase = verdict.phase;
   out.reason = verdict.reason;
@@ -163,7 +187,8 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   if (law_ == ControlLawType::kPaper) {
     double forward = 0.0;
     if (verdict.advance && o.depth_valid) {
-      forward = std::min(params_.paper.forward_step, std::max(0.0, o.depth - params_.stop_depth));
+      forward = std::min(params_.paper.forward_step,
+                         std::max(0.0, o.depth - (params_.stop_depth - o.branch_radius)));
     }
     step = paper_law_.Compute(out.error_u, out.error_v, forward, dt);
   } else {
@@ -178,6 +203,7 @@ CycleOutput ServoController::Step(const CycleInput& input) {
         return out;
       }
     }
+    ibvs_law_->SetDesiredDepth(params_.stop_depth - o.branch_radius);
     step = ibvs_law_->Compute(target->u, target->v, depth, verdict.advance, dt);
     hold_orientation = params_.ibvs.translation_only;
   }

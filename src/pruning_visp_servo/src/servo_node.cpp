@@ -73,6 +73,7 @@ bool LoadServoParams(const ros::NodeHandle& private_nh, ServoParams* p,
   r.Get("control_period", &p->control_period);
   r.Get("stop_depth", &p->stop_depth);
   r.Get("stop_depth_tolerance", &p->stop_depth_tolerance);
+  r.Get("stop/compensate_branch_radius", &p->compensate_branch_radius);
   r.Get("align_before_approach", &p->align_before_approach);
   r.Get("align_threshold_px", &p->align_threshold_px);
   r.Get("realign_threshold_px", &p->realign_threshold_px);
@@ -95,6 +96,10 @@ bool LoadServoParams(const ros::NodeHandle& private_nh, ServoParams* p,
   r.Get("depth/min_z", &p->depth.min_z);
   r.Get("depth/max_z", &p->depth.max_z);
   r.Get("depth/min_valid_fraction", &p->depth.min_valid_fraction);
+  r.Get("depth/branch_depth_band", &p->depth.branch_depth_band);
+  r.Get("depth/max_branch_radius", &p->depth.max_branch_radius);
+  r.Get("depth/branch_max_z", &p->depth.branch_max_z);
+  r.Get("depth/branch_samples", &p->depth.branch_samples);
   r.Get("safety/min_confidence", &p->min_confidence);
   r.Get("safety/lost_after_frames", &p->lost_after_frames);
   r.Get("safety/lost_timeout", &p->lost_timeout);

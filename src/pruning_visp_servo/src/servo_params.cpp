@@ -98,6 +98,17 @@ std::vector<std::string> ValidateServoParams(const ServoParams& p) {
   check.InRange("depth/min_valid_fraction", p.depth.min_valid_fraction, 0.0, 1.0);
   check.Rule(p.stop_depth >= p.depth.min_z, "stop_depth",
              "must be >= depth/min_z (the stop must be seen by the depth sensor)");
+  check.InRange("depth/branch_depth_band", p.depth.branch_depth_band, 1e-3, 0.1);
+  check.InRange("depth/max_branch_radius", p.depth.max_branch_radius, 1e-3, 0.1);
+  check.InRange("depth/branch_max_z", p.depth.branch_max_z, 0.05, 2.0);
+  check.Rule(p.depth.branch_samples >= 1 && p.depth.branch_samples <= 1000,
+             "depth/branch_samples", "must be in [1, 1000]");
+  if (p.compensate_branch_radius) {
+    check.Rule(p.stop_depth - p.depth.max_branch_radius >= p.depth.min_z,
+               "depth/max_branch_radius",
+               "stop_depth - depth/max_branch_radius must be >= depth/min_z "
+               "(stop/compensate_branch_radius: the compensated stop must be seen)");
+  }
 
   check.InRange("safety/min_confidence", p.min_confidence, 0.0, 1.0);
   check.Rule(p.lost_after_frames >= 1, "safety/lost_after_frames", "must be >= 1");

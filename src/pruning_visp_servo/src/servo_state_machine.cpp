@@ -133,17 +133,23 @@ Verdict ServoStateMachine::Update(const CycleObservation& o) {
   }
   // Stop at the depth (SPEC 5): paper law on depth alone; ibvs also waits for the centring
   // (or settles reach_settle_cycles at Z*), and stops at once if the target is nearer than Z*.
-  if (o.depth_valid && o.depth <= params_.stop_depth + params_.stop_depth_tolerance) {
+  const double stop_depth = params_.stop_depth - o.branch_radius;
+  if (o.depth_valid && o.depth <= stop_depth + params_.stop_depth_tolerance) {
     ++settle_cycles_;
     const bool centred = o.pixel_error <= params_.reach_pixel_tolerance_px;
     if (law_ == ControlLawType::kPaper || centred ||
         settle_cycles_ >= params_.reach_settle_cycles ||
-        o.depth < params_.stop_depth - params_.stop_depth_tolerance) {
+        o.depth < stop_depth - params_.stop_depth_tolerance) {
       phase_ = Phase::kReached;
-      char text[96];
+      char text[160];
       std::snprintf(text, sizeof(text), "stop depth reached: %.3f m, pixel error %.1f px",
                     o.depth, o.pixel_error);
       reason_ = text;
+      if (o.branch_radius > 0.0) {
+        std::snprintf(text, sizeof(text), " (branch radius %.1f mm compensated)",
+                      1e3 * o.branch_radius);
+        reason_ += text;
+      }
       return Hold(reason_);
     }
   } else {

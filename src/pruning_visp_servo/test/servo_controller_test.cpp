@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "pruning_visp_servo/servo_controller.h"
+#include "cylinder_depth.h"
 
 namespace pruning_visp_servo {
 namespace {
@@ -60,13 +61,25 @@ class ServoControllerTest : public ::testing::Test {
     return input;
   }
 
+  // Frame() with the depth image of a branch (cylinder of radius branch_radius_ along
+  // bAxis_) whose axis passes through bP, when branch_radius_ > 0.
+  CycleInput BranchFrame(const Eigen::Vector3d& bP, const Vector6d& q, double t) {
+    CycleInput input = Frame(bP, q, t);
+    if (branch_radius_ > 0.0) {
+      const Eigen::Isometry3d cMb = arm_->Fk(q).inverse();
+      RenderCylinder(intrinsics_, cMb * bP, cMb.linear() * bAxis_, branch_radius_, 2.0f,
+                     &depth_);
+    }
+    return input;
+  }
+
   // Runs the loop with a perfect arm until REACHED / FAULT or max_cycles.
   CycleOutput RunToStop(ServoController* controller, const Eigen::Vector3d& bP, int max_cycles,
                         Vector6d* q) {
     *q = q0_;
     CycleOutput output;
     for (int cycle = 0; cycle < max_cycles; ++cycle) {
-      output = controller->Step(Frame(bP, *q, cycle * kDt));
+      output = controller->Step(BranchFrame(bP, *q, cycle * kDt));
       if (output.moved) *q = output.q_command;
       if (output.phase == Phase::kReached || output.phase == Phase::kFault) break;
     }
@@ -81,6 +94,8 @@ class ServoControllerTest : public ::testing::Test {
   Vector6d q0_;
   CameraIntrinsics intrinsics_;
   DepthImage depth_;
+  double branch_radius_ = 0.0;  // > 0: RunToStop sees a branch, not a plane
+  Eigen::Vector3d bAxis_ = Eigen::Vector3d::UnitX();
 };
 
 TEST_F(ServoControllerTest, TargetRightAndBelowMovesTheCameraRightAndDown) {
@@ -142,6 +157,38 @@ TEST_F(ServoControllerTest, IbvsReachesZStarWithSubPixelErrorAndTheTcpOnTheTarge
   // pruner_tcp is 0.20 m along optical z: centred at the stop depth = TCP on the target.
   const Eigen::Vector3d tcp_error = cP - Eigen::Vector3d(0.0, 0.0, 0.20);
   EXPECT_LT(tcp_error.norm(), 3e-3);
+}
+
+// The pruning point is on the branch axis; the depth camera sees the surface one radius nearer.
+TEST_F(ServoControllerTest, BranchRadiusCompensationPutsTheTcpOnTheAxis) {
+  branch_radius_ = 0.008;
+  const double tilt = 30.0 * M_PI / 180.0;  // the branch in the image at q0
+  bAxis_ = arm_->Fk(q0_).linear() * Eigen::Vector3d(std::cos(tilt), std::sin(tilt), 0.0);
+  const Eigen::Vector3d bP = TargetAhead(0.03, -0.02, 0.45);
+  const Eigen::Vector3d cTcp(0.0, 0.0, 0.20);  // pruner_tcp in the optical frame
+  for (ControlLawType law : {ControlLawType::kPaper, ControlLawType::kIbvs}) {
+    for (const bool compensate : {true, false}) {
+      ServoParams params;
+      params.control_law = law;
+      params.compensate_branch_radius = compensate;
+      params.paper_ik.jacobian = JacobianType::kAnalytic;
+      auto controller = Started(params, law);
+      Vector6d q;
+      const CycleOutput out = RunToStop(controller.get(), bP, 900, &q);
+      ASSERT_EQ(out.phase, Phase::kReached) << ToString(law) << ": " << out.reason;
+      const Eigen::Vector3d tcp_error = arm_->Fk(q).inverse() * bP - cTcp;
+      if (compensate) {
+        EXPECT_LT(tcp_error.norm(), 2e-3) << ToString(law) << ": " << tcp_error.transpose();
+        EXPECT_NEAR(out.branch_radius, branch_radius_, 1e-3) << ToString(law);
+        EXPECT_NE(out.reason.find("branch radius"), std::string::npos) << out.reason;
+      } else {
+        // One radius short: the surface, not the axis, is at stop_depth.
+        EXPECT_NEAR(tcp_error.z(), branch_radius_, 1.5e-3) << ToString(law);
+        EXPECT_TRUE(std::isnan(out.branch_radius));
+        EXPECT_EQ(out.reason.find("branch radius"), std::string::npos) << out.reason;
+      }
+    }
+  }
 }
 
 TEST_F(ServoControllerTest, FastIkGivesTheSameFirstCommand) {

@@ -46,6 +46,17 @@ TEST(ServoParamsTest, BadValuesNameTheirKey) {
   p = ServoParams();
   p.ibvs.gain_at_infinity = 5.0;
   EXPECT_TRUE(HasErrorFor(p, "ibvs/gain_at_zero"));
+  p = ServoParams();
+  p.depth.branch_depth_band = 0.0;
+  EXPECT_TRUE(HasErrorFor(p, "depth/branch_depth_band"));
+  p = ServoParams();
+  p.depth.branch_samples = 0;
+  EXPECT_TRUE(HasErrorFor(p, "depth/branch_samples"));
+  p = ServoParams();
+  p.depth.max_branch_radius = 0.05;  // compensated stop 0.15 m < min-Z
+  EXPECT_TRUE(HasErrorFor(p, "depth/max_branch_radius"));
+  p.compensate_branch_radius = false;
+  EXPECT_FALSE(HasErrorFor(p, "depth/max_branch_radius"));
 }
 
 TEST(ServoParamsTest, NamesParse) {

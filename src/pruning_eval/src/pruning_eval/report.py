@@ -60,17 +60,17 @@ def plot_initial_positions(trials, path):
     axis.set_xlim(0, IMAGE_SIZE[0])
     axis.set_ylim(IMAGE_SIZE[1], 0)
     axis.set_aspect("equal")
-    u = [t.initial_u for t in trials]
-    v = [t.initial_v for t in trials]
-    errors = [t.e_pos_mm if t.reached else math.nan for t in trials]
-    scatter = axis.scatter(u, v, c=errors, cmap="viridis", s=40, edgecolors="k")
-    failed = [t for t in trials if not t.reached]
+    reached = [t for t in trials if t.reached and math.isfinite(t.e_pos_mm)]
+    if reached:
+        scatter = axis.scatter([t.initial_u for t in reached], [t.initial_v for t in reached],
+                               c=[t.e_pos_mm for t in reached], cmap="viridis", s=40, edgecolors="k")
+        figure.colorbar(scatter, ax=axis, label="final EE error [mm]")
+    failed = [t for t in trials if t not in reached]
     if failed:
         axis.scatter([t.initial_u for t in failed], [t.initial_v for t in failed], marker="x",
                      c="red", s=60, label="not reached")
         axis.legend(loc="lower right")
     axis.plot(IMAGE_SIZE[0] / 2, IMAGE_SIZE[1] / 2, "+", color="black", markersize=14)
-    figure.colorbar(scatter, ax=axis, label="final EE error [mm]")
     axis.set_xlabel("u [px]")
     axis.set_ylabel("v [px]")
     axis.set_title("Initial target positions, coloured by final EE error")

@@ -71,7 +71,11 @@ struct PruningPointGt {
   uint32_t id = 0;
   uint32_t tree_id = 0;
   uint32_t branch_id = 0;
-  Eigen::Vector3d position;  // on the branch axis, world [m], at rest (no wind)
+  // The cut point on the branch surface that faces the robot's side of the row, world [m],
+  // at rest (no wind): the point the camera sees there and whose depth stops the servo, so
+  // "centred at the stop depth" puts pruner_tcp on it (SPEC §4).
+  Eigen::Vector3d position;
+  Eigen::Vector3d axis_point;  // the same cut on the branch axis (position - radius * normal)
   Eigen::Vector3d axis;      // unit, along the branch, away from the leader
   double diameter = 0.0;     // [m]
   std::pair<SwayMode, SwayMode> sway;

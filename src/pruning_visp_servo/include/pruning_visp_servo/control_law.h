@@ -82,6 +82,8 @@ class IbvsLaw {
   // u, v: tracked pixel; depth: measured Z at it [m] (> 0); dt [s]. When advance is false
   // vz is zeroed (aligning). vz is limited so that the target does not come closer than Z*.
   CameraStep Compute(double u, double v, double depth, bool advance, double dt);
+  // Moves the goal Z* (e.g. by the branch radius compensation); desired_depth > 0 [m].
+  void SetDesiredDepth(double desired_depth);
   // The last vpServo error vector (x, y, log(Z/Z*)).
   Eigen::Vector3d last_error() const { return last_error_; }
 

@@ -22,6 +22,11 @@ struct RobustDepthParams {
   double min_z = 0.17;              // sensor min-Z [m]; nearer values are not data
   double max_z = 10.0;              // farthest valid depth [m]
   double min_valid_fraction = 0.3;  // of the window's pixels inside the image
+  // Branch radius estimate (EstimateBranchRadius), used by stop/compensate_branch_radius.
+  double branch_depth_band = 0.02;  // pixels within this of Z belong to the branch [m]
+  double max_branch_radius = 0.02;  // estimates are clamped to this [m]
+  double branch_max_z = 0.4;        // estimated only while the robust depth is below [m]
+  int branch_samples = 10;          // the radius used is the median of this many estimates
 };
 
 struct DepthEstimate {
@@ -36,6 +41,18 @@ struct DepthEstimate {
 };
 
 DepthEstimate RobustDepthAt(const DepthImage& image, double u, double v,
+                            const RobustDepthParams& params);
+
+// Radius of the branch (a cylinder) whose surface is at robust depth z at pixel (u, v), from
+// its silhouette in the depth image: along 4 directions (0, 45, 90, 135 deg) through the pixel
+// the run of pixels within depth.branch_depth_band of z (gaps of up to 2 pixels allowed) gives
+// a chord c_k; a strip of width W with normal at angle phi has c_k = W / |cos(theta_k - phi)|,
+// so each orthogonal pair gives W = 1 / sqrt(1/c_a^2 + 1/c_b^2) (a run longer than twice the
+// widest branch counts as 1/c = 0: along the branch); W is the mean of the pairs, in pixels,
+// and r = W z / (2 fx - W) (the silhouette edges are at about z + r). fx: focal length [px].
+// NaN when the silhouette is unusable: the run reaches the image border, every direction is
+// unbounded (a wide surface: no branch) or W < 3 px. Clamped to depth.max_branch_radius.
+double EstimateBranchRadius(const DepthImage& image, double u, double v, double z, double fx,
                             const RobustDepthParams& params);
 
 }  // namespace pruning_visp_servo

@@ -4,6 +4,7 @@
 #define PRUNING_VISP_SERVO_SERVO_CONTROLLER_H_
 
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -46,6 +47,7 @@ struct CycleOutput {
   std::string reason;
   double error_u = NAN, error_v = NAN, pixel_error = NAN;  // [px]
   double depth = NAN;            // robust depth [m], NaN when unknown
+  double branch_radius = NAN;    // radius compensated in the stop [m], NaN when none
   Vector6d twist = Vector6d::Zero();  // commanded camera twist (camera frame)
   int ik_iterations = 0;
   unsigned cycles = 0;
@@ -76,6 +78,9 @@ class ServoController {
   const ArmModel& arm() const { return *arm_; }
 
  private:
+  // With stop/compensate_branch_radius: adds the radius at the target to the samples while
+  // approaching (depth below depth/branch_max_z); branch_radius_ = their median.
+  void UpdateBranchRadius(const DepthImage& image, double u, double v, double depth);
   // Joint positions for the camera pose baseMcamera from q; false (with reason) on failure.
   bool SolveIk(const Eigen::Isometry3d& baseMcamera, const Vector6d& q, Vector6d* q_command,
                int* iterations, std::string* reason);
@@ -92,6 +97,8 @@ class ServoController {
   uint32_t target_id_ = 0;
   std::optional<Eigen::Matrix3d> held_rotation_;  // baseRcamera held during the run
   std::optional<Eigen::Isometry3d> reference_;    // last commanded baseMcamera
+  std::deque<double> branch_radii_;               // last depth/branch_samples estimates [m]
+  double branch_radius_ = 0.0;                    // compensated radius [m], 0 = none
 };
 
 }  // namespace pruning_visp_servo

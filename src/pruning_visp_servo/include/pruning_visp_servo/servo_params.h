@@ -23,6 +23,10 @@ struct ServoParams {
   double control_period = 1.0 / 30.0;   // control_period: dt [s] (D435 at 30 fps)
   double stop_depth = 0.20;             // stop_depth: target depth that ends the run [m]
   double stop_depth_tolerance = 0.001;  // stop_depth_tolerance [m]
+  // The depth camera sees the branch surface, one radius nearer than the pruning point on its
+  // axis: stop at stop_depth - r (r estimated from the depth image, see EstimateBranchRadius),
+  // the IBVS Z* too. stop/compensate_branch_radius
+  bool compensate_branch_radius = true;
   bool align_before_approach = true;    // align_before_approach: centre first, then advance
   double align_threshold_px = 15.0;     // align_threshold_px: ALIGNING -> APPROACHING [px]
   double realign_threshold_px = 60.0;   // realign_threshold_px: APPROACHING -> ALIGNING [px]

@@ -37,6 +37,8 @@ struct CycleObservation {
   bool depth_valid = false;
   double depth = 0.0;            // [m], when valid
   bool depth_mostly_empty = false;
+  // Branch radius compensated [m]: the stop is at stop_depth - branch_radius (0: none).
+  double branch_radius = 0.0;
 };
 
 // What the cycle may do.

@@ -1,0 +1,30 @@
+<launch>
+  <!-- The headless evaluation campaign (SPEC 8): N trials, one bag each, then the report,
+       all under results/<run>/. Ends when the trial manager ends. A campaign started again
+       with the same run_dir resumes after its last finished trial. -->
+  <arg name="run_dir" doc="results folder of this run, e.g. $(env PWD)/results/my_run"/>
+  <arg name="trials" default="40" doc="number of trials"/>
+  <arg name="base_seed" default="1000" doc="trial i uses world seed base_seed + i"/>
+  <arg name="control_law" default="ibvs" doc="paper | ibvs"/>
+  <arg name="tracker_backend" default="klt" doc="klt | cotracker3 | auto"/>
+  <arg name="checkpoint" default="" doc="path of CoTracker3's scaled_online.pth"/>
+  <arg name="mode" default="lockstep" doc="lockstep | realtime"/>
+
+  <include file="$(dirname)/pruning.launch">
+    <arg name="control_law" value="$(arg control_law)"/>
+    <arg name="tracker_backend" value="$(arg tracker_backend)"/>
+    <arg name="checkpoint" value="$(arg checkpoint)"/>
+    <arg name="seed" value="$(arg base_seed)"/>
+    <arg name="mode" value="$(arg mode)"/>
+    <arg name="respawn_tracker" value="true"/>
+  </include>
+
+  <node pkg="pruning_eval" type="trial_manager" name="trial_manager" output="screen" required="true">
+    <rosparam command="load" file="$(find pruning_eval)/config/trial_manager.yaml"/>
+    <param name="run_dir" value="$(arg run_dir)"/>
+    <param name="trials" value="$(arg trials)"/>
+    <param name="base_seed" value="$(arg base_seed)"/>
+    <param name="control_law" value="$(arg control_law)"/>
+    <param name="tracker_backend" value="$(arg tracker_backend)"/>
+  </node>
+</launch>

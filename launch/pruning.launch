@@ -1,0 +1,26 @@
+<launch>
+  <!-- The whole simulated pipeline: orchard simulator (+ robot_state_publisher), tracker, servo.
+       Lockstep by default: results do not depend on the machine's speed (SPEC 6.1). -->
+  <arg name="control_law" default="ibvs" doc="paper | ibvs: the servo's control law"/>
+  <arg name="tracker_backend" default="klt" doc="klt | cotracker3 | auto (cotracker3 when a checkpoint is found)"/>
+  <arg name="checkpoint" default="" doc="path of CoTracker3's scaled_online.pth (backend cotracker3/auto)"/>
+  <arg name="seed" default="1" doc="orchard seed of the first world"/>
+  <arg name="mode" default="lockstep" doc="lockstep | realtime"/>
+  <arg name="lockstep_timeout" default="2.0" doc="bounded wall wait for the command answering a frame [s]"/>
+  <arg name="respawn_tracker" default="false" doc="restart the tracker if it dies (the campaign sets it)"/>
+
+  <include file="$(find pruning_sim)/launch/pruning_sim.launch">
+    <arg name="mode" value="$(arg mode)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="lockstep_timeout" value="$(arg lockstep_timeout)"/>
+  </include>
+  <include file="$(find cotracker_ros)/launch/tracker_node.launch">
+    <arg name="backend" value="$(arg tracker_backend)"/>
+    <arg name="checkpoint" value="$(arg checkpoint)"/>
+    <arg name="respawn" value="$(arg respawn_tracker)"/>
+  </include>
+  <include file="$(find pruning_visp_servo)/launch/visp_servo.launch">
+    <arg name="control_law" value="$(arg control_law)"/>
+    <arg name="use_sim_time" value="true"/>
+  </include>
+</launch>

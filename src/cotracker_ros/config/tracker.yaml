@@ -1,0 +1,68 @@
+# tracker_node parameters (loaded into the node's private namespace by launch/tracker_node.launch).
+# Pixels: u = column, v = row; the centre of pixel (i, j) is (u, v) = (i, j), as in OpenCV.
+
+# Backend: auto | klt | cotracker3. auto = cotracker3 when cotracker3/checkpoint is set,
+# else klt (the published weights cannot be downloaded on every machine).
+backend: auto
+# Frames held so that a query picked on an earlier image is applied on that image [frames, >= 1].
+# cotracker3 holds at least its window of 16 frames.
+frame_buffer_size: 15
+# Publish /tracker/debug_image (point and statistics overlay) when someone subscribes.
+publish_debug_image: true
+
+klt:
+  # Lucas-Kanade window side [px], odd, >= 5. Small: on a 1-2.5 cm branch at 0.6 m (10-25 px
+  # wide) a larger window takes in the background, whose parallax drags the point along.
+  win_size: 9
+  # Pyramid levels above the full image (0 = no pyramid) [0, 6].
+  max_level: 2
+  # LK iterations per level [>= 1] and convergence threshold [px, > 0].
+  max_iterations: 30
+  epsilon: 0.01
+  # Forward-backward error above which the point is declared lost [px, > 0].
+  fb_threshold_px: 1.0
+  # Largest correction accepted from the LK against the query's own frame (drift removal) [px].
+  anchor_max_jump_px: 2.0
+  # Side of the appearance template kept from the query's frame [px], odd, >= 7.
+  template_size: 15
+  # Normalised cross-correlation with the template needed to stay visible [-1, 1].
+  ncc_visible: 0.6
+  # When the template's NCC falls below this while the point is tracked well (forward-backward
+  # error < fb_threshold_px / 2), the key frame and template are renewed from the current frame:
+  # the appearance changes as the camera approaches (2-3x zoom) [ncc_visible, 1].
+  ncc_refresh: 0.85
+  # Normalised cross-correlation needed to re-acquire a lost point [ncc_visible, 1].
+  ncc_reacquire: 0.8
+  # Search region around the predicted position once lost: radius [px], growth per lost frame
+  # [px/frame] and largest radius [px].
+  search_radius_px: 30.0
+  search_growth_px: 4.0
+  max_search_radius_px: 150.0
+  # Smoothing of the velocity used to predict a lost point, in [0, 1) (0 = last motion only).
+  velocity_smoothing: 0.5
+
+cotracker3:
+  # scaled_online.pth (plain state dict, loaded strictly with weights_only=True). Empty = the
+  # torch hub cache (~/.cache/torch/hub/checkpoints/scaled_online.pth). Never downloaded.
+  checkpoint: ""
+  # auto | cpu | cuda | cuda:N (auto = cuda when available).
+  device: auto
+  # torch CPU threads (0 = every usable core).
+  num_threads: 0
+  # Internal resolution [height, width] px, multiples of 32 (the published model: 384x512).
+  model_resolution: [384, 512]
+  # Refinement iterations per window [1, 12] (the published predictor uses 6).
+  iters: 6
+  # false: refine every 8 frames as published (fresh estimates on those frames only);
+  # true: refine the latest 16-frame window at every frame (a fresh estimate every frame).
+  per_frame: false
+  # Encode each frame once and cache its features (same output, half the encoder work).
+  cache_features: true
+  # visible = sigmoid(vis) * sigmoid(conf) > this threshold [0, 1].
+  visibility_threshold: 0.6
+  # Support points tracked with each query and not reported: a local grid of g x g points
+  # spanning support_grid_span_px [px] around it (0 = off, else [2, 16]) and a global grid of
+  # G x G points over the image (0 = off, else [2, 10]).
+  support_grid_size: 0
+  support_grid_span_px: 50.0
+  global_grid_size: 0

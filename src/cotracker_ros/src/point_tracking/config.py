@@ -1,0 +1,182 @@
+"""Typed, validated configuration of the tracker node and the backend factory (no ROS).
+
+The node hands its private parameters (config/tracker.yaml, loaded with <rosparam>) to
+parse_config(); every key is checked once here (type, range, rules between keys) and any
+problem raises ConfigError naming the key, e.g. "~klt/win_size (tracker.yaml): must be odd,
+got 20". make_tracker() then builds the configured backend.
+"""
+
+import math
+import pickle
+from dataclasses import dataclass, field, fields
+
+from point_tracking.klt import KltOptions, KltTracker
+
+BACKENDS = ("auto", "klt", "cotracker3")
+DEVICES = ("auto", "cpu", "cuda")
+
+
+class ConfigError(ValueError):
+    """A parameter with a bad value; the message names the key."""
+
+
+@dataclass
+class CoTracker3Section:
+    """cotracker3: section of tracker.yaml."""
+
+    checkpoint: str = ""
+    device: str = "auto"
+    num_threads: int = 0
+    model_resolution: list = field(default_factory=lambda: [384, 512])
+    iters: int = 6
+    per_frame: bool = False
+    cache_features: bool = True
+    visibility_threshold: float = 0.6
+    support_grid_size: int = 0
+    support_grid_span_px: float = 50.0
+    global_grid_size: int = 0
+
+
+@dataclass
+class TrackerConfig:
+    """The whole node configuration."""
+
+    backend: str = "auto"
+    frame_buffer_size: int = 15
+    publish_debug_image: bool = True
+    klt: KltOptions = field(default_factory=KltOptions)
+    cotracker3: CoTracker3Section = field(default_factory=CoTracker3Section)
+
+    @property
+    def resolved_backend(self):
+        """auto -> cotracker3 when a checkpoint is configured, else klt."""
+        if self.backend != "auto":
+            return self.backend
+        return "cotracker3" if self.cotracker3.checkpoint else "klt"
+
+
+def _convert(key, value, default, source):
+    def fail(why):
+        raise ConfigError("~%s (%s): %s, got %r" % (key, source, why, value))
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            fail("must be true or false")
+        return value
+    if isinstance(default, int):
+        if isinstance(value, bool) or not isinstance(value, int):
+            fail("must be an integer")
+        return value
+    if isinstance(default, float):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            fail("must be a number")
+        if not math.isfinite(value):
+            fail("must be finite")
+        return float(value)
+    if isinstance(default, str):
+        if not isinstance(value, str):
+            fail("must be a string")
+        return value
+    if isinstance(default, list):
+        if not isinstance(value, (list, tuple)):
+            fail("must be a list")
+        return list(value)
+    raise AssertionError("unsupported default for %s" % key)
+
+
+def _fill(obj, params, prefix, source):
+    known = {f.name for f in fields(obj)}
+    for key, value in params.items():
+        if key not in known:
+            raise ConfigError("~%s%s (%s): unknown parameter" % (prefix, key, source))
+        default = getattr(obj, key)
+        if hasattr(default, "__dataclass_fields__"):
+            if not isinstance(value, dict):
+                raise ConfigError("~%s%s (%s): must be a mapping, got %r"
+                                  % (prefix, key, source, value))
+            _fill(default, value, prefix + key + "/", source)
+        else:
+            setattr(obj, key, _convert(prefix + key, value, default, source))
+
+
+def parse_config(params, source="tracker.yaml"):
+    """dict of parameters (missing keys keep their defaults) -> validated TrackerConfig."""
+    cfg = TrackerConfig()
+    _fill(cfg, dict(params or {}), "", source)
+
+    def check(ok, key, why, value):
+        if not ok:
+            raise ConfigError("~%s (%s): %s, got %r" % (key, source, why, value))
+
+    check(cfg.backend in BACKENDS, "backend", "must be one of %s" % (BACKENDS,), cfg.backend)
+    check(cfg.frame_buffer_size >= 1, "frame_buffer_size", "must be >= 1",
+          cfg.frame_buffer_size)
+    k = cfg.klt
+    check(k.win_size >= 5 and k.win_size % 2 == 1, "klt/win_size", "must be odd and >= 5",
+          k.win_size)
+    check(0 <= k.max_level <= 6, "klt/max_level", "must be in [0, 6]", k.max_level)
+    check(k.max_iterations >= 1, "klt/max_iterations", "must be >= 1", k.max_iterations)
+    check(k.epsilon > 0, "klt/epsilon", "must be > 0", k.epsilon)
+    check(k.fb_threshold_px > 0, "klt/fb_threshold_px", "must be > 0", k.fb_threshold_px)
+    check(k.anchor_max_jump_px > 0, "klt/anchor_max_jump_px", "must be > 0",
+          k.anchor_max_jump_px)
+    check(k.template_size >= 7 and k.template_size % 2 == 1, "klt/template_size",
+          "must be odd and >= 7", k.template_size)
+    check(-1.0 <= k.ncc_visible <= 1.0, "klt/ncc_visible", "must be in [-1, 1]", k.ncc_visible)
+    check(k.ncc_visible <= k.ncc_reacquire <= 1.0, "klt/ncc_reacquire",
+          "must be in [klt/ncc_visible, 1]", k.ncc_reacquire)
+    check(k.ncc_visible <= k.ncc_refresh <= 1.0, "klt/ncc_refresh",
+          "must be in [klt/ncc_visible, 1]", k.ncc_refresh)
+    check(k.search_radius_px > 0, "klt/search_radius_px", "must be > 0", k.search_radius_px)
+    check(k.search_growth_px >= 0, "klt/search_growth_px", "must be >= 0", k.search_growth_px)
+    check(k.max_search_radius_px >= k.search_radius_px, "klt/max_search_radius_px",
+          "must be >= klt/search_radius_px", k.max_search_radius_px)
+    check(0.0 <= k.velocity_smoothing < 1.0, "klt/velocity_smoothing", "must be in [0, 1)",
+          k.velocity_smoothing)
+    c = cfg.cotracker3
+    check(c.device in DEVICES or c.device.startswith("cuda:"), "cotracker3/device",
+          "must be auto, cpu, cuda or cuda:N", c.device)
+    check(c.num_threads >= 0, "cotracker3/num_threads", "must be >= 0 (0 = all cores)",
+          c.num_threads)
+    res = c.model_resolution
+    check(len(res) == 2 and all(isinstance(r, int) and not isinstance(r, bool) and r >= 64
+                                and r % 32 == 0 for r in res),
+          "cotracker3/model_resolution", "must be [height, width], multiples of 32, >= 64", res)
+    check(1 <= c.iters <= 12, "cotracker3/iters", "must be in [1, 12]", c.iters)
+    check(0.0 <= c.visibility_threshold <= 1.0, "cotracker3/visibility_threshold",
+          "must be in [0, 1]", c.visibility_threshold)
+    check(c.support_grid_size == 0 or 2 <= c.support_grid_size <= 16,
+          "cotracker3/support_grid_size", "must be 0 (off) or in [2, 16]", c.support_grid_size)
+    check(c.support_grid_span_px > 0, "cotracker3/support_grid_span_px", "must be > 0",
+          c.support_grid_span_px)
+    check(c.global_grid_size == 0 or 2 <= c.global_grid_size <= 10,
+          "cotracker3/global_grid_size", "must be 0 (off) or in [2, 10]", c.global_grid_size)
+    if cfg.resolved_backend == "cotracker3":
+        # Imported here so that the klt backend works without torch.
+        from point_tracking.cotracker3 import find_checkpoint
+        try:
+            c.checkpoint = find_checkpoint(c.checkpoint)
+        except FileNotFoundError as err:
+            raise ConfigError("~cotracker3/checkpoint (%s): backend cotracker3 needs the "
+                              "scaled_online.pth weights: %s" % (source, err)) from None
+    return cfg
+
+
+def make_tracker(cfg):
+    """Builds the backend of a validated TrackerConfig."""
+    if cfg.resolved_backend == "klt":
+        return KltTracker(cfg.klt, cfg.frame_buffer_size)
+    from point_tracking import cotracker3
+    c = cfg.cotracker3
+    options = cotracker3.CoTracker3Options(
+        model_resolution=tuple(c.model_resolution), iters=c.iters, per_frame=c.per_frame,
+        cache_features=c.cache_features, visibility_threshold=c.visibility_threshold,
+        support_grid_size=c.support_grid_size, support_grid_span_px=c.support_grid_span_px,
+        global_grid_size=c.global_grid_size)
+    try:
+        return cotracker3.make_tracker(options, c.checkpoint, c.device, c.num_threads,
+                                       cfg.frame_buffer_size)
+    except ValueError as err:  # device not available
+        raise ConfigError("~cotracker3/device: %s" % err) from None
+    except (RuntimeError, pickle.UnpicklingError) as err:  # not a loadable state dict
+        raise ConfigError("~cotracker3/checkpoint: %s does not load strictly: %s"
+                          % (c.checkpoint, err)) from None

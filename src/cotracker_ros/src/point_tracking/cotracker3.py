@@ -1,0 +1,288 @@
+# SPDX-License-Identifier: CC-BY-NC-4.0
+# LICENCE: backend around the CoTracker3 online model (architecture and published weights by
+# Meta Platforms, facebookresearch/co-tracker, CC BY-NC 4.0): non-commercial use only.
+"""Backend `cotracker3`: the CoTracker3 online model behind the PointTracker interface.
+
+Sliding window of S = 16 frames. Step mode (default, as published): every `step` (8) frames
+the window of the last 16 frames is refined; the first 8 start from the previous estimates
+and the new ones from the last estimate repeated; outputs are new on those frames only
+(fresh = False in between, the last estimate repeated). Per-frame mode: the same refinement
+on the latest window at every frame (a new estimate every frame, S - 1 frames of overlap).
+
+What this adds to the published online predictor:
+- encoder features are computed once per frame on arrival and cached for the window
+  (`cache_features`; the published code re-encodes all 16 frames every step); the output is
+  the same either way (the encoder works frame by frame);
+- bounded memory: features and estimates of the last 16 frames only;
+- queries added and removed at any time; a query is applied on any held frame;
+- confidence exposed (sigmoid of the confidence logit); visible = p_vis * p_conf > threshold;
+- an optional support grid per query (a local grid around it and a coarse global grid),
+  tracked with it and not reported, against drift after occlusion.
+Internal pixel convention: OpenCV (0 = centre of pixel 0); the model samples with
+align_corners=True, which is the same convention.
+"""
+
+import collections
+import os
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from point_tracking.cotracker3_model import (MODEL_RESOLUTION, STRIDE, WINDOW_LEN,
+                                             CoTrackerThreeOnline)
+from point_tracking.interface import PointTracker
+
+CHECKPOINT_NAME = "scaled_online.pth"
+
+
+@dataclass
+class CoTracker3Options:
+    """Parameters of the `cotracker3` backend (see config/tracker.yaml)."""
+
+    model_resolution: tuple = MODEL_RESOLUTION  # (height, width), multiples of 32
+    iters: int = 6
+    step: int = WINDOW_LEN // 2
+    per_frame: bool = False
+    cache_features: bool = True
+    visibility_threshold: float = 0.6
+    support_grid_size: int = 0  # local grid g x g around each query, 0 = none
+    support_grid_span_px: float = 50.0  # side of the local grid [image px]
+    global_grid_size: int = 0  # G x G grid over the whole image per query, 0 = none
+
+
+def find_checkpoint(path=""):
+    """Returns an existing checkpoint file: `path`, else the torch hub cache; never downloads.
+
+    Raises FileNotFoundError naming the places looked at.
+    """
+    if path:
+        path = os.path.expanduser(path)
+        if not os.path.isfile(path):
+            raise FileNotFoundError("checkpoint %s does not exist" % path)
+        return path
+    cached = os.path.join(torch.hub.get_dir(), "checkpoints", CHECKPOINT_NAME)
+    if os.path.isfile(cached):
+        return cached
+    raise FileNotFoundError(
+        "no CoTracker3 checkpoint: none given and %s does not exist (download "
+        "scaled_online.pth from huggingface.co/facebook/cotracker3 by hand; this code never "
+        "downloads)" % cached)
+
+
+def load_model(checkpoint_path, device="cpu"):
+    """Builds the network and loads a state dict strictly (weights_only=True, no download)."""
+    state = torch.load(checkpoint_path, map_location="cpu", weights_only=True)
+    if isinstance(state, dict) and "model" in state and isinstance(state["model"], dict):
+        state = state["model"]
+    model = CoTrackerThreeOnline()
+    model.load_state_dict(state, strict=True)
+    return model.to(device).eval()
+
+
+def resolve_device(name):
+    """'auto' -> cuda when available else cpu; otherwise the name itself (checked)."""
+    if name == "auto":
+        return "cuda" if torch.cuda.is_available() else "cpu"
+    if name.startswith("cuda") and not torch.cuda.is_available():
+        raise ValueError("device %s requested but CUDA is not available" % name)
+    return name
+
+
+class _Track:
+    """One internal track (a query or one of its support points)."""
+
+    __slots__ = ("frame", "xy", "feats", "history")
+
+    def __init__(self, frame, xy, feats):
+        self.frame = frame  # frame index of the query
+        self.xy = xy  # [2] feature pixels on its frame
+        self.feats = feats  # per level [49, C]
+        self.history = {}  # frame index -> tensor [4] (x, y, vis logit, conf logit)
+
+
+class CoTracker3Tracker(PointTracker):
+    """CoTracker3 online tracker with feature cache, bounded history and dynamic queries."""
+
+    name = "cotracker3"
+
+    def __init__(self, model, options=None, frame_buffer_size=WINDOW_LEN, device=None):
+        # Queries may be applied on the frames whose features are still held: the window.
+        super().__init__(max(frame_buffer_size, WINDOW_LEN))
+        self.opt = options or CoTracker3Options()
+        h, w = self.opt.model_resolution
+        if h % 32 or w % 32:
+            raise ValueError("model_resolution must be multiples of 32, got %s"
+                             % (self.opt.model_resolution,))
+        if not 1 <= self.opt.step <= WINDOW_LEN:
+            raise ValueError("step must be in [1, %d]" % WINDOW_LEN)
+        self.model = model.eval().requires_grad_(False)
+        self.device = torch.device(device or next(model.parameters()).device)
+        self.model.to(self.device)
+        self._window = collections.deque(maxlen=WINDOW_LEN)  # (frame_index, pyramid or frame)
+        self._tracks = {}  # (query_id, j) -> _Track; j = 0 is the query itself
+        self._last = {}  # query_id -> (x, y, visible, confidence)
+        self.last_step_frames = 0  # frames in the last refined window (statistics)
+
+    # -- images and features -----------------------------------------------------------------
+    def _preprocess(self, image):
+        t = torch.from_numpy(image).to(self.device).permute(2, 0, 1)[None].float()
+        t = F.interpolate(t, tuple(self.opt.model_resolution), mode="bilinear",
+                          align_corners=True)
+        return 2.0 * (t / 255.0) - 1.0
+
+    def _encode(self, frames):
+        with torch.no_grad():
+            return self.model.encode(frames)
+
+    def _pyramid_of(self, entry):
+        return entry if self.opt.cache_features else self._encode(entry)
+
+    def _scale(self):
+        """Factor image px -> model px per axis (x, y)."""
+        (w, h), (hm, wm) = self.image_size, self.opt.model_resolution
+        return torch.tensor([(wm - 1) / max(w - 1, 1), (hm - 1) / max(h - 1, 1)],
+                            device=self.device)
+
+    # -- queries -----------------------------------------------------------------------------
+    def _support_points(self, x, y):
+        w, h = self.image_size
+        pts = [(x, y)]
+        g = self.opt.support_grid_size
+        if g > 0:
+            offs = np.linspace(-0.5, 0.5, g) * self.opt.support_grid_span_px
+            pts += [(x + dx, y + dy) for dy in offs for dx in offs]
+        gg = self.opt.global_grid_size
+        if gg > 0:
+            xs = np.linspace(0.1, 0.9, gg) * (w - 1)
+            ys = np.linspace(0.1, 0.9, gg) * (h - 1)
+            pts += [(px, py) for py in ys for px in xs]
+        return [(min(max(px, 0.0), w - 1.0), min(max(py, 0.0), h - 1.0)) for px, py in pts]
+
+    def _add_query(self, query_id, x, y, frame_index):
+        entry = dict(self._window)[frame_index]
+        pyramid = self._pyramid_of(entry)
+        pts = torch.tensor(self._support_points(x, y), dtype=torch.float32, device=self.device)
+        xy = pts * self._scale() / STRIDE
+        with torch.no_grad():
+            feats = self.model.query_features(pyramid, xy)
+        for j in range(xy.shape[0]):
+            self._tracks[(query_id, j)] = _Track(frame_index, xy[j],
+                                                 [f[j] for f in feats])
+        self._last[query_id] = (x, y, True, 1.0)
+
+    def _remove_query(self, query_id):
+        for key in [k for k in self._tracks if k[0] == query_id]:
+            del self._tracks[key]
+        del self._last[query_id]
+
+    def _held_frame_indices(self):
+        return [index for index, _ in self._window]
+
+    # -- frames ------------------------------------------------------------------------------
+    def _process_frame(self, image, frame_index):
+        frame = self._preprocess(image)
+        self._window.append((frame_index, self._encode(frame) if self.opt.cache_features
+                             else frame))
+        run = bool(self._tracks) and (self.opt.per_frame
+                                      or (frame_index + 1) % self.opt.step == 0)
+        if run:
+            self._refine_window()
+        return {qid: (x, y, vis, conf, run) for qid, (x, y, vis, conf) in self._last.items()}
+
+    def _window_pyramid(self):
+        """Per level [S, C, h, w] of the window frames, the last repeated up to S frames."""
+        entries = [e for _, e in self._window]
+        if not self.opt.cache_features:
+            # Re-encode every window frame (what the published predictor does), one frame at a
+            # time: batching changes the float summation order of the convolutions (~1e-6 px).
+            entries = [self._encode(e) for e in entries]
+        levels = [torch.cat([e[lvl] for e in entries]) for lvl in range(len(entries[0]))]
+        pad = WINDOW_LEN - len(entries)
+        if pad:
+            levels = [torch.cat([lv, lv[-1:].expand(pad, -1, -1, -1)]) for lv in levels]
+        return levels
+
+    def _initial_state(self, frames, keys):
+        """coords [S,N,2], vis [S,N], conf [S,N] to start the refinement from."""
+        s, n = WINDOW_LEN, len(keys)
+        init = torch.zeros((s, n, 4), device=self.device)
+        for j, key in enumerate(keys):
+            track = self._tracks[key]
+            if not track.history:
+                init[:, j, :2] = track.xy
+                continue
+            last = track.history[max(track.history)]
+            for i in range(s):
+                f = frames[i] if i < len(frames) else None
+                init[i, j] = track.history.get(f, last) if f is not None else last
+        return init[..., :2], init[..., 2], init[..., 3]
+
+    def _refine_window(self):
+        frames = [index for index, _ in self._window]
+        keys = list(self._tracks)
+        pyramid = self._window_pyramid()
+        feats = [torch.stack([self._tracks[k].feats[lvl] for k in keys])
+                 for lvl in range(len(pyramid))]
+        coords, vis, conf = self._initial_state(frames, keys)
+        feature_size = pyramid[0].shape[-2:]
+        with torch.no_grad():
+            coords, vis, conf = self.model.forward_window(
+                pyramid, feats, coords, vis, conf, self.opt.iters, feature_size)
+        out = torch.cat([coords, vis[..., None], conf[..., None]], dim=-1)[:len(frames)]
+        oldest = frames[0]
+        for j, key in enumerate(keys):
+            hist = self._tracks[key].history
+            for i, f in enumerate(frames):
+                hist[f] = out[i, j]
+            for f in [f for f in hist if f < oldest]:
+                del hist[f]
+        self.last_step_frames = len(frames)
+        # Report the newest frame.
+        newest = out[-1].cpu()
+        scale = self._scale().cpu()
+        for j, key in enumerate(keys):
+            if key[1] != 0:
+                continue
+            xy = newest[j, :2] * STRIDE / scale
+            p_vis = torch.sigmoid(newest[j, 2]).item()
+            p_conf = torch.sigmoid(newest[j, 3]).item()
+            self._last[key[0]] = (float(xy[0]), float(xy[1]),
+                                  p_vis * p_conf > self.opt.visibility_threshold, p_conf)
+
+    def history(self, query_id):
+        """{frame index: (x, y, visible, confidence)} of a query over the held window."""
+        track = self._tracks[(query_id, 0)]
+        scale = self._scale().cpu()
+        result = {}
+        for f, row in sorted(track.history.items()):
+            if f < track.frame:
+                continue
+            row = row.cpu()
+            xy = row[:2] * STRIDE / scale
+            p_vis, p_conf = torch.sigmoid(row[2]).item(), torch.sigmoid(row[3]).item()
+            result[f] = (float(xy[0]), float(xy[1]),
+                         p_vis * p_conf > self.opt.visibility_threshold, p_conf)
+        return result
+
+
+def set_cpu_threads(num_threads=0):
+    """torch intra-op threads: num_threads, or the number of usable cores when 0."""
+    if num_threads <= 0:
+        try:
+            num_threads = len(os.sched_getaffinity(0))
+        except AttributeError:
+            num_threads = os.cpu_count() or 1
+    torch.set_num_threads(num_threads)
+    return num_threads
+
+
+def make_tracker(options, checkpoint="", device="auto", num_threads=0, frame_buffer_size=16):
+    """Loads the checkpoint (strict) and returns a ready CoTracker3Tracker."""
+    device = resolve_device(device)
+    if device == "cpu":
+        set_cpu_threads(num_threads)
+    model = load_model(find_checkpoint(checkpoint), device)
+    return CoTracker3Tracker(model, options, frame_buffer_size, device)
+

@@ -1,0 +1,253 @@
+"""Classical backend `klt`: pyramidal Lucas-Kanade with checks and template re-acquisition.
+
+Per frame and query:
+1. frame-to-frame pyramidal LK (cv2.calcOpticalFlowPyrLK) from the previous frame;
+2. forward-backward check: track the result back to the previous frame, error e_fb [px];
+3. drift correction: LK from the query's own frame (its key frame) with the frame-to-frame
+   result as the initial guess, accepted when it moves the estimate by < `anchor_max_jump_px`;
+4. appearance check: normalised cross-correlation (NCC) between the query's template (a square
+   patch of its key frame) and the patch at the estimate;
+5. key-frame renewal: when that NCC drops below `ncc_refresh` while the point is tracked well,
+   the current frame becomes the key frame (an approaching camera zooms by 2-3x, which no
+   fixed template survives).
+The point is visible when LK converged, e_fb < fb_threshold_px and NCC >= ncc_visible;
+confidence = max(NCC, 0) * exp(-e_fb / fb_threshold_px). Once lost, every frame searches the
+template (cv2.matchTemplate, normalised) in a region around the constant-velocity prediction
+that grows with the frames lost; a peak >= ncc_reacquire re-acquires it (sub-pixel refined by
+the key-frame LK). Internal pixels: OpenCV convention (0 = centre of pixel 0).
+"""
+
+import collections
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from point_tracking.interface import PointTracker
+
+
+# Frame-to-frame NCC of the point's patch above which a change of appearance counts as slow.
+SLOW_CHANGE_NCC = 0.95
+
+
+@dataclass
+class KltOptions:
+    """Parameters of the `klt` backend (see config/tracker.yaml for meanings and units)."""
+
+    win_size: int = 9
+    max_level: int = 2
+    max_iterations: int = 30
+    epsilon: float = 0.01
+    fb_threshold_px: float = 1.0
+    anchor_max_jump_px: float = 2.0
+    template_size: int = 15
+    ncc_visible: float = 0.6
+    ncc_reacquire: float = 0.8
+    ncc_refresh: float = 0.85
+    search_radius_px: float = 30.0
+    search_growth_px: float = 4.0
+    max_search_radius_px: float = 150.0
+    velocity_smoothing: float = 0.5
+
+
+class _Query:
+    """State of one query: key frame, template and the current estimate."""
+
+    __slots__ = ("key_gray", "key_origin", "key_pt", "template", "pos", "vel", "visible",
+                 "conf", "lost", "last_patch")
+
+    def __init__(self, key_gray, key_origin, key_pt, template):
+        self.key_gray = key_gray  # crop of the key frame around the query
+        self.key_origin = key_origin  # [x, y] of the crop's top-left pixel in the key frame
+        self.key_pt = key_pt
+        self.template = template
+        self.pos = key_pt.copy()
+        self.vel = np.zeros(2)
+        self.visible = True
+        self.conf = 1.0
+        self.lost = 0
+        self.last_patch = template  # the patch at the previous estimate
+
+
+def _ncc(a, b):
+    a = a - a.mean()
+    b = b - b.mean()
+    den = math.sqrt(float((a * a).sum()) * float((b * b).sum()))
+    return float((a * b).sum()) / den if den > 1e-9 else 0.0
+
+
+class KltTracker(PointTracker):
+    """Pyramidal LK tracker with forward-backward check and template re-acquisition."""
+
+    name = "klt"
+
+    def __init__(self, options=None, frame_buffer_size=15):
+        super().__init__(frame_buffer_size)
+        self.opt = options or KltOptions()
+        if self.opt.win_size % 2 == 0 or self.opt.template_size % 2 == 0:
+            raise ValueError("win_size and template_size must be odd")
+        self._win = (self.opt.win_size, self.opt.win_size)
+        self._criteria = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS,
+                          self.opt.max_iterations, self.opt.epsilon)
+        # Half side of the crops used by the key-frame LK (both crops must have one size).
+        self._anchor_half = self.opt.win_size + int(math.ceil(self.opt.anchor_max_jump_px)) + 4
+        self._grays = collections.deque(maxlen=frame_buffer_size)  # (frame_index, gray)
+        self._prev_gray = None
+        self._queries = {}
+
+    # -- LK (the Python binding builds the pyramids itself; it takes no prebuilt ones) ----
+    def _lk(self, img_a, img_b, pts, guess=None, max_level=None):
+        pts = np.ascontiguousarray(pts, np.float32).reshape(-1, 1, 2)
+        flags = 0
+        if guess is not None:
+            guess = np.ascontiguousarray(guess, np.float32).reshape(-1, 1, 2).copy()
+            flags = cv2.OPTFLOW_USE_INITIAL_FLOW
+        level = self.opt.max_level if max_level is None else max_level
+        nxt, status, _ = cv2.calcOpticalFlowPyrLK(
+            img_a, img_b, pts, guess, winSize=self._win, maxLevel=level,
+            criteria=self._criteria, flags=flags)
+        return nxt.reshape(-1, 2).astype(np.float64), status.reshape(-1).astype(bool)
+
+    def _crop(self, gray, centre, half):
+        """Integer-aligned crop around centre: (crop, origin [x, y])."""
+        h, w = gray.shape
+        x0 = int(min(max(math.floor(centre[0]) - half, 0), max(w - 2 * half - 1, 0)))
+        y0 = int(min(max(math.floor(centre[1]) - half, 0), max(h - 2 * half - 1, 0)))
+        return gray[y0:y0 + 2 * half + 1, x0:x0 + 2 * half + 1], np.array([x0, y0], np.float64)
+
+    def _anchor(self, q, gray, guess):
+        """LK from the query's key-frame crop to a crop of this frame around the guess."""
+        crop, origin = self._crop(gray, guess, self._anchor_half)
+        ref, ok = self._lk(q.key_gray, crop, q.key_pt - q.key_origin, guess=guess - origin,
+                           max_level=1)
+        return ref[0] + origin, bool(ok[0])
+
+    def _patch(self, gray, pt):
+        size = self.opt.template_size
+        return cv2.getRectSubPix(gray, (size, size), (float(pt[0]), float(pt[1])),
+                                 patchType=cv2.CV_32F)
+
+    def _inside(self, pt, gray):
+        h, w = gray.shape
+        return 0.0 <= pt[0] <= w - 1 and 0.0 <= pt[1] <= h - 1
+
+    # -- per-frame step ----------------------------------------------------------------------
+    def _step(self, prev_gray, gray, queries):
+        """Advances the given queries from the previous frame to the current one."""
+        tracked = [q for q in queries if q.lost == 0]
+        if tracked:
+            pts = np.array([q.pos for q in tracked])
+            fwd, ok_f = self._lk(prev_gray, gray, pts)
+            back, ok_b = self._lk(gray, prev_gray, fwd)
+            fb = np.linalg.norm(back - pts, axis=1)
+            for i, q in enumerate(tracked):
+                est = fwd[i]
+                ok = ok_f[i] and ok_b[i] and np.all(np.isfinite(est))
+                if ok:
+                    ref, ok_r = self._anchor(q, gray, est)
+                    if ok_r and np.linalg.norm(ref - est) < self.opt.anchor_max_jump_px:
+                        est = ref
+                ok = ok and self._inside(est, gray)
+                patch = self._patch(gray, est) if ok else None
+                ncc = _ncc(q.template, patch) if ok else -1.0
+                visible = ok and fb[i] < self.opt.fb_threshold_px and ncc >= self.opt.ncc_visible
+                # Renew only for a slow change of appearance (zoom, turning): an occluder
+                # entering the patch changes it abruptly from one frame to the next.
+                if (visible and ncc < self.opt.ncc_refresh and fb[i] < 0.5 * self.opt.fb_threshold_px
+                        and _ncc(q.last_patch, patch) >= SLOW_CHANGE_NCC):
+                    self._renew_key_frame(q, gray, est)
+                if ok:
+                    q.last_patch = patch
+                if visible:
+                    a = self.opt.velocity_smoothing
+                    q.vel = a * q.vel + (1.0 - a) * (est - q.pos)
+                    q.pos = est
+                    q.visible = True
+                    q.conf = max(ncc, 0.0) * math.exp(-fb[i] / self.opt.fb_threshold_px)
+                else:
+                    q.lost = 1
+                    q.visible = False
+                    q.conf = 0.0
+                    q.pos = q.pos + q.vel
+        for q in queries:
+            if q.lost > 0 and q not in tracked:
+                self._search(q, gray)
+
+    def _renew_key_frame(self, q, gray, pt):
+        """The current frame becomes the query's key frame and template source."""
+        crop, origin = self._crop(gray, pt, self._anchor_half)
+        q.key_gray, q.key_origin, q.key_pt = crop.copy(), origin, pt.copy()
+        q.template = self._patch(gray, pt)
+        q.last_patch = q.template
+
+    def _search(self, q, gray):
+        """Looks for a lost query's template around its predicted position."""
+        h, w = gray.shape
+        half = self.opt.template_size // 2
+        radius = min(self.opt.search_radius_px + self.opt.search_growth_px * q.lost,
+                     self.opt.max_search_radius_px)
+        centre = q.pos + q.vel
+        x0 = int(max(0, math.floor(centre[0] - radius - half)))
+        y0 = int(max(0, math.floor(centre[1] - radius - half)))
+        x1 = int(min(w, math.ceil(centre[0] + radius + half + 1)))
+        y1 = int(min(h, math.ceil(centre[1] + radius + half + 1)))
+        q.lost += 1
+        q.pos = np.clip(centre, [0.0, 0.0], [w - 1.0, h - 1.0])
+        if x1 - x0 <= 2 * half + 2 or y1 - y0 <= 2 * half + 2:
+            return
+        region = gray[y0:y1, x0:x1].astype(np.float32)
+        score = cv2.matchTemplate(region, q.template, cv2.TM_CCOEFF_NORMED)
+        _, best, _, (bx, by) = cv2.minMaxLoc(score)
+        if best < self.opt.ncc_reacquire:
+            return
+        # Sub-pixel peak by a parabola through the neighbours on each axis.
+        dx = dy = 0.0
+        if 0 < bx < score.shape[1] - 1:
+            l, c, r = score[by, bx - 1], score[by, bx], score[by, bx + 1]
+            den = l - 2 * c + r
+            dx = 0.5 * (l - r) / den if den < 0 else 0.0
+        if 0 < by < score.shape[0] - 1:
+            l, c, r = score[by - 1, bx], score[by, bx], score[by + 1, bx]
+            den = l - 2 * c + r
+            dy = 0.5 * (l - r) / den if den < 0 else 0.0
+        found = np.array([x0 + bx + half + dx, y0 + by + half + dy])
+        ref, ok_r = self._anchor(q, gray, found)
+        if ok_r and np.linalg.norm(ref - found) < self.opt.anchor_max_jump_px:
+            found = ref
+        if not self._inside(found, gray):
+            return
+        q.pos = found
+        q.vel = np.zeros(2)
+        q.lost = 0
+        q.visible = True
+        q.conf = max(_ncc(q.template, self._patch(gray, found)), 0.0)
+
+    # -- PointTracker ------------------------------------------------------------------------
+    def _process_frame(self, image, frame_index):
+        gray = cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
+        if self._queries and self._prev_gray is not None:
+            self._step(self._prev_gray, gray, list(self._queries.values()))
+        self._grays.append((frame_index, gray))
+        self._prev_gray = gray
+        return {qid: (q.pos[0], q.pos[1], q.visible, q.conf, True)
+                for qid, q in self._queries.items()}
+
+    def _held_frame_indices(self):
+        return [index for index, _ in self._grays]
+
+    def _add_query(self, query_id, x, y, frame_index):
+        frames = [(i, g) for i, g in self._grays if i >= frame_index]
+        key_gray = frames[0][1]
+        key_pt = np.array([x, y], np.float64)
+        q = _Query(None, None, key_pt, None)
+        self._renew_key_frame(q, key_gray, key_pt)
+        # Catch up through the frames held after the key frame.
+        prev_gray = key_gray
+        for _, gray in frames[1:]:
+            self._step(prev_gray, gray, [q])
+            prev_gray = gray
+        self._queries[query_id] = q
+
+    def _remove_query(self, query_id):
+        del self._queries[query_id]

@@ -1,0 +1,87 @@
+"""tracker.yaml loading and validation, and the backend factory (no ROS)."""
+
+import os
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from point_tracking.config import ConfigError, make_tracker, parse_config
+from point_tracking.klt import KltTracker
+
+CONFIG = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "config", "tracker.yaml")
+
+
+def shipped():
+    with open(CONFIG) as f:
+        return yaml.safe_load(f)
+
+
+def test_shipped_config_loads_and_defaults_to_klt_without_checkpoint():
+    cfg = parse_config(shipped())
+    assert cfg.backend == "auto" and cfg.resolved_backend == "klt"
+    assert cfg.klt.win_size == 9 and cfg.cotracker3.model_resolution == [384, 512]
+    assert isinstance(make_tracker(cfg), KltTracker)
+
+
+def test_every_shipped_key_is_known():
+    # parse_config rejects unknown keys, so a typo in the file or here fails loudly.
+    params = shipped()
+    params["klt"]["win_sise"] = 21
+    with pytest.raises(ConfigError, match=r"~klt/win_sise \(tracker.yaml\): unknown"):
+        parse_config(params)
+
+
+@pytest.mark.parametrize("key, value, message", [
+    ("backend", "sift", "~backend"),
+    ("frame_buffer_size", 0, "~frame_buffer_size"),
+    ("frame_buffer_size", 2.5, "must be an integer"),
+    ("publish_debug_image", "yes", "true or false"),
+    ("klt/win_size", 20, "~klt/win_size"),
+    ("klt/fb_threshold_px", -1.0, "~klt/fb_threshold_px"),
+    ("klt/fb_threshold_px", float("nan"), "finite"),
+    ("klt/ncc_reacquire", 0.5, "~klt/ncc_reacquire"),
+    ("klt/max_search_radius_px", 10.0, "~klt/max_search_radius_px"),
+    ("cotracker3/device", "tpu", "~cotracker3/device"),
+    ("cotracker3/model_resolution", [380, 512], "~cotracker3/model_resolution"),
+    ("cotracker3/iters", 0, "~cotracker3/iters"),
+    ("cotracker3/support_grid_size", 1, "~cotracker3/support_grid_size"),
+])
+def test_bad_values_name_the_key(key, value, message):
+    params = shipped()
+    section, _, leaf = key.rpartition("/")
+    (params[section] if section else params)[leaf] = value
+    with pytest.raises(ConfigError, match=message) as err:
+        parse_config(params)
+    assert "~" + key in str(err.value) and "tracker.yaml" in str(err.value)
+
+
+def test_cotracker3_without_checkpoint_is_a_clear_error(tmp_path, monkeypatch):
+    monkeypatch.setenv("TORCH_HOME", str(tmp_path))  # an empty hub cache
+    params = shipped()
+    params["backend"] = "cotracker3"
+    with pytest.raises(ConfigError, match=r"~cotracker3/checkpoint .*scaled_online.pth"):
+        parse_config(params)
+    params["cotracker3"]["checkpoint"] = str(tmp_path / "missing.pth")
+    with pytest.raises(ConfigError, match="missing.pth does not exist"):
+        parse_config(params)
+
+
+def test_a_file_that_is_not_a_state_dict_is_refused(tmp_path):
+    bad = tmp_path / "scaled_online.pth"
+    bad.write_bytes(b"not a checkpoint")
+    params = shipped()
+    params["cotracker3"]["checkpoint"] = str(bad)
+    params["cotracker3"]["device"] = "cpu"
+    cfg = parse_config(params)
+    assert cfg.resolved_backend == "cotracker3"
+    with pytest.raises(ConfigError, match="~cotracker3/checkpoint"):
+        make_tracker(cfg)
+
+
+def test_core_modules_import_without_ros():
+    code = ("import sys; import point_tracking.klt, point_tracking.cotracker3, "
+            "point_tracking.config, point_tracking.overlay, point_tracking.synthetic; "
+            "assert 'rospy' not in sys.modules")
+    subprocess.run([sys.executable, "-c", code], check=True, env=dict(os.environ))

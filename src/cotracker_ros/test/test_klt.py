@@ -1,0 +1,151 @@
+"""klt backend on a synthetic moving plane with exact ground truth (no ROS)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from point_tracking.interface import QueryError
+from point_tracking.klt import KltTracker
+from point_tracking.synthetic import MovingPlaneSequence
+
+NUM_FRAMES = 72
+
+
+@pytest.fixture(scope="module")
+def sequence():
+    seq = MovingPlaneSequence(num_frames=NUM_FRAMES, seed=3)
+    return seq, [seq.frame(k) for k in range(NUM_FRAMES)]
+
+
+def run(tracker, frames, queries, start=0):
+    """queries: {id: (x, y)} internal pixels on frame `start`; returns per-frame outputs."""
+    outputs = []
+    for k, frame in enumerate(frames):
+        out = tracker.update(frame, stamp=k)
+        if k == start:
+            for qid, (x, y) in queries.items():
+                tracker.add_query(qid, x, y, stamp=k)
+        outputs.append({p.id: p for p in out})
+    return outputs
+
+
+def errors(seq, outputs, qid, x0, y0, start=0):
+    truth = seq.track(x0, y0, start)
+    rows = []
+    for k in range(start + 1, len(outputs)):
+        p = outputs[k][qid]
+        x, y, vis = truth[k]
+        rows.append((k, math.hypot(p.u - x, p.v - y), p.visible, vis, p.confidence,
+                     seq.occluder_distance(k, x)))
+    return rows
+
+
+def test_subpixel_before_occlusion_and_reacquired_after(sequence):
+    seq, frames = sequence
+    x0, y0 = 100.0, 300.0
+    rows = errors(seq, run(KltTracker(), frames, {7: (x0, y0)}), 7, x0, y0)
+    before = [e for k, e, _, _, _, d in rows if d > 25 and k < seq.occluder_start + 5]
+    assert len(before) > 40
+    assert np.mean(before) <= 0.5, "mean error before the occlusion %.3f px" % np.mean(before)
+    assert all(vis for _, _, vis, _, _, d in rows[:len(before)])
+    occluded = [k for k, _, _, gt, _, _ in rows if not gt]
+    assert len(occluded) >= 4, "the occluder must cover the point"
+    # While covered the tracker must say so.
+    covered_reports = [vis for k, _, vis, gt, _, _ in rows if not gt]
+    assert not any(covered_reports), "reported visible under the occluder"
+    assert all(c < 0.5 for _, _, vis, gt, c, _ in rows if not gt)
+    # Re-acquired: visible and accurate within 3 frames after the occluder has left.
+    last_occluded = max(occluded)
+    after = [r for r in rows if r[0] > last_occluded + 3]
+    assert len(after) >= 5
+    assert all(vis for _, _, vis, _, _, _ in after), "not re-acquired after the occlusion"
+    assert max(e for _, e, _, _, _, _ in after) < 1.0, "re-acquired at the wrong place"
+
+
+def test_several_queries_added_and_removed_during_a_run(sequence):
+    seq, frames = sequence
+    tracker = KltTracker()
+    pts = {1: (320.0, 240.0), 2: (500.0, 120.0)}
+    late = (200.0, 150.0)
+    for k in range(30):
+        out = {p.id: p for p in tracker.update(frames[k], stamp=k)}
+        if k == 0:
+            for qid, (x, y) in pts.items():
+                tracker.add_query(qid, x, y)
+            assert tracker.query_ids == [1, 2]
+        if k == 10:
+            tracker.add_query(3, late[0], late[1])
+        if k == 20:
+            tracker.remove_query(1)
+        if k == 25:
+            assert set(out) == {2, 3}
+            for qid, (x, y, k0) in {2: (*pts[2], 0), 3: (*late, 10)}.items():
+                tx, ty, _ = seq.track(x, y, k0)[k]
+                assert math.hypot(out[qid].u - tx, out[qid].v - ty) < 0.5
+                assert out[qid].visible and out[qid].fresh and out[qid].confidence > 0.5
+        elif 10 < k < 20:
+            assert set(out) == {1, 2, 3}
+
+
+def test_query_on_an_earlier_held_frame(sequence):
+    seq, frames = sequence
+    tracker = KltTracker(frame_buffer_size=10)
+    for k in range(12):
+        tracker.update(frames[k], stamp=1000 + k)
+    x0, y0 = 250.0, 200.0  # picked on frame 7
+    index, found = tracker.add_query(4, x0, y0, stamp=1007)
+    assert (index, found) == (7, True)
+    index, found = tracker.add_query(5, x0, y0, stamp=1000)  # no longer held
+    assert (index, found) == (11, False)
+    out = {p.id: p for p in tracker.update(frames[12], stamp=1012)}
+    tx, ty, _ = seq.track(x0, y0, 7)[12]
+    assert math.hypot(out[4].u - tx, out[4].v - ty) < 0.5
+    tx, ty, _ = seq.track(x0, y0, 11)[12]
+    assert math.hypot(out[5].u - tx, out[5].v - ty) < 0.5
+
+
+@pytest.mark.parametrize("u, v, why", [
+    (float("nan"), 10.0, "finite"), (10.0, float("inf"), "finite"), (-0.6, 10.0, "outside"),
+    (640.0, 10.0, "outside"), (10.0, 480.0, "outside")])
+def test_bad_queries_are_rejected_and_change_nothing(sequence, u, v, why):
+    _, frames = sequence
+    tracker = KltTracker()
+    tracker.update(frames[0])
+    tracker.add_query(1, 10.0, 10.0)
+    with pytest.raises(QueryError, match=why):
+        tracker.add_query(2, u, v)
+    with pytest.raises(QueryError, match="already in use"):
+        tracker.add_query(1, 20.0, 20.0)
+    with pytest.raises(QueryError, match="no live query with id 9"):
+        tracker.remove_query(9)
+    assert tracker.query_ids == [1]
+    assert [p.id for p in tracker.update(frames[1])] == [1]
+
+
+def test_query_before_any_image_is_rejected():
+    with pytest.raises(QueryError, match="no image"):
+        KltTracker().add_query(1, 1.0, 1.0)
+
+
+def test_no_query_gives_no_points(sequence):
+    _, frames = sequence
+    tracker = KltTracker()
+    assert tracker.update(frames[0]) == [] and tracker.update(frames[1]) == []
+
+
+def test_stays_locked_through_an_approach_zoom():
+    """The camera approaching a branch from 0.55 m to 0.20 m zooms the target ~2.7x: the
+    tracker must keep it visible and accurate (key-frame renewal), not drop it as lost."""
+    frames_count = 100
+    seq = MovingPlaneSequence(num_frames=frames_count, seed=5, occluder=False,
+                              motion_amplitude=(15.0, 10.0), rotation_deg=1.0,
+                              scale_amplitude=0.0, zoom_per_frame=0.010)
+    frames = [seq.frame(k) for k in range(frames_count)]
+    x0, y0 = 352.0, 223.0
+    outputs = run(KltTracker(), frames, {1: (x0, y0)})
+    rows = errors(seq, outputs, 1, x0, y0)
+    assert (1.01 ** frames_count) > 2.6
+    assert all(visible for _, _, visible, _, _, _ in rows), "lost during the zoom"
+    mean_error = np.mean([e for _, e, _, _, _, _ in rows])
+    assert mean_error < 1.0, "mean error through the zoom %.2f px" % mean_error
