@@ -5,7 +5,7 @@ base_seed: 1000            # trial i resets the simulator with seed base_seed + 
 seed_attempts: 5           # worlds tried per trial (seed + 1000 k) until one has an eligible target
 control_law: ""            # paper | ibvs, sent with /servo/start; "" = the servo's configured law
 tracker_backend: klt       # recorded in the results only (the tracker node's own parameter decides)
-trial_timeout: 40.0        # [s, simulated] a run not ended by then is a TIMEOUT
+trial_timeout: 30.0        # [s, simulated] a run not ended by then is a TIMEOUT (a good run: 7-13 s)
 wall_timeout: 300.0        # [s, wall clock] guard against a stalled pipeline
 settle_frames: 3           # frames to wait after a reset before listing the pruning points
 lost_grace: 2.0            # [s, simulated] LOST for longer than this ends the trial as LOST
@@ -17,6 +17,12 @@ shoulder_position: [0.0, 0.0, 0.9925]  # [m, world] UR5e shoulder: base_link 0.8
 min_reach: 0.35            # [m] targets nearer to the shoulder than this are not used
 max_reach: 1.0             # [m] nor farther (UR5e reach 0.85 m plus the shear ahead of tool0)
 analyse_at_end: true       # write results/<run>/report when the last trial is done
+view_attempts: 6           # start views tried per trial (seeded jitter of the start pose) ...
+good_enough_px: 60.0       # ... until a target lies this close to the trial's image cell [px]
+start_pose_jitter:         # uniform jitter of the simulator's start pose, half range [rad]:
+  shoulder_pan_joint: 0.25 # turns the view left/right (0.25 rad ~ 150 px)
+  wrist_1_joint: 0.18      # tilts it up/down
+  wrist_2_joint: 0.08      # pans the camera on the wrist
 selection:                 # target choice over the image (SPEC §8)
   min_offset_px: 50.0      # [px] from the image centre, at least
   max_offset_px: 350.0     # [px] at most

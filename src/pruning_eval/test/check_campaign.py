@@ -2,8 +2,8 @@
 """rostest checker for the whole pipeline under the trial manager (tests/*.test).
 
 ~scenario:
-  full_trial      one trial must reach its target with E_pos < ~max_e_pos_mm, and the
-                  report must be written from the bag.
+  full_trial      trial 0 must reach its target with E_pos < ~max_e_pos_mm, and the report
+                  must be written from the bags of all ~trials trials.
   tracker_killed  the tracker is killed while trial 0 approaches: the arm must hold still,
                   trial 0 must fail cleanly, and trial 1 must still run (the campaign goes on).
 """
@@ -53,12 +53,16 @@ class CampaignCheck(unittest.TestCase):
         result = wait_for(lambda: load_trial(self.run_dir, 0), RESULT_WAIT, "trial_000.json")
         self.assertEqual(result["outcome"], "REACHED", "trial 0: %s" % result)
         self.assertLess(result["e_pos_mm"], rospy.get_param("~max_e_pos_mm", 10.0), result)
+        trials = rospy.get_param("~trials", 1)
         report = os.path.join(self.run_dir, "report", "report.md")
-        wait_for(lambda: os.path.exists(report), 60.0, report)
+        wait_for(lambda: os.path.exists(report), RESULT_WAIT, report)
         with open(os.path.join(self.run_dir, "report", "summary.json")) as stream:
             summary = json.load(stream)
-        self.assertEqual(summary["total_trials"], 1)
-        self.assertAlmostEqual(summary["mean_ee_error_mm"], result["e_pos_mm"], places=6)
+        self.assertEqual(summary["total_trials"], trials)
+        results = [load_trial(self.run_dir, index) for index in range(trials)]
+        reached = [r["e_pos_mm"] for r in results if r["outcome"] == "REACHED"]
+        self.assertEqual(summary["reached"], len(reached))
+        self.assertAlmostEqual(summary["mean_ee_error_mm"], sum(reached) / len(reached), places=6)
 
     def check_tracker_killed(self):
         wait_for(lambda: any(s.phase == ServoState.APPROACHING for s in self.states), 120.0,

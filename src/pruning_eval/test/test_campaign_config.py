@@ -21,6 +21,7 @@ def test_shipped_config_loads():
     assert config.trials == 40 and config.selection.max_offset_px == 350.0
     assert campaign_config.is_reachable(config, (0.0, 0.7, 1.2))
     assert not campaign_config.is_reachable(config, (0.0, 2.0, 1.0))
+    assert dict(config.start_pose_jitter)["shoulder_pan_joint"] == 0.25
 
 
 @pytest.mark.parametrize("key, value, message", [
@@ -34,6 +35,9 @@ def test_shipped_config_loads():
     ("max_reach", 0.2, "min_reach (0.35) must be < max_reach"),
     ("selection", {"min_offset_px": 400.0}, "selection."),
     ("colour", 1, "unknown parameter(s) colour"),
+    ("view_attempts", 0, "view_attempts: must be >= 1"),
+    ("start_pose_jitter", {"elbow_joint": 1.0}, "start_pose_jitter.elbow_joint: must be in"),
+    ("start_pose_jitter", [0.1], "start_pose_jitter: must map joint names"),
 ])
 def test_bad_values_are_named(key, value, message):
     with pytest.raises(campaign_config.ConfigError, match=message.replace("(", r"\(").replace(")", r"\)")):

@@ -68,6 +68,16 @@ def test_invisible_unreachable_and_central_points_are_never_chosen():
     assert target_selection.choose_target(candidates, 0, rules).point_id == 5
 
 
+def test_the_chosen_candidate_is_the_one_nearest_the_trial_cell():
+    rules = target_selection.SelectionRules()
+    candidates = grid_candidates(step=40)
+    for index in range(8):
+        chosen = target_selection.choose_target(candidates, index, rules)
+        best = min(target_selection.distance_to_cell(c, index, rules)
+                   for c in candidates if target_selection.is_eligible(c, rules))
+        assert target_selection.distance_to_cell(chosen, index, rules) == best
+
+
 def test_bad_selection_rules_are_refused():
     with pytest.raises(ValueError, match="min_offset_px"):
         target_selection.SelectionRules(min_offset_px=400.0)

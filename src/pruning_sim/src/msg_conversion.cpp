@@ -6,30 +6,35 @@
 
 namespace pruning_sim {
 
-sensor_msgs::Image ToColorImage(const std::vector<uint8_t>& rgb, const CameraIntrinsics& camera,
-                                const ros::Time& stamp, const std::string& frame_id) {
+namespace {
+
+// An image message without its pixels: header, size, encoding, row step.
+sensor_msgs::Image EmptyImage(const CameraIntrinsics& camera, const ros::Time& stamp,
+                              const std::string& frame_id, const char* encoding,
+                              int bytes_per_pixel) {
   sensor_msgs::Image msg;
   msg.header.stamp = stamp;
   msg.header.frame_id = frame_id;
   msg.width = camera.width;
   msg.height = camera.height;
-  msg.encoding = "rgb8";
-  msg.is_bigendian = 0;
-  msg.step = camera.width * 3;
+  msg.encoding = encoding;
+  msg.is_bigendian = 0;  // little-endian host (x86_64 / aarch64)
+  msg.step = camera.width * bytes_per_pixel;
+  return msg;
+}
+
+}  // namespace
+
+sensor_msgs::Image ToColorImage(const std::vector<uint8_t>& rgb, const CameraIntrinsics& camera,
+                                const ros::Time& stamp, const std::string& frame_id) {
+  sensor_msgs::Image msg = EmptyImage(camera, stamp, frame_id, "rgb8", 3);
   msg.data = rgb;
   return msg;
 }
 
 sensor_msgs::Image ToDepthImage(const std::vector<uint16_t>& depth, const CameraIntrinsics& camera,
                                 const ros::Time& stamp, const std::string& frame_id) {
-  sensor_msgs::Image msg;
-  msg.header.stamp = stamp;
-  msg.header.frame_id = frame_id;
-  msg.width = camera.width;
-  msg.height = camera.height;
-  msg.encoding = "16UC1";
-  msg.is_bigendian = 0;  // little-endian host (x86_64 / aarch64)
-  msg.step = camera.width * 2;
+  sensor_msgs::Image msg = EmptyImage(camera, stamp, frame_id, "16UC1", 2);
   msg.data.resize(depth.size() * 2);
   std::memcpy(msg.data.data(), depth.data(), msg.data.size());
   return msg;

@@ -53,6 +53,7 @@ TEST(ServoParamsTest, BadValuesNameTheirKey) {
   p.depth.branch_samples = 0;
   EXPECT_TRUE(HasErrorFor(p, "depth/branch_samples"));
   p = ServoParams();
+  p.compensate_branch_radius = true;
   p.depth.max_branch_radius = 0.05;  // compensated stop 0.15 m < min-Z
   EXPECT_TRUE(HasErrorFor(p, "depth/max_branch_radius"));
   p.compensate_branch_radius = false;

@@ -35,6 +35,9 @@ class CampaignConfig:
     min_reach: float = 0.35
     max_reach: float = 1.0
     analyse_at_end: bool = True
+    view_attempts: int = 4
+    good_enough_px: float = 60.0
+    start_pose_jitter: tuple = ()
     selection: SelectionRules = SelectionRules()
 
 
@@ -47,6 +50,16 @@ def _number(params, key, default, kind, low=-math.inf, high=math.inf, strict_low
         raise ConfigError("%s: must be %s %g%s, got %r" % (
             key, ">" if strict_low else ">=", low, "" if high == math.inf else " and <= %g" % high, value))
     return value
+
+
+def _jitter(value):
+    """start_pose_jitter: {joint name: half range [rad]} -> sorted ((name, half range), ...)."""
+    if not isinstance(value, dict):
+        raise ConfigError("start_pose_jitter: must map joint names to half ranges [rad], got %r" % (value,))
+    for name, half in value.items():
+        if isinstance(half, bool) or not isinstance(half, (int, float)) or not 0.0 <= half <= 0.5:
+            raise ConfigError("start_pose_jitter.%s: must be in [0, 0.5] rad, got %r" % (name, half))
+    return tuple(sorted((str(name), float(half)) for name, half in value.items()))
 
 
 def load_campaign_config(params, source="trial_manager.yaml"):
@@ -95,6 +108,9 @@ def load_campaign_config(params, source="trial_manager.yaml"):
         min_reach=_number(params, "min_reach", 0.35, float, 0.0),
         max_reach=_number(params, "max_reach", 1.0, float, 0.0, strict_low=True),
         analyse_at_end=bool(params.get("analyse_at_end", True)),
+        view_attempts=_number(params, "view_attempts", 4, int, 1),
+        good_enough_px=_number(params, "good_enough_px", 60.0, float, 0.0),
+        start_pose_jitter=_jitter(params.get("start_pose_jitter", {})),
         selection=rules)
     if config.min_reach >= config.max_reach:
         raise ConfigError("min_reach (%g) must be < max_reach (%g)" % (config.min_reach, config.max_reach))

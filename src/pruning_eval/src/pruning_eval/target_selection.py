@@ -57,12 +57,17 @@ def preferred_cell(trial_index, rules):
     return angle, distance
 
 
+def distance_to_cell(candidate, trial_index, rules=SelectionRules()):
+    """[px] from the candidate to the centre of the trial's preferred cell."""
+    angle, distance = preferred_cell(trial_index, rules)
+    goal_u = rules.image_width / 2.0 + distance * math.cos(angle)
+    goal_v = rules.image_height / 2.0 + distance * math.sin(angle)
+    return math.hypot(candidate.u - goal_u, candidate.v - goal_v)
+
+
 def choose_target(candidates, trial_index, rules=SelectionRules()):
     """The eligible candidate nearest to the trial's preferred cell, or None."""
     eligible = [c for c in candidates if is_eligible(c, rules)]
     if not eligible:
         return None
-    angle, distance = preferred_cell(trial_index, rules)
-    goal_u = rules.image_width / 2.0 + distance * math.cos(angle)
-    goal_v = rules.image_height / 2.0 + distance * math.sin(angle)
-    return min(eligible, key=lambda c: (math.hypot(c.u - goal_u, c.v - goal_v), c.point_id))
+    return min(eligible, key=lambda c: (distance_to_cell(c, trial_index, rules), c.point_id))

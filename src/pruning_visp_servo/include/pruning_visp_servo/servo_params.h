@@ -26,7 +26,7 @@ struct ServoParams {
   // The depth camera sees the branch surface, one radius nearer than the pruning point on its
   // axis: stop at stop_depth - r (r estimated from the depth image, see EstimateBranchRadius),
   // the IBVS Z* too. stop/compensate_branch_radius
-  bool compensate_branch_radius = true;
+  bool compensate_branch_radius = false;
   bool align_before_approach = true;    // align_before_approach: centre first, then advance
   double align_threshold_px = 15.0;     // align_threshold_px: ALIGNING -> APPROACHING [px]
   double realign_threshold_px = 60.0;   // realign_threshold_px: APPROACHING -> ALIGNING [px]
