@@ -20,6 +20,8 @@ set +u  # Debian's ROS profile scripts read unset variables
 source "$WORKSPACE/devel/setup.bash"
 set -u
 export ROS_HOSTNAME=localhost ROS_MASTER_URI=http://localhost:11311
+# tests/ is a package for rospack only (rostest resolves a .test file's package).
+export ROS_PACKAGE_PATH="$WORKSPACE/tests:$ROS_PACKAGE_PATH"
 export PYTHONDONTWRITEBYTECODE=1
 
 RESULTS="$WORKSPACE/build/test_results"

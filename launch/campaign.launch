@@ -6,12 +6,14 @@
   <arg name="trials" default="40" doc="number of trials"/>
   <arg name="base_seed" default="1000" doc="trial i uses world seed base_seed + i"/>
   <arg name="control_law" default="ibvs" doc="paper | ibvs"/>
+  <arg name="align_before_approach" default="true" doc="servo: centre the target before advancing (false: as the paper's law)"/>
   <arg name="tracker_backend" default="klt" doc="klt | cotracker3 | auto"/>
   <arg name="checkpoint" default="" doc="path of CoTracker3's scaled_online.pth"/>
   <arg name="mode" default="lockstep" doc="lockstep | realtime"/>
 
   <include file="$(dirname)/pruning.launch">
     <arg name="control_law" value="$(arg control_law)"/>
+    <arg name="align_before_approach" value="$(arg align_before_approach)"/>
     <arg name="tracker_backend" value="$(arg tracker_backend)"/>
     <arg name="checkpoint" value="$(arg checkpoint)"/>
     <arg name="seed" value="$(arg base_seed)"/>

@@ -2,6 +2,7 @@
   <!-- The whole simulated pipeline: orchard simulator (+ robot_state_publisher), tracker, servo.
        Lockstep by default: results do not depend on the machine's speed (SPEC 6.1). -->
   <arg name="control_law" default="ibvs" doc="paper | ibvs: the servo's control law"/>
+  <arg name="align_before_approach" default="true" doc="servo: centre the target before advancing (false: advance from the first cycle, as the paper's law does)"/>
   <arg name="tracker_backend" default="klt" doc="klt | cotracker3 | auto (cotracker3 when a checkpoint is found)"/>
   <arg name="checkpoint" default="" doc="path of CoTracker3's scaled_online.pth (backend cotracker3/auto)"/>
   <arg name="seed" default="1" doc="orchard seed of the first world"/>
@@ -21,6 +22,7 @@
   </include>
   <include file="$(find pruning_visp_servo)/launch/visp_servo.launch">
     <arg name="control_law" value="$(arg control_law)"/>
+    <arg name="align_before_approach" value="$(arg align_before_approach)"/>
     <arg name="use_sim_time" value="true"/>
   </include>
 </launch>

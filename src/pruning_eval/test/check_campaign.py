@@ -4,8 +4,9 @@
 ~scenario:
   full_trial      trial 0 must reach its target with E_pos < ~max_e_pos_mm, and the report
                   must be written from the bags of all ~trials trials.
-  tracker_killed  the tracker is killed while trial 0 approaches: the arm must hold still,
-                  trial 0 must fail cleanly, and trial 1 must still run (the campaign goes on).
+  tracker_killed  the tracker is killed while trial 0 approaches: the arm completes its last
+                  command and then holds still, trial 0 fails cleanly, and trial 1 still runs
+                  (the campaign goes on).
 """
 import json
 import os
@@ -16,6 +17,7 @@ import rosnode
 import rospy
 from pruning_msgs.msg import ServoState
 from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory
 
 RESULT_WAIT = 240.0  # [s wall] for the trials to finish
 
@@ -45,6 +47,14 @@ class CampaignCheck(unittest.TestCase):
         self.joints = []
         rospy.Subscriber("/servo/state", ServoState, self.states.append)
         rospy.Subscriber("/joint_states", JointState, self.joints.append)
+        self.commands = []
+        rospy.Subscriber("/scaled_pos_joint_traj_controller/command", JointTrajectory, self.commands.append)
+
+    def _at_rest(self):
+        """The last two joint states are equal: the arm has stopped."""
+        if len(self.joints) < 2:
+            return False
+        return max(abs(a - b) for a, b in zip(self.joints[-1].position, self.joints[-2].position)) < 1e-9
 
     def test_scenario(self):
         getattr(self, "check_" + rospy.get_param("~scenario"))()
@@ -70,13 +80,16 @@ class CampaignCheck(unittest.TestCase):
         wait_for(lambda: len(self.joints) > 5, 30.0, "joint states")
         killed, failed = rosnode.kill_nodes(["/tracker_node"])
         self.assertEqual(failed, [], "could not kill the tracker")
-        # The arm may finish the one control period it was commanded, then must hold still.
-        settle = len(self.joints) + 3
-        wait_for(lambda: len(self.joints) >= settle, 30.0, "frames after the kill")
+        commands_at_kill = len(self.commands)
+        # The arm completes the last command it was given (as a real controller does), comes
+        # to rest, and must then stay there: no command after the kill may move it.
+        wait_for(lambda: self._at_rest(), 60.0, "the arm to come to rest after the kill")
+        settle = len(self.joints)
         reference = list(self.joints[-1].position)
-        wait_for(lambda: len(self.joints) >= settle + 10, 60.0, "10 more frames")
+        wait_for(lambda: len(self.joints) >= settle + 15, 60.0, "15 more frames")
         drift = max(abs(a - b) for message in self.joints[settle:] for a, b in zip(message.position, reference))
-        self.assertLess(drift, 1e-4, "the arm moved %.2e rad after the tracker died" % drift)
+        self.assertLess(drift, 1e-6, "the arm moved %.2e rad after the tracker died" % drift)
+        self.assertGreater(len(self.commands), commands_at_kill, "the servo stopped answering frames")
         first = wait_for(lambda: load_trial(self.run_dir, 0), RESULT_WAIT, "trial_000.json")
         self.assertNotEqual(first["outcome"], "REACHED", first)
         second = wait_for(lambda: load_trial(self.run_dir, 1), RESULT_WAIT, "trial_001.json")

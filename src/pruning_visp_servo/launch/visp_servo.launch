@@ -5,6 +5,7 @@
   <arg name="config" default="$(find pruning_visp_servo)/config/visp_servo.yaml"
        doc="YAML with every parameter of the node"/>
   <arg name="control_law" default="paper" doc="paper | ibvs (overrides the YAML)"/>
+  <arg name="align_before_approach" default="true" doc="centre the target before advancing (false: advance from the first cycle, as the paper's law does)"/>
   <arg name="load_description" default="false"
        doc="load pruning_description's URDF into robot_description"/>
   <arg name="use_sim_time" default="false" doc="follow /clock (the simulator)"/>
@@ -20,5 +21,6 @@
         launch-prefix="$(arg launch_prefix)">
     <rosparam command="load" file="$(arg config)"/>
     <param name="control_law" value="$(arg control_law)"/>
+    <param name="align_before_approach" value="$(arg align_before_approach)"/>
   </node>
 </launch>

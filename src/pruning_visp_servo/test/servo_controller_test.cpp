@@ -26,8 +26,10 @@ class ServoControllerTest : public ::testing::Test {
     intrinsics_.height = 480;
   }
 
-  std::unique_ptr<ServoController> Started(const ServoParams& params, ControlLawType law,
+  std::unique_ptr<ServoController> Started(ServoParams params, ControlLawType law,
                                            double now = 0.0) {
+    // The IK's wall-clock budget is generous here: results must not depend on the load.
+    params.ik_timeout = 10.0;
     auto controller = std::make_unique<ServoController>(arm_, params);
     std::string message;
     EXPECT_TRUE(controller->Start(kTargetId, law, intrinsics_, now, &message)) << message;
