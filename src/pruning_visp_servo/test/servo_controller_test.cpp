@@ -28,8 +28,9 @@ class ServoControllerTest : public ::testing::Test {
 
   std::unique_ptr<ServoController> Started(ServoParams params, ControlLawType law,
                                            double now = 0.0) {
-    // The IK's wall-clock budget is generous here: results must not depend on the load.
-    params.ik_timeout = 10.0;
+    // The IK's wall-clock budget as large as validation allows (< one control period): the
+    // results must not depend on how loaded the machine is.
+    params.ik_timeout = 0.99 * params.control_period;
     auto controller = std::make_unique<ServoController>(arm_, params);
     std::string message;
     EXPECT_TRUE(controller->Start(kTargetId, law, intrinsics_, now, &message)) << message;
