@@ -21,12 +21,12 @@
     <arg name="respawn_tracker" value="true"/>
   </include>
 
-  <node pkg="pruning_eval" type="trial_manager" name="trial_manager" output="screen" required="true">
-    <rosparam command="load" file="$(find pruning_eval)/config/trial_manager.yaml"/>
-    <param name="run_dir" value="$(arg run_dir)"/>
-    <param name="trials" value="$(arg trials)"/>
-    <param name="base_seed" value="$(arg base_seed)"/>
-    <param name="control_law" value="$(arg control_law)"/>
-    <param name="tracker_backend" value="$(arg tracker_backend)"/>
-  </node>
+  <include file="$(find pruning_eval)/launch/trial_manager.launch">
+    <arg name="run_dir" value="$(arg run_dir)"/>
+    <arg name="trials" value="$(arg trials)"/>
+    <arg name="base_seed" value="$(arg base_seed)"/>
+    <arg name="control_law" value="$(arg control_law)"/>
+    <arg name="tracker_backend" value="$(arg tracker_backend)"/>
+    <arg name="required" value="true"/>
+  </include>
 </launch>

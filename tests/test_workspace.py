@@ -85,3 +85,20 @@ def check_unprivileged_setup(tmp_path):
     assert result.returncode != 0
     assert "pruning-stack-nonexistent-package" in result.stderr
     assert "run as root or with sudo" in result.stderr
+
+
+LAUNCH_FILES = sorted(glob.glob(os.path.join(WORKSPACE, "launch", "*.launch"))
+                      + glob.glob(os.path.join(WORKSPACE, "src", "*", "launch", "*.launch")))
+REQUIRED_ARGS = {"campaign.launch": ["run_dir:=/tmp/x"], "trial_manager.launch": ["run_dir:=/tmp/x"]}
+
+
+@pytest.mark.parametrize("launch", LAUNCH_FILES, ids=os.path.basename)
+def test_every_shipped_launch_file_resolves(launch):
+    """roslaunch parses the file, resolves every include, arg and $(find) and lists its nodes."""
+    if not os.environ.get("ROS_PACKAGE_PATH"):
+        pytest.skip("source devel/setup.bash first (run_tests.sh does)")
+    args = REQUIRED_ARGS.get(os.path.basename(launch), [])
+    result = subprocess.run(["roslaunch", "--nodes", launch] + args, env=ENV, capture_output=True,
+                            text=True, timeout=60)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert result.stdout.strip(), "no node in %s" % launch

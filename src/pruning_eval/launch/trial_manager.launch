@@ -1,0 +1,21 @@
+<launch>
+  <!-- The trial manager (SPEC 8) against a running pipeline (launch/pruning.launch). -->
+  <arg name="run_dir" doc="results folder of this run (bags, trial results, report)"/>
+  <arg name="trials" default="40" doc="number of trials"/>
+  <arg name="base_seed" default="1000" doc="trial i uses world seed base_seed + i"/>
+  <arg name="control_law" default="" doc="paper | ibvs, sent with /servo/start; empty = the servo's own"/>
+  <arg name="tracker_backend" default="klt" doc="recorded in the results (the tracker node decides)"/>
+  <arg name="analyse_at_end" default="true" doc="write the report when the last trial is done"/>
+  <arg name="required" default="false" doc="end the whole launch when the trial manager ends"/>
+
+  <node pkg="pruning_eval" type="trial_manager" name="trial_manager" output="screen"
+        required="$(arg required)">
+    <rosparam command="load" file="$(find pruning_eval)/config/trial_manager.yaml"/>
+    <param name="run_dir" value="$(arg run_dir)"/>
+    <param name="trials" value="$(arg trials)"/>
+    <param name="base_seed" value="$(arg base_seed)"/>
+    <param name="control_law" value="$(arg control_law)"/>
+    <param name="tracker_backend" value="$(arg tracker_backend)"/>
+    <param name="analyse_at_end" value="$(arg analyse_at_end)"/>
+  </node>
+</launch>
