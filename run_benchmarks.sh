@@ -7,11 +7,8 @@
 set -euo pipefail
 WORKSPACE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 "$WORKSPACE/catkin_ws_setup.sh"
-export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"
-set +u  # Debian's ROS profile scripts read unset variables
 # shellcheck disable=SC1091
-source "$WORKSPACE/devel/setup.bash"
-set -u
+source "$WORKSPACE/workspace_env.bash"
 selected=("$@")
 [ ${#selected[@]} -gt 0 ] || selected=(ik sim trackers)
 for name in "${selected[@]}"; do

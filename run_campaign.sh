@@ -11,14 +11,8 @@ RUN_NAME="campaign-$(date +%Y%m%d-%H%M%S)"
 if [ $# -gt 0 ] && [[ "$1" != *":="* ]]; then RUN_NAME="$1"; shift; fi
 "$WORKSPACE/catkin_ws_setup.sh"
 
-export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"
-set +u  # Debian's ROS profile scripts read unset variables
 # shellcheck disable=SC1091
-source "$WORKSPACE/devel/setup.bash"
-set -u
-# The ROS master and every node bind to the loopback interface only (SPEC §9).
-export ROS_HOSTNAME=localhost
-export ROS_MASTER_URI="${ROS_MASTER_URI:-http://localhost:11311}"
+source "$WORKSPACE/workspace_env.bash"
 
 RUN_DIR="$WORKSPACE/results/$RUN_NAME"
 mkdir -p "$RUN_DIR"

@@ -14,12 +14,8 @@ if [ "${1:-}" = "-k" ] && [ $# -ge 2 ]; then PYTEST_FILTER=(-k "$2"); fi
 
 "$WORKSPACE/catkin_ws_setup.sh" || { echo "setup failed"; echo "0 passed, 1 failed"; exit 1; }
 
-export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"
-set +u  # Debian's ROS profile scripts read unset variables
 # shellcheck disable=SC1091
-source "$WORKSPACE/devel/setup.bash"
-set -u
-export ROS_HOSTNAME=localhost ROS_MASTER_URI=http://localhost:11311
+source "$WORKSPACE/workspace_env.bash"
 # tests/ is a package for rospack only (rostest resolves a .test file's package).
 export ROS_PACKAGE_PATH="$WORKSPACE/tests:$ROS_PACKAGE_PATH"
 export PYTHONDONTWRITEBYTECODE=1

@@ -23,6 +23,14 @@ sensor_msgs::Image EmptyImage(const CameraIntrinsics& camera, const ros::Time& s
   return msg;
 }
 
+geometry_msgs::Point ToPoint(const Eigen::Vector3d& p) {
+  geometry_msgs::Point msg;
+  msg.x = p.x();
+  msg.y = p.y();
+  msg.z = p.z();
+  return msg;
+}
+
 }  // namespace
 
 sensor_msgs::Image ToColorImage(const std::vector<uint8_t>& rgb, const CameraIntrinsics& camera,
@@ -70,9 +78,7 @@ pruning_msgs::PruningPoint ToPruningPoint(const PruningPointGt& p) {
   msg.id = p.id;
   msg.tree_id = p.tree_id;
   msg.branch_id = p.branch_id;
-  msg.position.x = p.position.x();
-  msg.position.y = p.position.y();
-  msg.position.z = p.position.z();
+  msg.position = ToPoint(p.position);
   msg.axis.x = p.axis.x();
   msg.axis.y = p.axis.y();
   msg.axis.z = p.axis.z();
@@ -84,9 +90,7 @@ pruning_msgs::PruningPoint ToPruningPoint(const PruningPointGt& p) {
 
 pruning_msgs::PruningPoint ToPruningPoint(const PruningPointView& view) {
   pruning_msgs::PruningPoint msg = ToPruningPoint(view.point);
-  msg.position.x = view.position.x();
-  msg.position.y = view.position.y();
-  msg.position.z = view.position.z();
+  msg.position = ToPoint(view.position);
   msg.u = view.u;
   msg.v = view.v;
   msg.depth = view.depth;
@@ -103,9 +107,7 @@ pruning_msgs::Contacts ToContacts(const std::vector<ContactInfo>& contacts, cons
     pruning_msgs::Contact m;
     m.robot_link = c.robot_link;
     m.world_object = c.world_object;
-    m.position.x = c.position.x();
-    m.position.y = c.position.y();
-    m.position.z = c.position.z();
+    m.position = ToPoint(c.position);
     m.penetration = c.penetration;
     msg.contacts.push_back(m);
   }

@@ -97,23 +97,16 @@ IkResult FastIkSolver::Refine(const Eigen::Isometry3d& rootMtarget, const Vector
   }
   result.q = q;
   result.iterations = iteration;
-  result.position_residual = error.head<3>().norm();
-  result.rotation_residual = error.tail<3>().norm();
+  result.SetResiduals(error);
   return result;
 }
 
 IkResult FastIkSolver::Solve(const Eigen::Isometry3d& rootMtarget, const Vector6d& seed) {
-  IkResult failure;
-  failure.q = seed;
-  if (!seed.allFinite() || !rootMtarget.matrix().allFinite()) {
-    failure.status = IkStatus::kInvalidInput;
-    return failure;
-  }
+  IkResult failure = StartResult(rootMtarget, seed);
+  if (failure.status == IkStatus::kInvalidInput) return failure;
   const auto start = std::chrono::steady_clock::now();
   {
-    const Vector6d seed_error = PoseError(rootMtarget, Fk(arm_->ClampToLimits(seed)));
-    failure.position_residual = seed_error.head<3>().norm();
-    failure.rotation_residual = seed_error.tail<3>().norm();
+    failure.SetResiduals(PoseError(rootMtarget, Fk(arm_->ClampToLimits(seed))));
   }
   const Eigen::Isometry3d dhbaseMdhtool = rootMdhbase_.inverse() * rootMtarget * tipMdhtool_;
   std::array<Vector6d, 8> solutions;

@@ -65,12 +65,8 @@ Matrix6d PaperIkSolver::AnalyticJacobian(const Vector6d& q) {
 }
 
 IkResult PaperIkSolver::Solve(const Eigen::Isometry3d& rootMtarget, const Vector6d& seed) {
-  IkResult result;
-  result.q = seed;
-  if (!seed.allFinite() || !rootMtarget.matrix().allFinite()) {
-    result.status = IkStatus::kInvalidInput;
-    return result;
-  }
+  IkResult result = StartResult(rootMtarget, seed);
+  if (result.status == IkStatus::kInvalidInput) return result;
   const auto start = std::chrono::steady_clock::now();
   Vector6d q = arm_->ClampToLimits(seed);
   const Vector6d& lower = arm_->lower_limits();
@@ -131,8 +127,7 @@ IkResult PaperIkSolver::Solve(const Eigen::Isometry3d& rootMtarget, const Vector
   }
   result.q = q;
   result.iterations = iteration;
-  result.position_residual = error.head<3>().norm();
-  result.rotation_residual = error.tail<3>().norm();
+  result.SetResiduals(error);
   return result;
 }
 

@@ -5,19 +5,11 @@
 #include <gtest/gtest.h>
 
 #include "pruning_visp_servo/control_law.h"
+#include "cylinder_depth.h"
 
 namespace pruning_visp_servo {
 namespace {
 
-CameraIntrinsics D435() {
-  CameraIntrinsics intrinsics;
-  intrinsics.fx = intrinsics.fy = 615.0;
-  intrinsics.cx = 320.0;
-  intrinsics.cy = 240.0;
-  intrinsics.width = 640;
-  intrinsics.height = 480;
-  return intrinsics;
-}
 
 // Pixel and depth of a point given in the camera frame.
 void Project(const CameraIntrinsics& k, const Eigen::Vector3d& cP, double* u, double* v) {

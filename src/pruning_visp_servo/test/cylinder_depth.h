@@ -1,4 +1,5 @@
-// Test helper: the aligned 16UC1 depth image (in metres, millimetre steps) of a cylinder.
+// Test helpers: the D435 colour intrinsics at 640x480, and the aligned 16UC1 depth image (in
+// metres, millimetre steps) of a cylinder.
 #ifndef PRUNING_VISP_SERVO_TEST_CYLINDER_DEPTH_H_
 #define PRUNING_VISP_SERVO_TEST_CYLINDER_DEPTH_H_
 
@@ -11,6 +12,17 @@
 #include "pruning_visp_servo/robust_depth.h"
 
 namespace pruning_visp_servo {
+
+// The simulated D435 at 640x480 (pruning_description/config/d435_640x480.yaml).
+inline CameraIntrinsics D435() {
+  CameraIntrinsics k;
+  k.fx = k.fy = 615.0;
+  k.cx = 320.0;
+  k.cy = 240.0;
+  k.width = 640;
+  k.height = 480;
+  return k;
+}
 
 // Ray-casts a cylinder (axis through cP0 along cAxis, both in the camera frame) of the given
 // radius; pixels missing it read background (0 = no data). Depth quantised to 1 mm (16UC1).

@@ -77,15 +77,6 @@ TEST(RobustDepthTest, EvenCountTakesTheMiddleMean) {
   EXPECT_NEAR(RobustDepthAt(image, 2.0, 0.0, params).depth, 0.5, 1e-6);
 }
 
-CameraIntrinsics D435() {
-  CameraIntrinsics k;
-  k.fx = k.fy = 615.0;
-  k.cx = 320.0;
-  k.cy = 240.0;
-  k.width = 640;
-  k.height = 480;
-  return k;
-}
 
 // Branch radius at the projection of the cylinder's axis point cP0 (the tracked pixel).
 double RadiusAtAxisPoint(const DepthImage& image, const CameraIntrinsics& k,

@@ -19,11 +19,7 @@ class ServoControllerTest : public ::testing::Test {
   void SetUp() override {
     arm_ = ArmModel::FromUrdfFile(PRUNING_URDF_PATH, "base_link", "camera_color_optical_frame");
     q0_ << 0.0, -1.2, 1.5, -1.9, -1.57, 0.0;
-    intrinsics_.fx = intrinsics_.fy = 615.0;
-    intrinsics_.cx = 320.0;
-    intrinsics_.cy = 240.0;
-    intrinsics_.width = 640;
-    intrinsics_.height = 480;
+    intrinsics_ = D435();
   }
 
   std::unique_ptr<ServoController> Started(ServoParams params, ControlLawType law,

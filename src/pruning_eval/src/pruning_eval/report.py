@@ -65,7 +65,7 @@ def plot_initial_positions(trials, path):
         scatter = axis.scatter([t.initial_u for t in reached], [t.initial_v for t in reached],
                                c=[t.e_pos_mm for t in reached], cmap="viridis", s=40, edgecolors="k")
         figure.colorbar(scatter, ax=axis, label="final EE error [mm]")
-    failed = [t for t in trials if t not in reached]
+    failed = [t for t in trials if not (t.reached and math.isfinite(t.e_pos_mm))]
     if failed:
         axis.scatter([t.initial_u for t in failed], [t.initial_v for t in failed], marker="x",
                      c="red", s=60, label="not reached")

@@ -26,7 +26,22 @@ struct IkResult {
   double rotation_residual = 0.0;  // |Log(R_t R(q)^T)| [rad]
   IkStatus status = IkStatus::kInvalidInput;
   bool ok() const { return status == IkStatus::kConverged; }
+  // Residuals from a pose error [position; rotation] (PoseError of target and FK(q)).
+  void SetResiduals(const Vector6d& pose_error) {
+    position_residual = pose_error.head<3>().norm();
+    rotation_residual = pose_error.tail<3>().norm();
+  }
 };
+
+// The result every solver returns before solving: q = seed, status kInvalidInput when the
+// target or the seed holds NaN / inf (the caller returns it at once), else kMaxIterations.
+inline IkResult StartResult(const Eigen::Isometry3d& rootMtarget, const Vector6d& seed) {
+  IkResult result;
+  result.q = seed;
+  const bool finite = seed.allFinite() && rootMtarget.matrix().allFinite();
+  result.status = finite ? IkStatus::kMaxIterations : IkStatus::kInvalidInput;
+  return result;
+}
 
 }  // namespace pruning_visp_servo
 
