@@ -4,6 +4,7 @@
        with the same run_dir resumes after its last finished trial. -->
   <arg name="run_dir" doc="results folder of this run, e.g. $(env PWD)/results/my_run"/>
   <arg name="trials" default="40" doc="number of trials"/>
+  <arg name="only_trials" default="[]" doc="run only these trial indices, e.g. [17,30]; [] = all"/>
   <arg name="base_seed" default="1000" doc="trial i uses world seed base_seed + i"/>
   <arg name="control_law" default="ibvs" doc="paper | ibvs"/>
   <arg name="align_before_approach" default="true" doc="servo: centre the target before advancing (false: as the paper's law)"/>
@@ -24,6 +25,7 @@
   <include file="$(find pruning_eval)/launch/trial_manager.launch">
     <arg name="run_dir" value="$(arg run_dir)"/>
     <arg name="trials" value="$(arg trials)"/>
+    <arg name="only_trials" value="$(arg only_trials)"/>
     <arg name="base_seed" value="$(arg base_seed)"/>
     <arg name="control_law" value="$(arg control_law)"/>
     <arg name="tracker_backend" value="$(arg tracker_backend)"/>

@@ -37,6 +37,7 @@ target_link_libraries(${PROJECT_NAME}_ik PUBLIC
 # ROS-free control core: laws (paper, ViSP IBVS), robust depth, run state machine, controller.
 add_library(${PROJECT_NAME}_control
   src/control_law.cpp
+  src/joint_motion_limits.cpp
   src/robust_depth.cpp
   src/servo_controller.cpp
   src/servo_params.cpp
@@ -76,7 +77,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(${PROJECT_NAME}_ik_test ${PROJECT_NAME}_ik gtest_main)
 
   catkin_add_gtest(${PROJECT_NAME}_control_test
-    test/control_law_test.cpp test/robust_depth_test.cpp test/servo_controller_test.cpp
+    test/control_law_test.cpp test/joint_motion_limits_test.cpp test/robust_depth_test.cpp
+    test/servo_controller_test.cpp
     test/servo_params_test.cpp)
   target_compile_definitions(${PROJECT_NAME}_control_test PRIVATE
     PRUNING_URDF_PATH="${PRUNING_URDF_PATH}")

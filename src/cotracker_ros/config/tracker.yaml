@@ -35,9 +35,12 @@ klt:
   ncc_reacquire: 0.8
   # Search region around the predicted position once lost: radius [px], growth per lost frame
   # [px/frame] and largest radius [px].
-  search_radius_px: 30.0
+  search_radius_px: 12.0
   search_growth_px: 4.0
   max_search_radius_px: 150.0
+  # Of several matches above ncc_reacquire the nearest to the prediction wins: each one's NCC
+  # is lowered by this per search radius of distance (bark repeats along a branch) [0, 1].
+  search_distance_penalty: 0.1
   # Smoothing of the velocity used to predict a lost point, in [0, 1) (0 = last motion only).
   velocity_smoothing: 0.5
 

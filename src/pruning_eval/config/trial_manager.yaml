@@ -1,6 +1,7 @@
 # Trial manager (pruning_eval/nodes/trial_manager): the evaluation protocol of SPEC §8.
 # run_dir is set by launch/campaign.launch (results/<run>).
 trials: 40                 # number of trials in the campaign
+only_trials: []            # run only these trial indices (e.g. [17, 30] to rerun two); [] = all
 base_seed: 1000            # trial i resets the simulator with seed base_seed + i
 seed_attempts: 5           # worlds tried per trial (seed + 1000 k) until one has an eligible target
 control_law: ""            # paper | ibvs, sent with /servo/start; "" = the servo's configured law

@@ -2,6 +2,7 @@
   <!-- The trial manager (SPEC 8) against a running pipeline (launch/pruning.launch). -->
   <arg name="run_dir" doc="results folder of this run (bags, trial results, report)"/>
   <arg name="trials" default="40" doc="number of trials"/>
+  <arg name="only_trials" default="[]" doc="run only these trial indices, e.g. [17,30]; [] = all"/>
   <arg name="base_seed" default="1000" doc="trial i uses world seed base_seed + i"/>
   <arg name="control_law" default="" doc="paper | ibvs, sent with /servo/start; empty = the servo's own"/>
   <arg name="tracker_backend" default="klt" doc="recorded in the results (the tracker node decides)"/>
@@ -13,6 +14,7 @@
     <rosparam command="load" file="$(find pruning_eval)/config/trial_manager.yaml"/>
     <param name="run_dir" value="$(arg run_dir)"/>
     <param name="trials" value="$(arg trials)"/>
+    <rosparam param="only_trials" subst_value="true">$(arg only_trials)</rosparam>
     <param name="base_seed" value="$(arg base_seed)"/>
     <param name="control_law" value="$(arg control_law)"/>
     <param name="tracker_backend" value="$(arg tracker_backend)"/>

@@ -24,6 +24,12 @@ def test_shipped_config_loads():
     assert dict(config.start_pose_jitter)["shoulder_pan_joint"] == 0.25
 
 
+def test_only_trials_selects_indices_in_order():
+    config = campaign_config.load_campaign_config(shipped(only_trials=[30, 17, 30]))
+    assert config.only_trials == (17, 30)
+    assert campaign_config.load_campaign_config(shipped()).only_trials == ()
+
+
 @pytest.mark.parametrize("key, value, message", [
     ("trials", 0, "trials: must be >= 1"),
     ("trials", 2.5, "trials: must be an integer"),
@@ -36,6 +42,8 @@ def test_shipped_config_loads():
     ("selection", {"min_offset_px": 400.0}, "selection."),
     ("colour", 1, "unknown parameter(s) colour"),
     ("view_attempts", 0, "view_attempts: must be >= 1"),
+    ("only_trials", [3, 40], "only_trials: must be a list of trial indices in .0, 40)"),
+    ("only_trials", "17", "only_trials: must be a list"),
     ("start_pose_jitter", {"elbow_joint": 1.0}, "start_pose_jitter.elbow_joint: must be in"),
     ("start_pose_jitter", [0.1], "start_pose_jitter: must map joint names"),
 ])

@@ -13,3 +13,5 @@ float64 v                      # [px]
 float64 depth                  # along the optical axis [m]
 bool in_view                   # projects inside the image, in front of the camera
 bool visible                   # in view and not occluded (depth test against the render)
+bool approach_clear            # in view, and the lines of sight stay free while a servo centres
+                               # it and advances along the optical axis (pruning_sim.yaml approach/)

@@ -70,6 +70,13 @@ occluder:                  # a bark-textured branch sweeping across the view bet
   sweep: 0.35              # half-amplitude of its motion along x [m] (>= 0)
   period: 8.0              # of the sweep [s] (> 0)
 
+approach:                  # ListPruningPoints' approach_clear: the lines of sight to the point stay
+                           # free while the servo centres it (constant depth) and then advances
+                           # along the optical axis (spheres swept from the camera to the point)
+  corridor_radius: 0.01    # radius of the swept sphere [m]
+  end_margin: 0.03         # each sweep stops this far before the point (its own branch) [m]
+  centring_samples: 8      # camera positions checked along the centring move, + 1
+
 renderer:
   egl_device: auto         # auto: NVIDIA EGL device if any, else Mesa surfaceless (llvmpipe); device | surfaceless
   near_clip: 0.02          # [m], < camera/depth/min_z

@@ -182,4 +182,17 @@ std::vector<ContactInfo> CollisionScene::Query() {
 
 size_t CollisionScene::world_object_count() const { return impl_->world_objects.size(); }
 
+bool CollisionScene::SweepClear(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                                double radius) const {
+  btSphereShape sphere(static_cast<btScalar>(radius));
+  btTransform start = btTransform::getIdentity(), end = btTransform::getIdentity();
+  start.setOrigin(btVector3(from.x(), from.y(), from.z()));
+  end.setOrigin(btVector3(to.x(), to.y(), to.z()));
+  btCollisionWorld::ClosestConvexResultCallback hit(start.getOrigin(), end.getOrigin());
+  hit.m_collisionFilterGroup = kRobotGroup;  // as a robot part: only world objects are tested
+  hit.m_collisionFilterMask = kWorldGroup;
+  impl_->world.convexSweepTest(&sphere, start, end, hit);
+  return !hit.hasHit();
+}
+
 }  // namespace pruning_sim

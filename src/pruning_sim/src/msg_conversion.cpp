@@ -84,7 +84,7 @@ pruning_msgs::PruningPoint ToPruningPoint(const PruningPointGt& p) {
   msg.axis.z = p.axis.z();
   msg.diameter = p.diameter;
   msg.u = msg.v = msg.depth = std::nan("");
-  msg.in_view = msg.visible = false;
+  msg.in_view = msg.visible = msg.approach_clear = false;
   return msg;
 }
 
@@ -96,6 +96,7 @@ pruning_msgs::PruningPoint ToPruningPoint(const PruningPointView& view) {
   msg.depth = view.depth;
   msg.in_view = view.in_view;
   msg.visible = view.visible;
+  msg.approach_clear = view.approach_clear;
   return msg;
 }
 

@@ -142,6 +142,9 @@ void LoadConfig(const ros::NodeHandle& pnh, NodeConfig* node, SimConfig* sim) {
   GetDouble(pnh, "occluder/tilt", &oc.tilt);
   GetDouble(pnh, "occluder/sweep", &oc.sweep);
   GetDouble(pnh, "occluder/period", &oc.period);
+  GetDouble(pnh, "approach/corridor_radius", &sim->approach.corridor_radius);
+  GetDouble(pnh, "approach/end_margin", &sim->approach.end_margin);
+  Get(pnh, "approach/centring_samples", &sim->approach.centring_samples);
 
   Get(pnh, "renderer/egl_device", &sim->renderer.egl_device);
   GetDouble(pnh, "renderer/near_clip", &sim->renderer.near_clip);

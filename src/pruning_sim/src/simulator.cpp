@@ -58,6 +58,12 @@ void ValidateSimConfig(const SimConfig& c) {
   Check(o.diameter > 0, "occluder/diameter", "must be > 0", o.diameter);
   Check(o.sweep >= 0, "occluder/sweep", "must be >= 0", o.sweep);
   Check(o.period > 0, "occluder/period", "must be > 0", o.period);
+  Check(c.approach.corridor_radius > 0 && c.approach.corridor_radius <= 0.1, "approach/corridor_radius",
+        "must be in (0, 0.1]", c.approach.corridor_radius);
+  Check(c.approach.centring_samples >= 1 && c.approach.centring_samples <= 100, "approach/centring_samples",
+        "must be in [1, 100]", c.approach.centring_samples);
+  Check(c.approach.end_margin > c.approach.corridor_radius && c.approach.end_margin <= 0.5,
+        "approach/end_margin", "must be > approach/corridor_radius and <= 0.5", c.approach.end_margin);
   Check(c.renderer.near_clip > 0 && c.renderer.far_clip > c.renderer.near_clip, "renderer/near_clip,far_clip",
         "need 0 < near_clip < far_clip", c.renderer.near_clip);
   Check(c.renderer.near_clip < c.depth.min_z, "renderer/near_clip", "must be < camera/depth/min_z", c.renderer.near_clip);
@@ -168,6 +174,21 @@ std::vector<PruningPointView> Simulator::ProjectPruningPoints() const {
       const float d = last_depth_[static_cast<size_t>(j) * cam.width + i];
       // The surface seen at the point is the branch's own front face (about one radius nearer).
       view.visible = d <= 0.0f || d >= pc.z() - (0.5 * p.diameter + 0.02);
+    }
+    if (view.in_view && pc.z() > config_.approach.end_margin) {
+      // The servo first centres the point at constant depth (the camera moves from c0 to
+      // c1, orientation held), then advances along the optical axis: every line of sight on
+      // that way must be free, from the camera up to end_margin before the point.
+      const Eigen::Vector3d axis = last_wMc_.linear().col(2);  // optical z in the world
+      const Eigen::Vector3d c0 = last_wMc_.translation();
+      const Eigen::Vector3d c1 = view.position - pc.z() * axis;
+      view.approach_clear = true;
+      for (int k = 0; k <= config_.approach.centring_samples && view.approach_clear; ++k) {
+        const Eigen::Vector3d camera = c0 + (c1 - c0) * (double(k) / config_.approach.centring_samples);
+        const Eigen::Vector3d towards = (view.position - camera).normalized();
+        view.approach_clear = collision_->SweepClear(
+            camera, view.position - config_.approach.end_margin * towards, config_.approach.corridor_radius);
+      }
     }
     out.push_back(view);
   }

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "pruning_sim/collision_scene.h"
 #include "pruning_sim/simulator.h"
 
 namespace pruning_sim {
@@ -81,6 +82,44 @@ TEST(SimulatorTest, OccluderHidesPointsAndWindMovesThem) {
   for (size_t i = 0; i < a.size(); ++i) moved = std::max(moved, (a[i].position - b[i].position).norm());
   EXPECT_GT(moved, 1e-5);
   EXPECT_LT(moved, 0.05);
+}
+
+TEST(SimulatorTest, SweepClearSeesAWorldCylinderInTheCorridor) {
+  CollisionScene scene;
+  scene.SetWorld(Orchard());  // the ground plane only
+  CollisionCylinder branch;
+  branch.name = "test/branch";
+  branch.p0 = Eigen::Vector3d(-0.5, 0.5, 1.2);
+  branch.p1 = Eigen::Vector3d(0.5, 0.5, 1.2);
+  branch.radius = 0.01;
+  scene.AddWorldCylinder(branch);
+  // Along +y at the branch's height it is crossed; 5 cm above it is free.
+  EXPECT_FALSE(scene.SweepClear({0.0, 0.2, 1.2}, {0.0, 0.9, 1.2}, 0.01));
+  EXPECT_TRUE(scene.SweepClear({0.0, 0.2, 1.25}, {0.0, 0.9, 1.25}, 0.01));
+  EXPECT_FALSE(scene.SweepClear({0.0, 0.2, 1.225}, {0.0, 0.9, 1.225}, 0.02)) << "the radius counts";
+}
+
+TEST(SimulatorTest, ANearerBranchInFrontBlocksTheApproach) {
+  SimConfig config;
+  Simulator still(config, Urdf());
+  RenderOutput out;
+  still.Render(&out, nullptr);
+  int clear_still = 0;
+  for (const PruningPointView& v : still.ProjectPruningPoints()) {
+    clear_still += v.approach_clear;
+    if (v.approach_clear) EXPECT_TRUE(v.in_view);
+  }
+  EXPECT_GE(clear_still, 3);
+  config.occluder.enabled = true;  // a thick branch right in front of the camera
+  config.occluder.sweep = 0.0;
+  config.occluder.diameter = 0.4;
+  config.occluder.tilt = 0.0;
+  config.occluder.x_center = 0.0;
+  Simulator blocked(config, Urdf());
+  blocked.Render(&out, nullptr);
+  int clear_blocked = 0;
+  for (const PruningPointView& v : blocked.ProjectPruningPoints()) clear_blocked += v.approach_clear;
+  EXPECT_LT(clear_blocked, clear_still);
 }
 
 // Damped least-squares IK on pruner_tcp position, orientation held (test helper only).

@@ -34,6 +34,8 @@ ibvs:                         # ViSP vpServo EYEINHAND_CAMERA, features (x, y) +
   gain_at_infinity: 1.0       # adaptive gain lambda for large |e| [1/s]
   gain_slope_at_zero: 30.0    # slope of lambda(|e|) at 0 [1/s per unit error]
   max_linear_velocity: 0.1    # saturation of each of vx, vy, vz [m/s]
+  max_align_velocity: 0.05    # saturation of vx, vy while aligning [m/s]: the image moves
+                              # ~2 px per frame at 0.5 m, which the tracker follows
   max_angular_velocity: 0.3   # saturation of each of wx, wy, wz [rad/s]
   translation_only: true      # camera DoF (vx, vy, vz) only: orientation held like the paper
   interaction: current        # interaction matrix: current | desired | mean
@@ -63,6 +65,13 @@ safety:                       # SPEC 9
   max_ik_failures: 3          # consecutive IK failures (each a hold) before FAULT [cycles]
   max_joint_step: 0.15        # largest joint change accepted per cycle [rad]
 
+motion:                       # each cycle's joint step is scaled down as a whole (all joints
+                              # in step: the camera stays on the law's path) to what the arm
+                              # follows; 0 = no limit. Without it the arm clips each joint on
+                              # its own near a singularity and the camera jerks
+  max_joint_velocity: 1.5     # [rad/s] (the simulator's arm: 0.5 x 3.14)
+  max_joint_acceleration: 3.0 # [rad/s^2] (the simulator's arm: 4.0)
+
 ik:                           # per-cycle IK on the chain frames/base -> frames/camera
   solver: paper               # paper (SPEC 5 iterative DLS) | fast (closed-form UR + Newton)
   jacobian: finite_difference # paper solver: finite_difference (the paper) | analytic (KDL)
@@ -72,6 +81,10 @@ ik:                           # per-cycle IK on the chain frames/base -> frames/
   damping: 1.0e-4             # lambda of J^T (J J^T + lambda I)^-1
   max_joint_step: 0.1         # per-iteration joint step clamp [rad]
   max_wrist_step: 0.05        # per-iteration clamp of the wrist joints ("small wrist moves") [rad]
+  predictor_step: true        # paper solver: first iteration with the full step (alpha = 1),
+                              # then the paper's loop: ~40 us instead of ~1 ms per cycle, and
+                              # residuals far below the tolerance. false = the paper's loop as
+                              # written (alpha ~ 0.01: ~385 iterations per 3 mm step)
   timeout: 0.02               # wall-clock budget of one solve (< control_period) [s]
 
 frames:

@@ -170,11 +170,12 @@ int Main(int argc, char** argv) {
     cycle_targets.push_back(arm->Fk(q) * cMcnext);
     cycle_seeds.push_back(q);
   }
-  for (int variant = 0; variant < 3; ++variant) {
+  for (int variant = 0; variant < 5; ++variant) {
     const JacobianType type =
-        variant == 0 ? JacobianType::kFiniteDifference : JacobianType::kAnalytic;
+        variant == 0 || variant == 3 ? JacobianType::kFiniteDifference : JacobianType::kAnalytic;
     PaperIkOptions options;
     options.jacobian = type;
+    options.predictor_step = variant >= 3;
     if (variant == 2) {  // the same loop with full steps: where the paper's time goes
       options.alpha_min = options.alpha_max = 1.0;
     }
@@ -192,7 +193,9 @@ int Main(int argc, char** argv) {
     std::printf("  paper solver, %-26s  solved %6.2f %%  mean %8.1f us  mean iterations %.1f\n",
                 variant == 0   ? "finite-diff J"
                 : variant == 1 ? "analytic J"
-                               : "analytic J, alpha = 1 (!)",
+                : variant == 2 ? "analytic J, alpha = 1 (!)"
+                : variant == 3 ? "finite-diff J, predictor"
+                               : "analytic J, predictor",
                 100.0 * solved / cycle_samples, 1e6 * total_s / cycle_samples,
                 static_cast<double>(iterations) / cycle_samples);
   }

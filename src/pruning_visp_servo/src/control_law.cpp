@@ -72,7 +72,8 @@ CameraStep PaperLaw::Compute(double error_u, double error_v, double forward_step
 }
 
 struct IbvsLaw::Task {
-  vpServo servo;
+  vpServo servo;  // approaching: point + depth features, vz free
+  vpServo align;  // aligning: the point feature only, vz masked (see Compute)
   vpFeaturePoint point;
   vpFeaturePoint point_desired;
   vpFeatureDepth depth;
@@ -96,25 +97,32 @@ IbvsLaw::IbvsLaw(const IbvsParams& params, const CameraIntrinsics& intrinsics,
   SetDesiredDepth(desired_depth);
   task_->point.buildFrom(0.0, 0.0, desired_depth);
   task_->depth.buildFrom(0.0, 0.0, desired_depth, 0.0);
-  vpServo& servo = task_->servo;
-  servo.setServo(vpServo::EYEINHAND_CAMERA);
-  switch (params_.interaction) {
-    case InteractionMatrixType::kCurrent: servo.setInteractionMatrixType(vpServo::CURRENT); break;
-    case InteractionMatrixType::kDesired: servo.setInteractionMatrixType(vpServo::DESIRED); break;
-    case InteractionMatrixType::kMean: servo.setInteractionMatrixType(vpServo::MEAN); break;
+  for (vpServo* servo : {&task_->servo, &task_->align}) {
+    servo->setServo(vpServo::EYEINHAND_CAMERA);
+    switch (params_.interaction) {
+      case InteractionMatrixType::kCurrent: servo->setInteractionMatrixType(vpServo::CURRENT); break;
+      case InteractionMatrixType::kDesired: servo->setInteractionMatrixType(vpServo::DESIRED); break;
+      case InteractionMatrixType::kMean: servo->setInteractionMatrixType(vpServo::MEAN); break;
+    }
+    servo->setLambda(vpAdaptiveGain(params_.gain_at_zero, params_.gain_at_infinity,
+                                    params_.gain_slope_at_zero));
+    servo->addFeature(task_->point, task_->point_desired);
   }
-  servo.setLambda(vpAdaptiveGain(params_.gain_at_zero, params_.gain_at_infinity,
-                                 params_.gain_slope_at_zero));
-  servo.addFeature(task_->point, task_->point_desired);
-  servo.addFeature(task_->depth, task_->depth_desired);
-  if (params_.translation_only) {
-    vpColVector dof(6, 0.0);
-    dof[0] = dof[1] = dof[2] = 1.0;
-    servo.setCameraDoF(dof);
-  }
+  task_->servo.addFeature(task_->depth, task_->depth_desired);
+  vpColVector dof(6, 1.0);
+  if (params_.translation_only) dof[3] = dof[4] = dof[5] = 0.0;
+  if (params_.translation_only) task_->servo.setCameraDoF(dof);
+  // Aligning moves in the image plane only. Zeroing vz after solving the full task instead
+  // would leave vx, vy with the coupling term x vz of a vz never sent, and the saturation of
+  // that large vz would scale them down several times (a slow, skewed alignment).
+  dof[2] = 0.0;
+  task_->align.setCameraDoF(dof);
 }
 
-IbvsLaw::~IbvsLaw() { task_->servo.kill(); }
+IbvsLaw::~IbvsLaw() {
+  task_->servo.kill();
+  task_->align.kill();
+}
 
 CameraStep IbvsLaw::Compute(double u, double v, double depth, bool advance, double dt) {
   if (!(depth > 0.0) || !std::isfinite(u) || !std::isfinite(v) || !(dt > 0.0)) {
@@ -125,13 +133,14 @@ CameraStep IbvsLaw::Compute(double u, double v, double depth, bool advance, doub
   task_->point.set_Z(depth);
   const double x = task_->point.get_x(), y = task_->point.get_y();
   task_->depth.buildFrom(x, y, depth, std::log(depth / desired_depth_));
-  const vpColVector v_c = task_->servo.computeControlLaw();
-  const vpColVector error = task_->servo.getError();
-  for (int i = 0; i < 3; ++i) last_error_[i] = error[i];
+  vpServo& servo = advance ? task_->servo : task_->align;
+  const vpColVector v_c = servo.computeControlLaw();
+  const vpColVector error = servo.getError();
+  last_error_ << error[0], error[1], std::log(depth / desired_depth_);
 
   vpColVector v_max(6);
   for (int i = 0; i < 3; ++i) {
-    v_max[i] = params_.max_linear_velocity;
+    v_max[i] = advance ? params_.max_linear_velocity : params_.max_align_velocity;
     v_max[i + 3] = params_.max_angular_velocity;
   }
   const vpColVector v_sat = vpRobot::saturateVelocities(v_c, v_max);

@@ -109,8 +109,10 @@ IkResult PaperIkSolver::Solve(const Eigen::Isometry3d& rootMtarget, const Vector
     const Matrix6d damped = jjt + options_.damping * Matrix6d::Identity();
     const Vector6d dq = jacobian.transpose() * damped.ldlt().solve(error);
 
-    double alpha = std::clamp(options_.alpha_gain * (1.0 + error.norm()), options_.alpha_min,
-                              options_.alpha_max);
+    double alpha = options_.predictor_step && iteration == 1
+                       ? 1.0
+                       : std::clamp(options_.alpha_gain * (1.0 + error.norm()),
+                                    options_.alpha_min, options_.alpha_max);
     if (jjt.determinant() < options_.singular_det) alpha *= options_.singular_step_scale;
     Vector6d step = alpha * dq;
     double scale = 1.0;

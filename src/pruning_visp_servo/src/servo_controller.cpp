@@ -58,6 +58,8 @@ bool ServoController::Start(uint32_t target_id, std::optional<ControlLawType> la
   }
   held_rotation_.reset();
   reference_.reset();
+  last_joint_step_.setZero();
+  last_command_.reset();
   branch_radii_.clear();
   branch_radius_ = 0.0;
   state_machine_.Start(now, law_);
@@ -107,12 +109,23 @@ void ServoController::UpdateBranchRadius(const DepthImage& image, double u, doub
 
 CycleOutput ServoController::Step(const CycleInput& input) {
   CycleOutput out;
+  // The joint step of the last cycle, for the acceleration limit; zero unless this cycle moves.
+  const Vector6d previous_joint_step = last_joint_step_;
+  last_joint_step_.setZero();
   out.have_command = input.have_joints && input.q.allFinite();
   out.q_command = input.q;
   out.phase = state_machine_.phase();
   out.reason = state_machine_.reason();
   out.cycles = state_machine_.cycles();
   if (!state_machine_.running()) return out;
+  // During a run a hold re-sends the last command (the arm ends the motion it was given)
+  // rather than the measured joints, which lag a moving arm: commanding those would reverse
+  // it, a jerk that makes the tracker lose the point. The measured joints when the last
+  // command is not that close (outside a run, too: the arm may have been moved since).
+  if (last_command_ && input.q.allFinite() &&
+      (*last_command_ - input.q).cwiseAbs().maxCoeff() <= params_.max_joint_step) {
+    out.q_command = *last_command_;
+  }
 
   CycleObservation o;
   o.now = input.now;
@@ -219,9 +232,17 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   }
   state_machine_.ReportIkSuccess();
   reference_ = baseMcamera_next;
+  const Vector6d joint_step = q_command - input.q;
+  const double scale = JointStepScale(joint_step, previous_joint_step, dt, params_.joint_motion);
+  if (scale < 1.0) {
+    q_command = input.q + scale * joint_step;
+    reference_ = arm_->Fk(q_command);
+  }
+  last_joint_step_ = q_command - input.q;
+  last_command_ = q_command;
   out.q_command = q_command;
   out.moved = true;
-  out.twist = step.twist;
+  out.twist = scale * step.twist;
   return out;
 }
 

@@ -88,6 +88,7 @@ bool LoadServoParams(const ros::NodeHandle& private_nh, ServoParams* p,
   r.Get("ibvs/gain_at_infinity", &p->ibvs.gain_at_infinity);
   r.Get("ibvs/gain_slope_at_zero", &p->ibvs.gain_slope_at_zero);
   r.Get("ibvs/max_linear_velocity", &p->ibvs.max_linear_velocity);
+  r.Get("ibvs/max_align_velocity", &p->ibvs.max_align_velocity);
   r.Get("ibvs/max_angular_velocity", &p->ibvs.max_angular_velocity);
   r.Get("ibvs/translation_only", &p->ibvs.translation_only);
   r.GetEnum("ibvs/interaction", &ParseInteractionMatrixType, "current | desired | mean",
@@ -119,6 +120,9 @@ bool LoadServoParams(const ros::NodeHandle& private_nh, ServoParams* p,
   r.Get("ik/damping", &p->paper_ik.damping);
   r.Get("ik/max_joint_step", &p->paper_ik.max_joint_step);
   r.Get("ik/max_wrist_step", &p->paper_ik.max_wrist_step);
+  r.Get("ik/predictor_step", &p->paper_ik.predictor_step);
+  r.Get("motion/max_joint_velocity", &p->joint_motion.max_velocity);
+  r.Get("motion/max_joint_acceleration", &p->joint_motion.max_acceleration);
   r.Get("ik/timeout", &p->ik_timeout);
   r.Get("frames/base", &p->base_frame);
   r.Get("frames/camera", &p->camera_frame);

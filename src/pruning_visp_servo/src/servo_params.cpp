@@ -84,6 +84,7 @@ std::vector<std::string> ValidateServoParams(const ServoParams& p) {
              "must be >= ibvs/gain_at_infinity");
   check.Positive("ibvs/gain_slope_at_zero", p.ibvs.gain_slope_at_zero);
   check.InRange("ibvs/max_linear_velocity", p.ibvs.max_linear_velocity, 1e-6, 0.5);
+  check.InRange("ibvs/max_align_velocity", p.ibvs.max_align_velocity, 1e-6, 0.5);
   check.InRange("ibvs/max_angular_velocity", p.ibvs.max_angular_velocity, 1e-6, 2.0);
   if (p.control_law == ControlLawType::kIbvs) {
     check.Rule(p.ibvs.gain_at_zero * p.control_period < 1.0, "ibvs/gain_at_zero",
@@ -122,6 +123,8 @@ std::vector<std::string> ValidateServoParams(const ServoParams& p) {
   check.Positive("safety/depth_timeout", p.depth_timeout);
   check.Rule(p.max_ik_failures >= 1, "safety/max_ik_failures", "must be >= 1");
   check.InRange("safety/max_joint_step", p.max_joint_step, 1e-4, 0.5);
+  check.NonNegative("motion/max_joint_velocity", p.joint_motion.max_velocity);
+  check.NonNegative("motion/max_joint_acceleration", p.joint_motion.max_acceleration);
 
   check.Rule(p.paper_ik.max_iterations >= 1 && p.paper_ik.max_iterations <= 100000,
              "ik/max_iterations", "must be in [1, 100000]");

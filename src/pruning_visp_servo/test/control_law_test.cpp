@@ -1,5 +1,6 @@
 // The control laws alone: signs of the paper's law and ViSP IBVS on a free-flying kinematic
 // camera looking at a static 3D point.
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -118,6 +119,27 @@ TEST(IbvsLawTest, NotAdvancingKeepsTheDepth) {
   EXPECT_DOUBLE_EQ(step.twist[2], 0.0);
   EXPECT_GT(step.twist[0], 0.0) << "target right: camera right";
   EXPECT_GT(step.twist[1], 0.0) << "target below: camera down";
+}
+
+TEST(IbvsLawTest, AligningIsThePointTaskAloneInTheImagePlane) {
+  // Not advancing, the law is v = -lambda(|e|) L+ e of the point feature with vz masked:
+  // (vx, vy) = lambda Z (x, y), not shrunk by the depth feature's large log(Z / Z*) error.
+  IbvsParams params;
+  params.max_linear_velocity = params.max_align_velocity = 10.0;  // no saturation here
+  IbvsLaw law(params, D435(), 0.2);
+  const CameraIntrinsics k = D435();
+  const double u = k.cx + 60.0, v = k.cy - 30.0, depth = 0.6;
+  const CameraStep step = law.Compute(u, v, depth, false, 1.0 / 30);
+  const double x = (u - k.cx) / k.fx, y = (v - k.cy) / k.fy;
+  const double spread = params.gain_at_zero - params.gain_at_infinity;
+  // vpServo evaluates vpAdaptiveGain at the infinity norm of L+ e = -Z (x, y).
+  const double norm = depth * std::max(std::abs(x), std::abs(y));
+  const double lambda =
+      spread * std::exp(-params.gain_slope_at_zero * norm / spread) + params.gain_at_infinity;
+  EXPECT_NEAR(step.twist[0], lambda * depth * x, 1e-9);
+  EXPECT_NEAR(step.twist[1], lambda * depth * y, 1e-9);
+  EXPECT_DOUBLE_EQ(step.twist[2], 0.0);
+  EXPECT_NEAR(law.last_error()[2], std::log(depth / 0.2), 1e-12);
 }
 
 TEST(IbvsLawTest, RejectsBadInput) {

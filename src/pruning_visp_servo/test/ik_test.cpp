@@ -1,11 +1,13 @@
 // IK library against the committed URDF: the paper's solver, the Jacobians, the closed form
 // and the fast solver.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <memory>
 #include <random>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -107,6 +109,60 @@ TEST_F(IkTest, PaperSolverStepsRespectThePerIterationClamp) {
   const IkResult result = solver.Solve(arm_->Fk(q_far), seed);
   EXPECT_EQ(result.iterations, 1);
   const Vector6d step = result.q - seed;
+  for (int i = 0; i < kNumJoints; ++i) {
+    EXPECT_LE(std::abs(step[i]), arm_->is_wrist()[i] ? options.max_wrist_step + 1e-12
+                                                     : options.max_joint_step + 1e-12);
+  }
+}
+
+TEST_F(IkTest, PredictorStepSolvesAServoStepInAFewIterations) {
+  PaperIkOptions paper;
+  paper.jacobian = JacobianType::kAnalytic;
+  PaperIkOptions predicted = paper;
+  predicted.predictor_step = true;
+  PaperIkSolver paper_solver(arm_, paper);
+  PaperIkSolver predicted_solver(arm_, predicted);
+  Eigen::Isometry3d cMcnext = Eigen::Isometry3d::Identity();
+  cMcnext.translation() << 0.003, -0.002, 0.003;  // one control cycle of the approach
+  const UrDhParameters dh;
+  std::vector<int> iterations_with;
+  long total_with = 0, total_without = 0;
+  while (iterations_with.size() < 40) {
+    const Vector6d q = RandomConfiguration();
+    // Away from the shoulder singularity too (wrist centre off the cylinder of radius d4 about
+    // the base axis), where a 3 mm step needs more than the 0.1 rad clamp allows.
+    const Eigen::Isometry3d baseMtool = UrDhFk(dh, q);
+    const Eigen::Vector3d wrist_centre =
+        baseMtool.translation() - dh.d6 * baseMtool.linear().col(2);
+    if (std::hypot(wrist_centre.x(), wrist_centre.y()) < dh.d4 + 0.05) continue;
+    const Eigen::Isometry3d target = arm_->Fk(q) * cMcnext;
+    const IkResult with = predicted_solver.Solve(target, q);
+    const IkResult without = paper_solver.Solve(target, q);
+    ASSERT_TRUE(with.ok()) << ToString(with.status) << " q = " << q.transpose();
+    ASSERT_TRUE(without.ok()) << ToString(without.status) << " q = " << q.transpose();
+    // Same solution branch (they differ within the 1e-3 rad rotation tolerance).
+    EXPECT_LT((with.q - without.q).cwiseAbs().maxCoeff(), 5e-3) << "q = " << q.transpose();
+    iterations_with.push_back(with.iterations);
+    total_with += with.iterations;
+    total_without += without.iterations;
+  }
+  // Near the wrist singularity the clamps shorten the predictor; elsewhere it does the work
+  // that takes the paper's alpha ~ 0.01 hundreds of iterations.
+  std::nth_element(iterations_with.begin(), iterations_with.begin() + 20, iterations_with.end());
+  EXPECT_LE(iterations_with[20], 2);
+  EXPECT_LT(total_with * 10, total_without);
+}
+
+TEST_F(IkTest, PredictorStepRespectsThePerIterationClamp) {
+  PaperIkOptions options;
+  options.predictor_step = true;
+  options.max_iterations = 1;
+  PaperIkSolver solver(arm_, options);
+  const Vector6d seed = RandomConfiguration();
+  Vector6d q_far = seed;
+  q_far[1] += 1.0;
+  q_far[4] += 1.0;
+  const Vector6d step = solver.Solve(arm_->Fk(q_far), seed).q - seed;
   for (int i = 0; i < kNumJoints; ++i) {
     EXPECT_LE(std::abs(step[i]), arm_->is_wrist()[i] ? options.max_wrist_step + 1e-12
                                                      : options.max_joint_step + 1e-12);

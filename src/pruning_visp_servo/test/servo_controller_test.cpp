@@ -1,5 +1,6 @@
 // The servo core end to end on the real arm model: a kinematic arm (it reaches every command)
 // carrying the camera, a static 3D target, synthetic depth. Signs, state machine, stop.
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -156,6 +157,32 @@ TEST_F(ServoControllerTest, IbvsReachesZStarWithSubPixelErrorAndTheTcpOnTheTarge
   // pruner_tcp is 0.20 m along optical z: centred at the stop depth = TCP on the target.
   const Eigen::Vector3d tcp_error = cP - Eigen::Vector3d(0.0, 0.0, 0.20);
   EXPECT_LT(tcp_error.norm(), 3e-3);
+}
+
+TEST_F(ServoControllerTest, JointStepsRampUpWithinTheAccelerationLimit) {
+  ServoParams params;
+  params.control_law = ControlLawType::kIbvs;
+  params.align_before_approach = false;  // the full approach speed from the first cycle
+  auto controller = Started(params, ControlLawType::kIbvs);
+  const Eigen::Vector3d bP = TargetAhead(0.05, 0.03, 0.6);
+  const double max_change = params.joint_motion.max_acceleration * kDt * kDt;
+  Vector6d q = q0_, previous_step = Vector6d::Zero();
+  double largest_step = 0.0;
+  for (int cycle = 0; cycle < 40; ++cycle) {
+    const CycleOutput out = controller->Step(Frame(bP, q, cycle * kDt));
+    ASSERT_TRUE(out.moved) << out.reason;
+    const Vector6d step = out.q_command - q;
+    EXPECT_LE((step - previous_step).cwiseAbs().maxCoeff(), max_change + 1e-9)
+        << "cycle " << cycle;
+    EXPECT_LE(step.cwiseAbs().maxCoeff(), params.joint_motion.max_velocity * kDt + 1e-9);
+    if (cycle == 0) {
+      EXPECT_NEAR(step.cwiseAbs().maxCoeff(), max_change, 1e-9) << "the first step is scaled";
+    }
+    largest_step = std::max(largest_step, step.cwiseAbs().maxCoeff());
+    previous_step = step;
+    q = out.q_command;
+  }
+  EXPECT_GT(largest_step, 2.0 * max_change) << "the arm did speed up";
 }
 
 // The pruning point is on the branch axis; the depth camera sees the surface one radius nearer.

@@ -128,6 +128,8 @@ def parse_config(params, source="tracker.yaml"):
           "must be in [klt/ncc_visible, 1]", k.ncc_refresh)
     check(k.search_radius_px > 0, "klt/search_radius_px", "must be > 0", k.search_radius_px)
     check(k.search_growth_px >= 0, "klt/search_growth_px", "must be >= 0", k.search_growth_px)
+    check(0 <= k.search_distance_penalty <= 1, "klt/search_distance_penalty",
+          "must be in [0, 1]", k.search_distance_penalty)
     check(k.max_search_radius_px >= k.search_radius_px, "klt/max_search_radius_px",
           "must be >= klt/search_radius_px", k.max_search_radius_px)
     check(0.0 <= k.velocity_smoothing < 1.0, "klt/velocity_smoothing", "must be in [0, 1)",

@@ -45,7 +45,8 @@ class KltOptions:
     ncc_visible: float = 0.6
     ncc_reacquire: float = 0.8
     ncc_refresh: float = 0.85
-    search_radius_px: float = 30.0
+    search_radius_px: float = 12.0
+    search_distance_penalty: float = 0.1
     search_growth_px: float = 4.0
     max_search_radius_px: float = 150.0
     velocity_smoothing: float = 0.5
@@ -70,11 +71,22 @@ class _Query:
         self.last_patch = template  # the patch at the previous estimate
 
 
-def _ncc(a, b):
-    a = a - a.mean()
-    b = b - b.mean()
-    den = math.sqrt(float((a * a).sum()) * float((b * b).sum()))
-    return float((a * b).sum()) / den if den > 1e-9 else 0.0
+def _ncc(a, b, weights=None):
+    """Normalised cross-correlation of two patches, optionally weighted per pixel."""
+    if weights is None:
+        weights = np.ones_like(a)
+    a = a - (weights * a).sum() / weights.sum()
+    b = b - (weights * b).sum() / weights.sum()
+    den = math.sqrt(float((weights * a * a).sum()) * float((weights * b * b).sum()))
+    return float((weights * a * b).sum()) / den if den > 1e-9 else 0.0
+
+
+def _centre_weights(size):
+    """Gaussian weights (sigma = size / 4) for a size x size patch. Why: on a thin branch the
+    patch corners hold background at another depth, which parallax changes while the point
+    itself is tracked well (e.g. the horizon passing behind it); the centre decides."""
+    g = cv2.getGaussianKernel(size, size / 4.0, cv2.CV_32F)
+    return g @ g.T
 
 
 class KltTracker(PointTracker):
@@ -88,6 +100,7 @@ class KltTracker(PointTracker):
         if self.opt.win_size % 2 == 0 or self.opt.template_size % 2 == 0:
             raise ValueError("win_size and template_size must be odd")
         self._win = (self.opt.win_size, self.opt.win_size)
+        self._weights = _centre_weights(self.opt.template_size)
         self._criteria = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS,
                           self.opt.max_iterations, self.opt.epsilon)
         # Half side of the crops used by the key-frame LK (both crops must have one size).
@@ -138,8 +151,12 @@ class KltTracker(PointTracker):
         tracked = [q for q in queries if q.lost == 0]
         if tracked:
             pts = np.array([q.pos for q in tracked])
-            fwd, ok_f = self._lk(prev_gray, gray, pts)
-            back, ok_b = self._lk(gray, prev_gray, fwd)
+            # Constant-velocity guess: LK then corrects only the change of motion, so a camera
+            # sweeping several px per frame does not need the coarse pyramid levels, whose
+            # wide windows take in the background (parallax) and drag the point off.
+            vel = np.array([q.vel for q in tracked])
+            fwd, ok_f = self._lk(prev_gray, gray, pts, guess=pts + vel)
+            back, ok_b = self._lk(gray, prev_gray, fwd, guess=fwd - vel)
             fb = np.linalg.norm(back - pts, axis=1)
             for i, q in enumerate(tracked):
                 est = fwd[i]
@@ -150,11 +167,15 @@ class KltTracker(PointTracker):
                         est = ref
                 ok = ok and self._inside(est, gray)
                 patch = self._patch(gray, est) if ok else None
-                ncc = _ncc(q.template, patch) if ok else -1.0
+                # Visibility from the centre-weighted NCC (robust to background at the patch
+                # corners); renewal from the plain NCC, which notices the zoom sooner.
+                ncc = _ncc(q.template, patch, self._weights) if ok else -1.0
+                plain_ncc = _ncc(q.template, patch) if ok else -1.0
                 visible = ok and fb[i] < self.opt.fb_threshold_px and ncc >= self.opt.ncc_visible
                 # Renew only for a slow change of appearance (zoom, turning): an occluder
                 # entering the patch changes it abruptly from one frame to the next.
-                if (visible and ncc < self.opt.ncc_refresh and fb[i] < 0.5 * self.opt.fb_threshold_px
+                if (visible and plain_ncc < self.opt.ncc_refresh
+                        and fb[i] < 0.5 * self.opt.fb_threshold_px
                         and _ncc(q.last_patch, patch) >= SLOW_CHANGE_NCC):
                     self._renew_key_frame(q, gray, est)
                 if ok:
@@ -198,7 +219,13 @@ class KltTracker(PointTracker):
             return
         region = gray[y0:y1, x0:x1].astype(np.float32)
         score = cv2.matchTemplate(region, q.template, cv2.TM_CCOEFF_NORMED)
-        _, best, _, (bx, by) = cv2.minMaxLoc(score)
+        # A branch's bark repeats along it: of several good matches take the one nearest the
+        # prediction (NCC lowered by search_distance_penalty per search radius of distance).
+        ys, xs = np.mgrid[0:score.shape[0], 0:score.shape[1]]
+        distance = np.hypot(x0 + xs + half - centre[0], y0 + ys + half - centre[1])
+        ranked = score - self.opt.search_distance_penalty * distance / radius
+        _, _, _, (bx, by) = cv2.minMaxLoc(ranked)
+        best = float(score[by, bx])
         if best < self.opt.ncc_reacquire:
             return
         # Sub-pixel peak by a parabola through the neighbours on each axis.

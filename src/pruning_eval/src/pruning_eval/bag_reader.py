@@ -197,3 +197,51 @@ def analyse_bag(path, trial_index=0):
         previews=[(_stamp(m.header), bytes(m.data)) for m in topics[CAMERA_PREVIEW]],
         tracked=tracked)
     return trial, series
+
+
+@dataclasses.dataclass
+class CameraSequence:
+    """A trial's recorded camera view with the target's true pixel in every frame."""
+    target_id: int
+    intrinsics: tuple         # (fx, fy, cx, cy)
+    frames: list              # [(stamp_sec, jpeg bytes, (u, v) true pixel or None)]
+    query_stamp: float        # stamp of the first tracked point of the target (the query's frame)
+    end_stamp: float          # the servo's end of the run (REACHED, LOST, ...)
+    frame_step: int           # the trial manager kept every Nth camera frame (estimated)
+
+
+def camera_sequence(path):
+    """The colour previews of a trial bag with per-frame ground truth, to replay a tracker
+    offline; raises BagProblem. For a faithful replay record with preview_every 1 and
+    preview_scale 1 (trial_manager.yaml), so that every full-size frame is in the bag."""
+    topics = _read_messages(path)
+    if not topics[CAMERA_PREVIEW] or not topics[CAMERA_INFO] or not topics[SERVO_STATE]:
+        raise BagProblem("%s holds no camera previews, camera_info or servo states" % path)
+    start = topics[TRIAL_START][0] if topics[TRIAL_START] else None
+    states = sorted(topics[SERVO_STATE], key=lambda s: _stamp(s.header))
+    target_id = start.target_id if start else states[-1].target_id
+    target_world = _target(topics, target_id)
+    k = topics[CAMERA_INFO][0].K
+    intrinsics = (k[0], k[4], k[2], k[5])
+    buffer = _tf_buffer(topics)
+    tracked_stamps = sorted(_stamp(m.header) for m in topics[TRACKED_POINTS]
+                            if _target_point(m, target_id) is not None)
+    if not tracked_stamps:
+        raise BagProblem("%s holds no tracked point of target %d" % (path, target_id))
+    active = [s for s in states if s.phase in ACTIVE_PHASES]
+    t_start = _stamp(active[0].header) if active else _stamp(states[0].header)
+    end = next((_stamp(s.header) for s in states if _stamp(s.header) >= t_start
+                and s.phase not in ACTIVE_PHASES and s.phase != 0), _stamp(states[-1].header))
+    frames = []
+    for message in sorted(topics[CAMERA_PREVIEW], key=lambda m: _stamp(m.header)):
+        stamp = _stamp(message.header)
+        camera_point = _position_in(buffer, CAMERA_FRAME, target_world, stamp)
+        truth = metrics.project(camera_point, *intrinsics) if camera_point is not None else None
+        frames.append((stamp, bytes(message.data), truth))
+    step = 1
+    if len(frames) > 1 and len(tracked_stamps) > 1:
+        preview_gap = np.median(np.diff([f[0] for f in frames]))
+        tracked_gap = np.median(np.diff(tracked_stamps))
+        step = max(1, int(round(preview_gap / tracked_gap))) if tracked_gap > 0 else 1
+    return CameraSequence(target_id=target_id, intrinsics=intrinsics, frames=frames,
+                          query_stamp=tracked_stamps[0], end_stamp=end, frame_step=step)

@@ -19,6 +19,7 @@ class ConfigError(ValueError):
 class CampaignConfig:
     run_dir: str
     trials: int = 40
+    only_trials: tuple = ()
     base_seed: int = 1000
     seed_attempts: int = 5
     control_law: str = ""
@@ -62,6 +63,15 @@ def _jitter(value):
     return tuple(sorted((str(name), float(half)) for name, half in value.items()))
 
 
+def _trial_indices(value, trials):
+    """only_trials: a list of trial indices in [0, trials); empty = every trial."""
+    if not isinstance(value, (list, tuple)) or not all(
+            isinstance(i, int) and not isinstance(i, bool) and 0 <= i < trials for i in value):
+        raise ConfigError("only_trials: must be a list of trial indices in [0, %d), got %r"
+                          % (trials, value))
+    return tuple(sorted(set(value)))
+
+
 def load_campaign_config(params, source="trial_manager.yaml"):
     """CampaignConfig from a flat dict of parameters (the node's private namespace)."""
     known = {field.name for field in dataclasses.fields(CampaignConfig)}
@@ -89,9 +99,11 @@ def load_campaign_config(params, source="trial_manager.yaml"):
     if not (isinstance(shoulder, (list, tuple)) and len(shoulder) == 3
             and all(isinstance(v, (int, float)) for v in shoulder)):
         raise ConfigError("shoulder_position: must be [x, y, z] in metres (world), got %r" % (shoulder,))
+    trials = _number(params, "trials", 40, int, 1)
     config = CampaignConfig(
         run_dir=run_dir,
-        trials=_number(params, "trials", 40, int, 1),
+        trials=trials,
+        only_trials=_trial_indices(params.get("only_trials", []), trials),
         base_seed=_number(params, "base_seed", 1000, int, 0),
         seed_attempts=_number(params, "seed_attempts", 5, int, 1),
         control_law=control_law,

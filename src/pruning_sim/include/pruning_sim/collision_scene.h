@@ -41,6 +41,8 @@ class CollisionScene {
   void SetRobot(const std::vector<CollisionPart>& parts);
   // Poses of the robot links in the world.
   void UpdateRobot(const std::map<std::string, Eigen::Isometry3d>& link_poses);
+  // True when a sphere of this radius moved from `from` to `to` touches no world object.
+  bool SweepClear(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double radius) const;
   // Contacts with penetration >= 0 (touching counts).
   std::vector<ContactInfo> Query();
 

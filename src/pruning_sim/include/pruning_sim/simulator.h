@@ -38,6 +38,16 @@ struct OccluderParams {
   double period = 8.0;      // of its motion [s]
 };
 
+// ProjectPruningPoints' approach_clear: the lines of sight from the camera to the point stay
+// free while the servo centres it (camera moving at constant depth, orientation held) and
+// then advances along the optical axis. A nearer branch there hides the point on the way (a
+// tracker loses it) or is hit by the shear.
+struct ApproachCheckParams {
+  double corridor_radius = 0.01;  // radius of the sphere swept along each line of sight [m]
+  double end_margin = 0.03;       // the lines of sight end this far before the point [m]
+  int centring_samples = 8;       // lines of sight checked along the centring move (+ 1)
+};
+
 // The default start pose of config/pruning_sim.yaml: camera_color_optical_frame at world
 // (0, 0.30, 1.20) looking horizontally along +y at the middle tree.
 Eigen::VectorXd DefaultStartPose();
@@ -56,6 +66,7 @@ struct SimConfig {
   std::vector<std::string> contact_excluded_links = {"world", "warthog_base_link"};
   WindParams wind;
   OccluderParams occluder;
+  ApproachCheckParams approach;
   RendererOptions renderer;  // camera is overwritten with `camera`
 };
 
@@ -70,6 +81,7 @@ struct PruningPointView {
   double depth = 0.0;       // along the optical axis [m]
   bool in_view = false;
   bool visible = false;
+  bool approach_clear = false;  // in view and the approach corridor is free (ApproachCheckParams)
 };
 
 // Owns the world; single-threaded (the renderer's GL context belongs to the calling thread).

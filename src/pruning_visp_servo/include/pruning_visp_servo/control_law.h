@@ -65,6 +65,8 @@ struct IbvsParams {
   double gain_at_infinity = 1.0;      // adaptive gain lambda(inf) [1/s]
   double gain_slope_at_zero = 30.0;   // d lambda / d |e| at 0
   double max_linear_velocity = 0.1;   // saturation of each of vx, vy, vz [m/s]
+  double max_align_velocity = 0.05;   // ... of vx, vy while aligning [m/s] (image speed for
+                                      // the tracker: 0.05 m/s at 0.5 m ~ 2 px per frame)
   double max_angular_velocity = 0.3;  // saturation of each of wx, wy, wz [rad/s]
   bool translation_only = true;       // camera DoF mask (1,1,1,0,0,0): orientation held
   InteractionMatrixType interaction = InteractionMatrixType::kCurrent;

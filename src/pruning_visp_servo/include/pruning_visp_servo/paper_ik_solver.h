@@ -8,6 +8,11 @@
 //   q     = clamp(q + step, q_min, q_max)
 // until |e_pos| < 1e-4 m and |e_rot| < 1e-3 rad, or 1000 iterations.
 // J is the finite-difference Jacobian (the paper) or KDL's analytic one (option).
+// Option predictor_step: the first iteration takes the full step (alpha = 1, the same clamps),
+// i.e. one Gauss-Newton predictor from the seed, and the paper's loop corrects from there.
+// Why: with alpha ~ 0.01 each iteration removes ~1 % of the error, so a 3 mm servo step
+// needs ~385 iterations (~1 ms); after the predictor the residual of a small step is second
+// order and the loop ends in 1-2 iterations. Off = the paper's loop exactly.
 #ifndef PRUNING_VISP_SERVO_PAPER_IK_SOLVER_H_
 #define PRUNING_VISP_SERVO_PAPER_IK_SOLVER_H_
 
@@ -40,6 +45,7 @@ struct PaperIkOptions {
   double timeout_s = 0.0;             // wall-clock budget; <= 0: none
   JacobianType jacobian = JacobianType::kFiniteDifference;
   double finite_difference_step = 1e-7;  // [rad]
+  bool predictor_step = false;        // first iteration with alpha = 1 (see above)
 };
 
 // Damped-least-squares IK with the paper's step policy. Not thread-safe (scratch buffers).

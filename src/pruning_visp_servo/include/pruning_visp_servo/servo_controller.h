@@ -97,6 +97,8 @@ class ServoController {
   uint32_t target_id_ = 0;
   std::optional<Eigen::Matrix3d> held_rotation_;  // baseRcamera held during the run
   std::optional<Eigen::Isometry3d> reference_;    // last commanded baseMcamera
+  Vector6d last_joint_step_ = Vector6d::Zero();   // joint step sent last cycle (0: held)
+  std::optional<Vector6d> last_command_;          // the last joint command that moved the arm
   std::deque<double> branch_radii_;               // last depth/branch_samples estimates [m]
   double branch_radius_ = 0.0;                    // compensated radius [m], 0 = none
 };

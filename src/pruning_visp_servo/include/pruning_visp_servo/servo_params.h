@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "pruning_visp_servo/control_law.h"
+#include "pruning_visp_servo/joint_motion_limits.h"
 #include "pruning_visp_servo/paper_ik_solver.h"
 #include "pruning_visp_servo/robust_depth.h"
 
@@ -51,6 +52,10 @@ struct ServoParams {
   double depth_timeout = 2.0;       // safety/depth_timeout: no valid depth -> FAULT [s]
   int max_ik_failures = 3;          // safety/max_ik_failures: consecutive -> FAULT
   double max_joint_step = 0.15;     // safety/max_joint_step: per cycle, any joint [rad]
+
+  // --- Joint motion (joint_motion_limits.h): each cycle's joint step is time-scaled to this.
+  JointMotionLimits joint_motion{1.5, 3.0};  // motion/max_joint_velocity [rad/s],
+                                             // motion/max_joint_acceleration [rad/s^2]
 
   // --- IK.
   IkSolverType ik_solver = IkSolverType::kPaper;  // ik/solver: paper | fast
