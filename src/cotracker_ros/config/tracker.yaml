@@ -13,7 +13,7 @@ publish_debug_image: true
 klt:
   # Lucas-Kanade window side [px], odd, >= 5. Small: on a 1-2.5 cm branch at 0.6 m (10-25 px
   # wide) a larger window takes in the background, whose parallax drags the point along.
-  win_size: 9
+  win_size: 7
   # Pyramid levels above the full image (0 = no pyramid) [0, 6].
   max_level: 2
   # LK iterations per level [>= 1] and convergence threshold [px, > 0].
@@ -30,7 +30,7 @@ klt:
   # When the template's NCC falls below this while the point is tracked well (forward-backward
   # error < fb_threshold_px / 2), the key frame and template are renewed from the current frame:
   # the appearance changes as the camera approaches (2-3x zoom) [ncc_visible, 1].
-  ncc_refresh: 0.85
+  ncc_refresh: 0.90
   # Normalised cross-correlation needed to re-acquire a lost point [ncc_visible, 1].
   ncc_reacquire: 0.8
   # Search region around the predicted position once lost: radius [px], growth per lost frame

@@ -21,7 +21,7 @@ def shipped():
 def test_shipped_config_loads_and_defaults_to_klt_without_checkpoint():
     cfg = parse_config(shipped())
     assert cfg.backend == "auto" and cfg.resolved_backend == "klt"
-    assert cfg.klt.win_size == 9 and cfg.cotracker3.model_resolution == [384, 512]
+    assert cfg.klt.win_size == 7 and cfg.cotracker3.model_resolution == [384, 512]
     assert isinstance(make_tracker(cfg), KltTracker)
 
 

@@ -10,7 +10,8 @@ Per frame and query:
 5. key-frame renewal: when that NCC drops below `ncc_refresh` while the point is tracked well,
    the current frame becomes the key frame (an approaching camera zooms by 2-3x, which no
    fixed template survives).
-The point is visible when LK converged, e_fb < fb_threshold_px and NCC >= ncc_visible;
+The point is visible when LK converged, e_fb < fb_threshold_px (or the key-frame LK confirms
+the estimate) and the centre-weighted NCC >= ncc_visible;
 confidence = max(NCC, 0) * exp(-e_fb / fb_threshold_px). Once lost, every frame searches the
 template (cv2.matchTemplate, normalised) in a region around the constant-velocity prediction
 that grows with the frames lost; a peak >= ncc_reacquire re-acquires it (sub-pixel refined by
@@ -35,7 +36,7 @@ SLOW_CHANGE_NCC = 0.95
 class KltOptions:
     """Parameters of the `klt` backend (see config/tracker.yaml for meanings and units)."""
 
-    win_size: int = 9
+    win_size: int = 7
     max_level: int = 2
     max_iterations: int = 30
     epsilon: float = 0.01
@@ -44,7 +45,7 @@ class KltOptions:
     template_size: int = 15
     ncc_visible: float = 0.6
     ncc_reacquire: float = 0.8
-    ncc_refresh: float = 0.85
+    ncc_refresh: float = 0.90
     search_radius_px: float = 12.0
     search_distance_penalty: float = 0.1
     search_growth_px: float = 4.0
@@ -161,9 +162,11 @@ class KltTracker(PointTracker):
             for i, q in enumerate(tracked):
                 est = fwd[i]
                 ok = ok_f[i] and ok_b[i] and np.all(np.isfinite(est))
+                anchored = False  # the key-frame LK agrees with the frame-to-frame LK
                 if ok:
                     ref, ok_r = self._anchor(q, gray, est)
-                    if ok_r and np.linalg.norm(ref - est) < self.opt.anchor_max_jump_px:
+                    anchored = ok_r and np.linalg.norm(ref - est) < self.opt.anchor_max_jump_px
+                    if anchored:
                         est = ref
                 ok = ok and self._inside(est, gray)
                 patch = self._patch(gray, est) if ok else None
@@ -171,7 +174,10 @@ class KltTracker(PointTracker):
                 # corners); renewal from the plain NCC, which notices the zoom sooner.
                 ncc = _ncc(q.template, patch, self._weights) if ok else -1.0
                 plain_ncc = _ncc(q.template, patch) if ok else -1.0
-                visible = ok and fb[i] < self.opt.fb_threshold_px and ncc >= self.opt.ncc_visible
+                # Consistent: the backward track returns, or the key frame confirms the point
+                # (a nearer branch crossing behind the point can spoil the backward track).
+                consistent = fb[i] < self.opt.fb_threshold_px or anchored
+                visible = ok and consistent and ncc >= self.opt.ncc_visible
                 # Renew only for a slow change of appearance (zoom, turning): an occluder
                 # entering the patch changes it abruptly from one frame to the next.
                 if (visible and plain_ncc < self.opt.ncc_refresh
@@ -190,7 +196,9 @@ class KltTracker(PointTracker):
                     q.lost = 1
                     q.visible = False
                     q.conf = 0.0
-                    q.pos = q.pos + q.vel
+                    # The search starts from LK's estimate when LK itself was consistent
+                    # (only the appearance check failed), else from the prediction.
+                    q.pos = est if ok and consistent else q.pos + q.vel
         for q in queries:
             if q.lost > 0 and q not in tracked:
                 self._search(q, gray)
