@@ -226,7 +226,10 @@ class KltTracker(PointTracker):
         if x1 - x0 <= 2 * half + 2 or y1 - y0 <= 2 * half + 2:
             return
         region = gray[y0:y1, x0:x1].astype(np.float32)
-        score = cv2.matchTemplate(region, q.template, cv2.TM_CCOEFF_NORMED)
+        # Centre-weighted as the visibility check: background behind a thin branch (another
+        # depth, moving by parallax) must not decide where the point is.
+        score = cv2.matchTemplate(region, q.template, cv2.TM_CCOEFF_NORMED, mask=self._weights)
+        score = np.nan_to_num(score, nan=-1.0, posinf=-1.0, neginf=-1.0)  # flat regions: 0 / 0
         # A branch's bark repeats along it: of several good matches take the one nearest the
         # prediction (NCC lowered by search_distance_penalty per search radius of distance).
         ys, xs = np.mgrid[0:score.shape[0], 0:score.shape[1]]
