@@ -83,10 +83,10 @@ def _ncc(a, b, weights=None):
 
 
 def _centre_weights(size):
-    """Gaussian weights (sigma = size / 4) for a size x size patch. Why: on a thin branch the
+    """Gaussian weights (sigma = size / 3) for a size x size patch. Why: on a thin branch the
     patch corners hold background at another depth, which parallax changes while the point
     itself is tracked well (e.g. the horizon passing behind it); the centre decides."""
-    g = cv2.getGaussianKernel(size, size / 4.0, cv2.CV_32F)
+    g = cv2.getGaussianKernel(size, size / 3.0, cv2.CV_32F)
     return g @ g.T
 
 
