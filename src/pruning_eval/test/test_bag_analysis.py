@@ -147,3 +147,22 @@ def test_report_of_trials_that_all_failed(tmp_path):
     assert summary["total_trials"] == 1 and summary["reached"] == 0
     assert summary["success_10mm"] == 0.0
     assert (run / "report" / "initial_positions.png").stat().st_size > 0
+
+
+def test_camera_sequence_gives_each_preview_its_true_pixel(trial_bag):
+    sequence = bag_reader.camera_sequence(trial_bag)
+    assert sequence.target_id == 7 and sequence.frame_step == 5
+    assert sequence.intrinsics == (FX, FY, CX, CY)
+    assert sequence.query_stamp == pytest.approx(100.0)
+    assert sequence.end_stamp == pytest.approx(100.0 + 30 * DT)  # the first REACHED state
+    assert len(sequence.frames) == 8
+    final_camera = TARGET - 0.20 * world_R_camera[:, 2] + LATERAL_MISS * world_R_camera[:, 0]
+    start_camera = final_camera + np.array([0.10, -0.35, -0.06])
+    for index, (stamp, jpeg, truth) in enumerate(sequence.frames):
+        k = 5 * index
+        assert stamp == pytest.approx(100.0 + k * DT)
+        alpha = min(1.0, k / 30.0)
+        in_camera = world_R_camera.T @ (TARGET - ((1 - alpha) * start_camera + alpha * final_camera))
+        assert truth == pytest.approx((FX * in_camera[0] / in_camera[2] + CX,
+                                       FY * in_camera[1] / in_camera[2] + CY), abs=1e-6)
+        assert jpeg[:2] == b"\xff\xd8"  # the JPEG as recorded

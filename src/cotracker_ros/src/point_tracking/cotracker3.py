@@ -23,6 +23,7 @@ align_corners=True, which is the same convention.
 """
 
 import collections
+import ctypes
 import os
 from dataclasses import dataclass
 
@@ -127,13 +128,14 @@ class CoTracker3Tracker(PointTracker):
 
     # -- images and features -----------------------------------------------------------------
     def _preprocess(self, image):
-        t = torch.from_numpy(image).to(self.device).permute(2, 0, 1)[None].float()
-        t = F.interpolate(t, tuple(self.opt.model_resolution), mode="bilinear",
-                          align_corners=True)
-        return 2.0 * (t / 255.0) - 1.0
+        with torch.inference_mode():
+            t = torch.from_numpy(image).to(self.device).permute(2, 0, 1)[None].float()
+            t = F.interpolate(t, tuple(self.opt.model_resolution), mode="bilinear",
+                              align_corners=True)
+            return 2.0 * (t / 255.0) - 1.0
 
     def _encode(self, frames):
-        with torch.no_grad():
+        with torch.inference_mode():
             return self.model.encode(frames)
 
     def _pyramid_of(self, entry):
@@ -165,7 +167,7 @@ class CoTracker3Tracker(PointTracker):
         pyramid = self._pyramid_of(entry)
         pts = torch.tensor(self._support_points(x, y), dtype=torch.float32, device=self.device)
         xy = pts * self._scale() / STRIDE
-        with torch.no_grad():
+        with torch.inference_mode():
             feats = self.model.query_features(pyramid, xy)
         for j in range(xy.shape[0]):
             self._tracks[(query_id, j)] = _Track(frame_index, xy[j],
@@ -206,17 +208,19 @@ class CoTracker3Tracker(PointTracker):
 
     def _initial_state(self, frames, keys):
         """coords [S,N,2], vis [S,N], conf [S,N] to start the refinement from."""
-        s, n = WINDOW_LEN, len(keys)
-        init = torch.zeros((s, n, 4), device=self.device)
-        for j, key in enumerate(keys):
+        s = WINDOW_LEN
+        columns = []
+        for key in keys:
             track = self._tracks[key]
             if not track.history:
-                init[:, j, :2] = track.xy
+                xy = track.xy.to(self.device, torch.float32)
+                columns.append(torch.cat([xy, xy.new_zeros(2)]).expand(s, 4))
                 continue
             last = track.history[max(track.history)]
-            for i in range(s):
-                f = frames[i] if i < len(frames) else None
-                init[i, j] = track.history.get(f, last) if f is not None else last
+            rows = [track.history.get(frames[i], last) if i < len(frames) else last
+                    for i in range(s)]
+            columns.append(torch.stack(rows))
+        init = torch.stack(columns, dim=1)  # [S, N, 4]
         return init[..., :2], init[..., 2], init[..., 3]
 
     def _refine_window(self):
@@ -225,17 +229,17 @@ class CoTracker3Tracker(PointTracker):
         pyramid = self._window_pyramid()
         feats = [torch.stack([self._tracks[k].feats[lvl] for k in keys])
                  for lvl in range(len(pyramid))]
-        coords, vis, conf = self._initial_state(frames, keys)
         feature_size = pyramid[0].shape[-2:]
-        with torch.no_grad():
+        with torch.inference_mode():
+            coords, vis, conf = self._initial_state(frames, keys)
             coords, vis, conf = self.model.forward_window(
                 pyramid, feats, coords, vis, conf, self.opt.iters, feature_size)
-        out = torch.cat([coords, vis[..., None], conf[..., None]], dim=-1)[:len(frames)]
+            out = torch.cat([coords, vis[..., None], conf[..., None]], dim=-1)[:len(frames)]
+            rows = out.unbind(1)  # per track [S', 4]
         oldest = frames[0]
         for j, key in enumerate(keys):
             hist = self._tracks[key].history
-            for i, f in enumerate(frames):
-                hist[f] = out[i, j]
+            hist.update(zip(frames, rows[j].unbind(0)))
             for f in [f for f in hist if f < oldest]:
                 del hist[f]
         self.last_step_frames = len(frames)
@@ -267,14 +271,35 @@ class CoTracker3Tracker(PointTracker):
         return result
 
 
+def set_blas_threads(num_threads):
+    """Sets OpenBLAS's own thread pool (used by torch's CPU matrix products) to num_threads.
+
+    torch.set_num_threads sets the OpenMP pool only; Debian's pthread OpenBLAS otherwise keeps
+    one thread per core, whose busy-waiting competes with the OpenMP threads. Only libraries
+    already loaded by torch are looked at (RTLD_NOLOAD). Returns False when the BLAS in use is
+    not OpenBLAS (nothing to do).
+    """
+    mode = getattr(os, "RTLD_NOLOAD", 0) | getattr(os, "RTLD_LAZY", 1)
+    for name in ("libblas.so.3", "libopenblas.so.0"):
+        try:
+            lib = ctypes.CDLL(name, mode=mode)
+            setter = lib.openblas_set_num_threads
+        except (OSError, AttributeError):
+            continue
+        setter(ctypes.c_int(int(num_threads)))
+        return True
+    return False
+
+
 def set_cpu_threads(num_threads=0):
-    """torch intra-op threads: num_threads, or the number of usable cores when 0."""
+    """torch intra-op (and OpenBLAS) threads: num_threads, or the usable cores when 0."""
     if num_threads <= 0:
         try:
             num_threads = len(os.sched_getaffinity(0))
         except AttributeError:
             num_threads = os.cpu_count() or 1
     torch.set_num_threads(num_threads)
+    set_blas_threads(num_threads)
     return num_threads
 
 

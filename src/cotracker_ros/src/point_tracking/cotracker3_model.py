@@ -13,6 +13,19 @@ sliding-window bookkeeping (feature cache, queries, history) is in `cotracker3.p
 
 Tensor naming: B batch, S frames in the window, N tracks, C channels, h/w feature map size.
 Coordinates inside the network are in feature-map units (model pixels / stride), (x, y).
+
+Fast mode (`CoTrackerThreeOnline.set_fast`, on by default) computes the same function with
+cheaper kernels; the results differ only by float rounding (test_cotracker3_fast.py compares):
+- on CPU, one frame at a time, the encoder in channels-last layout (oneDNN convolves it
+  without reordering) with instance norm as batch norm over the single frame; otherwise
+  instance norm as group norm with one group per channel (the same normalisations; torch
+  1.13's CPU instance_norm kernel is several times slower); ReLU and residual sums in place;
+- the bilinear resize of a map that already has the target size skipped (an identity);
+- tanh-GELU written as x * sigmoid(2 z) (= 0.5 x (1 + tanh z)), faster than torch's tanh;
+- attention over a single key (one track: its weights are exactly 1) reduced to the projected
+  value, without the query projection;
+- the correlation MLP run once on the rows of the 4 levels instead of once per level.
+The plain mode (`set_fast(False)`) is the straightforward formulation, kept as the reference.
 """
 
 import math
@@ -20,6 +33,7 @@ import math
 import torch
 import torch.nn.functional as F
 from torch import nn
+from torch.autograd.profiler import record_function
 
 WINDOW_LEN = 16
 STRIDE = 4
@@ -48,6 +62,37 @@ def displacement_encoding(x, octaves=10):
     return torch.cat([x, torch.sin(scaled), torch.cos(scaled)], dim=-1)
 
 
+_GELU_2C = 2.0 * math.sqrt(2.0 / math.pi)
+
+
+def gelu_tanh_fast(x):
+    """tanh-GELU 0.5 x (1 + tanh(c (x + 0.044715 x^3))) computed as x * sigmoid(2 c (...)).
+
+    Equal up to float rounding (tanh z = 2 sigmoid(2 z) - 1); torch 1.13's CPU tanh-GELU
+    kernel is about twice slower than these four in-place passes. Does not modify x.
+    """
+    y = x * x
+    y.mul_(_GELU_2C * 0.044715).add_(_GELU_2C).mul_(x)
+    return y.sigmoid_().mul_(x)
+
+
+def norm_relu(x, relu=True, fast=True):
+    """Instance norm without affine (eps 1e-5), then ReLU if `relu`.
+
+    fast: the same per-sample per-channel normalisation (float rounding aside) with a faster
+    kernel: batch norm with batch statistics for one channels-last frame (its statistics are
+    the instance's), else group norm with one group per channel.
+    """
+    if fast:
+        if x.shape[0] == 1 and x.is_contiguous(memory_format=torch.channels_last):
+            x = F.batch_norm(x, None, None, training=True, eps=1e-5)
+        else:
+            x = F.group_norm(x, x.shape[1], eps=1e-5)
+        return x.relu_() if relu else x
+    x = F.instance_norm(x, eps=1e-5)
+    return F.relu(x) if relu else x
+
+
 class TwoLayerMlp(nn.Module):
     """Linear - activation - linear (state-dict names fc1, fc2)."""
 
@@ -56,9 +101,13 @@ class TwoLayerMlp(nn.Module):
         self.fc1 = nn.Linear(in_dim, hidden_dim)
         self.fc2 = nn.Linear(hidden_dim, out_dim)
         self._approximate = "tanh" if tanh_gelu else "none"
+        self.fast = True
 
     def forward(self, x):
-        return self.fc2(F.gelu(self.fc1(x), approximate=self._approximate))
+        h = self.fc1(x)
+        if self.fast and self._approximate == "tanh":
+            return self.fc2(gelu_tanh_fast(h))
+        return self.fc2(F.gelu(h, approximate=self._approximate))
 
 
 class ResBlock(nn.Module):
@@ -71,12 +120,16 @@ class ResBlock(nn.Module):
         # The shortcut is a Sequential so that its conv is named downsample.0 as published.
         self.downsample = (nn.Sequential(nn.Conv2d(in_ch, out_ch, 1, stride=stride))
                            if stride != 1 else None)
+        self.fast = True
 
     def forward(self, x):
-        y = F.relu(F.instance_norm(self.conv1(x)))
-        y = F.relu(F.instance_norm(self.conv2(y)))
+        fast = self.fast
+        y = norm_relu(self.conv1(x), fast=fast)
+        y = norm_relu(self.conv2(y), fast=fast)
         if self.downsample is not None:
-            x = F.instance_norm(self.downsample(x))
+            x = norm_relu(self.downsample(x), relu=False, fast=fast)
+        if fast:
+            return y.add_(x).relu_()
         return F.relu(x + y)
 
 
@@ -98,16 +151,26 @@ class FeatureEncoder(nn.Module):
         for module in self.modules():
             if isinstance(module, nn.Conv2d):
                 nn.init.kaiming_normal_(module.weight, mode="fan_out", nonlinearity="relu")
+        self.fast = True
 
     def forward(self, x):
         size = (x.shape[-2] // STRIDE, x.shape[-1] // STRIDE)
-        x = F.relu(F.instance_norm(self.conv1(x)))
+        fast = self.fast
+        channels_last = fast and x.device.type == "cpu" and x.shape[0] == 1
+        if channels_last:
+            # oneDNN convolves NHWC without reordering to and from its blocked layout.
+            x = x.contiguous(memory_format=torch.channels_last)
+        x = norm_relu(self.conv1(x), fast=fast)
         outs = []
         for layer in (self.layer1, self.layer2, self.layer3, self.layer4):
             x = layer(x)
-            outs.append(F.interpolate(x, size, mode="bilinear", align_corners=True))
-        x = F.relu(F.instance_norm(self.conv2(torch.cat(outs, dim=1))))
-        return self.conv3(x)
+            if fast and tuple(x.shape[-2:]) == size:
+                outs.append(x)  # align_corners resize to its own size: the identity
+            else:
+                outs.append(F.interpolate(x, size, mode="bilinear", align_corners=True))
+        x = norm_relu(self.conv2(torch.cat(outs, dim=1)), fast=fast)
+        x = self.conv3(x)
+        return x.contiguous() if channels_last else x
 
 
 class MultiHeadAttention(nn.Module):
@@ -120,11 +183,16 @@ class MultiHeadAttention(nn.Module):
         self.to_kv = nn.Linear(dim, 2 * dim)
         self.to_out = nn.Linear(dim, dim)
         self._scale = (dim // num_heads) ** -0.5
+        self.fast = True
 
     def forward(self, x, context):
         b, n_q, c = x.shape
         n_k = context.shape[1]
         h = self.num_heads
+        if self.fast and n_k == 1:
+            # A single key: the softmax weights are exactly 1, every query gets the value.
+            v = F.linear(context, self.to_kv.weight[c:], self.to_kv.bias[c:])
+            return self.to_out(v).expand(b, n_q, c)
         q = self.to_q(x).view(b, n_q, h, c // h).transpose(1, 2)
         k, v = self.to_kv(context).chunk(2, dim=-1)
         k = k.reshape(b, n_k, h, c // h).transpose(1, 2)
@@ -234,13 +302,21 @@ def sample_patches(fmap, centres, radius):
 class CoTrackerThreeOnline(nn.Module):
     """CoTracker3 online network (window 16); parameter names as in scaled_online.pth."""
 
-    def __init__(self, window_len=WINDOW_LEN):
+    def __init__(self, window_len=WINDOW_LEN, fast=True):
         super().__init__()
         self.window_len = window_len
         self.fnet = FeatureEncoder(LATENT_DIM)
         self.updateformer = UpdateTransformer()
         self.corr_mlp = TwoLayerMlp((2 * CORR_RADIUS + 1) ** 4, 384, 256, tanh_gelu=False)
         self.register_buffer("time_emb", sincos_time_embedding(TOKEN_DIM, window_len))
+        self.set_fast(fast)
+
+    def set_fast(self, fast=True):
+        """Selects the fast kernels (default) or the plain reference formulation (module doc)."""
+        for module in self.modules():
+            if module is self or hasattr(module, "fast"):
+                module.fast = bool(fast)
+        return self
 
     def encode(self, frames):
         """frames [F,3,H,W] in [-1,1] -> feature pyramid: CORR_LEVELS tensors [F,C,h_l,w_l].
@@ -282,20 +358,28 @@ class CoTrackerThreeOnline(nn.Module):
         if s != time_emb.shape[1]:
             time_emb = F.interpolate(time_emb.permute(0, 2, 1), size=s,
                                      mode="linear").permute(0, 2, 1)
+        query_t = [q.transpose(1, 2)[None] for q in query_feats]  # [1,N,C,P'] per level
         for _ in range(iters):
-            corr = []
-            for lvl in range(CORR_LEVELS):
-                patches = sample_patches(pyramid[lvl], coords / 2 ** lvl, CORR_RADIUS)  # S N P C
-                # [S,N,P,C] x [N,P',C] -> [S,N,P,P'] (P over the track patch, P' the query's).
-                volume = torch.matmul(patches, query_feats[lvl].transpose(1, 2)[None])
-                corr.append(self.corr_mlp(volume.reshape(s * n, p * p)))
-            corr = torch.cat(corr, dim=-1).view(s, n, -1)
+            with record_function("corr_sample"):
+                volumes = []
+                for lvl in range(CORR_LEVELS):
+                    patches = sample_patches(pyramid[lvl], coords / 2 ** lvl, CORR_RADIUS)
+                    # [S,N,P,C] x [N,C,P'] -> [S,N,P,P'] (P the track patch, P' the query's).
+                    volumes.append(torch.matmul(patches, query_t[lvl]).reshape(s * n, p * p))
+            with record_function("corr_mlp"):
+                if self.fast:
+                    # One MLP call on the 4 levels' rows (rows are independent).
+                    corr = self.corr_mlp(torch.cat(volumes)).view(CORR_LEVELS, s, n, -1)
+                    corr = corr.permute(1, 2, 0, 3).reshape(s, n, -1)
+                else:
+                    corr = torch.cat([self.corr_mlp(v) for v in volumes], dim=-1).view(s, n, -1)
             fwd = F.pad(coords[:-1] - coords[1:], (0, 0, 0, 0, 0, 1)) / disp_scale
             bwd = F.pad(coords[1:] - coords[:-1], (0, 0, 0, 0, 1, 0)) / disp_scale
             disp = displacement_encoding(torch.cat([fwd, bwd], dim=-1))
             tokens = torch.cat([vis[..., None], conf[..., None], corr, disp], dim=-1)
             tokens = tokens.permute(1, 0, 2) + time_emb  # N S D
-            delta = self.updateformer(tokens[None])[0].permute(1, 0, 2)  # S N 4
+            with record_function("transformer"):
+                delta = self.updateformer(tokens[None])[0].permute(1, 0, 2)  # S N 4
             coords = coords + delta[..., :2]
             vis = vis + delta[..., 2]
             conf = conf + delta[..., 3]
