@@ -11,6 +11,18 @@ namespace {
 
 std::string Urdf() { return ReadFile(PRUNING_URDF_PATH); }
 
+// The default scene with a thick, still branch right in front of the camera.
+SimConfig WithThickOccluderInFront() {
+  SimConfig config;
+  config.occluder.enabled = true;
+  config.occluder.sweep = 0.0;
+  config.occluder.diameter = 0.4;
+  config.occluder.tilt = 0.0;
+  config.occluder.x_center = 0.0;
+  config.occluder.y = 0.5;
+  return config;
+}
+
 TEST(SimulatorTest, DefaultStartPoseSeesSeveralPruningPoints) {
   Simulator sim(SimConfig(), Urdf());
   RenderOutput out;
@@ -57,13 +69,7 @@ TEST(SimulatorTest, OccluderHidesPointsAndWindMovesThem) {
   int visible_still = 0;
   for (const PruningPointView& v : still.ProjectPruningPoints()) visible_still += v.visible;
 
-  config.occluder.enabled = true;
-  config.occluder.sweep = 0.0;
-  config.occluder.diameter = 0.4;  // a thick branch right in front of the camera
-  config.occluder.tilt = 0.0;
-  config.occluder.x_center = 0.0;
-  config.occluder.y = 0.5;
-  Simulator occluded(config, Urdf());
+  Simulator occluded(WithThickOccluderInFront(), Urdf());
   occluded.Render(&out, nullptr);
   int visible_occluded = 0;
   for (const PruningPointView& v : occluded.ProjectPruningPoints()) visible_occluded += v.visible;
@@ -110,12 +116,7 @@ TEST(SimulatorTest, ANearerBranchInFrontBlocksTheApproach) {
     if (v.approach_clear) EXPECT_TRUE(v.in_view);
   }
   EXPECT_GE(clear_still, 3);
-  config.occluder.enabled = true;  // a thick branch right in front of the camera
-  config.occluder.sweep = 0.0;
-  config.occluder.diameter = 0.4;
-  config.occluder.tilt = 0.0;
-  config.occluder.x_center = 0.0;
-  Simulator blocked(config, Urdf());
+  Simulator blocked(WithThickOccluderInFront(), Urdf());
   blocked.Render(&out, nullptr);
   int clear_blocked = 0;
   for (const PruningPointView& v : blocked.ProjectPruningPoints()) clear_blocked += v.approach_clear;

@@ -99,19 +99,23 @@ TEST_F(IkTest, PaperSolverConvergesFromNearbySeeds) {
 }
 
 TEST_F(IkTest, PaperSolverStepsRespectThePerIterationClamp) {
-  PaperIkOptions options;
-  options.max_iterations = 1;
-  PaperIkSolver solver(arm_, options);
-  const Vector6d seed = RandomConfiguration();
-  Vector6d q_far = seed;
-  q_far[0] += 1.0;
-  q_far[3] += 1.0;
-  const IkResult result = solver.Solve(arm_->Fk(q_far), seed);
-  EXPECT_EQ(result.iterations, 1);
-  const Vector6d step = result.q - seed;
-  for (int i = 0; i < kNumJoints; ++i) {
-    EXPECT_LE(std::abs(step[i]), arm_->is_wrist()[i] ? options.max_wrist_step + 1e-12
-                                                     : options.max_joint_step + 1e-12);
+  for (bool predictor : {false, true}) {  // the predictor's full step is clamped alike
+    PaperIkOptions options;
+    options.max_iterations = 1;
+    options.predictor_step = predictor;
+    PaperIkSolver solver(arm_, options);
+    const Vector6d seed = RandomConfiguration();
+    Vector6d q_far = seed;
+    q_far[0] += 1.0;
+    q_far[3] += 1.0;
+    const IkResult result = solver.Solve(arm_->Fk(q_far), seed);
+    EXPECT_EQ(result.iterations, 1);
+    const Vector6d step = result.q - seed;
+    for (int i = 0; i < kNumJoints; ++i) {
+      EXPECT_LE(std::abs(step[i]), arm_->is_wrist()[i] ? options.max_wrist_step + 1e-12
+                                                       : options.max_joint_step + 1e-12)
+          << "predictor " << predictor << " joint " << i;
+    }
   }
 }
 
@@ -151,22 +155,6 @@ TEST_F(IkTest, PredictorStepSolvesAServoStepInAFewIterations) {
   std::nth_element(iterations_with.begin(), iterations_with.begin() + 20, iterations_with.end());
   EXPECT_LE(iterations_with[20], 2);
   EXPECT_LT(total_with * 10, total_without);
-}
-
-TEST_F(IkTest, PredictorStepRespectsThePerIterationClamp) {
-  PaperIkOptions options;
-  options.predictor_step = true;
-  options.max_iterations = 1;
-  PaperIkSolver solver(arm_, options);
-  const Vector6d seed = RandomConfiguration();
-  Vector6d q_far = seed;
-  q_far[1] += 1.0;
-  q_far[4] += 1.0;
-  const Vector6d step = solver.Solve(arm_->Fk(q_far), seed).q - seed;
-  for (int i = 0; i < kNumJoints; ++i) {
-    EXPECT_LE(std::abs(step[i]), arm_->is_wrist()[i] ? options.max_wrist_step + 1e-12
-                                                     : options.max_joint_step + 1e-12);
-  }
 }
 
 TEST_F(IkTest, PaperSolverRespectsJointLimits) {
