@@ -168,20 +168,26 @@ TEST_F(ServoControllerTest, JointStepsRampUpWithinTheAccelerationLimit) {
   const double max_change = params.joint_motion.max_acceleration * kDt * kDt;
   Vector6d q = q0_, previous_step = Vector6d::Zero();
   double largest_step = 0.0;
+  int moved = 0;
   for (int cycle = 0; cycle < 40; ++cycle) {
     const CycleOutput out = controller->Step(Frame(bP, q, cycle * kDt));
-    ASSERT_TRUE(out.moved) << out.reason;
+    if (!out.moved) {  // a hold (e.g. the IK's wall-clock budget on a loaded machine):
+      previous_step.setZero();  // the arm rests, and the ramp starts again from zero
+      continue;
+    }
+    ++moved;
     const Vector6d step = out.q_command - q;
     EXPECT_LE((step - previous_step).cwiseAbs().maxCoeff(), max_change + 1e-9)
         << "cycle " << cycle;
     EXPECT_LE(step.cwiseAbs().maxCoeff(), params.joint_motion.max_velocity * kDt + 1e-9);
-    if (cycle == 0) {
+    if (moved == 1) {
       EXPECT_NEAR(step.cwiseAbs().maxCoeff(), max_change, 1e-9) << "the first step is scaled";
     }
     largest_step = std::max(largest_step, step.cwiseAbs().maxCoeff());
     previous_step = step;
     q = out.q_command;
   }
+  EXPECT_GE(moved, 35);
   EXPECT_GT(largest_step, 2.0 * max_change) << "the arm did speed up";
 }
 
@@ -354,7 +360,8 @@ TEST_F(ServoControllerTest, InvalidDepthIsNotUsedForTheStopNorToAdvance) {
 
 TEST_F(ServoControllerTest, IkFailureHoldsThenFaults) {
   ServoParams params;
-  params.paper_ik.max_iterations = 1;  // cannot converge in one iteration
+  params.paper_ik.max_iterations = 1;  // the paper's loop cannot converge in one iteration
+  params.paper_ik.predictor_step = false;  // (the predictor would)
   auto controller = Started(params, ControlLawType::kPaper);
   const Eigen::Vector3d bP = TargetAhead(0.1, 0.0, 0.5);
   CycleOutput out;

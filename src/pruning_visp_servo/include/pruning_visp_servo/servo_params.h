@@ -59,7 +59,13 @@ struct ServoParams {
 
   // --- IK.
   IkSolverType ik_solver = IkSolverType::kPaper;  // ik/solver: paper | fast
-  PaperIkOptions paper_ik;                        // ik/jacobian, ik/max_iterations, ...
+  // ik/jacobian, ik/max_iterations, ...: the paper's values, with ik/predictor_step on as in
+  // config/visp_servo.yaml (absent keys keep these defaults).
+  PaperIkOptions paper_ik = [] {
+    PaperIkOptions options;
+    options.predictor_step = true;
+    return options;
+  }();
   double ik_timeout = 0.02;                       // ik/timeout [s] (both solvers)
 
   // --- Frames and inputs.
