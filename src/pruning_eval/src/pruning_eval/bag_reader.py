@@ -125,26 +125,46 @@ def _target_point(message, target_id):
     return None
 
 
-def analyse_bag(path, trial_index=0):
-    """(TrialMetrics, TrialSeries) of one trial bag; raises BagProblem."""
-    topics = _read_messages(path)
+@dataclasses.dataclass
+class _Run:
+    """What every reading of a trial bag starts from."""
+    start: object             # the /eval/trial_start message, or None
+    states: list              # servo states by stamp
+    target_id: int
+    target_world: np.ndarray  # the target's ground truth [m, world]
+    intrinsics: tuple         # (fx, fy, cx, cy)
+    buffer: object            # tf2 BufferCore of the bag's /tf and /tf_static
+    t_start: float            # first ALIGNING / APPROACHING state
+    terminal: object          # the state that ended the run (or the last one)
+
+
+def _run_of(path, topics):
     if not topics[SERVO_STATE]:
         raise BagProblem("%s holds no %s message: not a trial bag, or cut short" % (path, SERVO_STATE))
     if not topics[CAMERA_INFO]:
         raise BagProblem("%s holds no %s message" % (path, CAMERA_INFO))
     start = topics[TRIAL_START][0] if topics[TRIAL_START] else None
-    verdict = topics[TRIAL_RESULT][-1] if topics[TRIAL_RESULT] else None
     states = sorted(topics[SERVO_STATE], key=lambda s: _stamp(s.header))
     target_id = start.target_id if start else states[-1].target_id
-    target_world = _target(topics, target_id)
     k = topics[CAMERA_INFO][0].K
-    fx, fy, cx, cy = k[0], k[4], k[2], k[5]
-    buffer = _tf_buffer(topics)
-
     active = [s for s in states if s.phase in ACTIVE_PHASES]
     t_start = _stamp(active[0].header) if active else _stamp(states[0].header)
     terminal = next((s for s in states if _stamp(s.header) >= t_start and s.phase not in ACTIVE_PHASES
                      and s.phase != 0), states[-1])
+    return _Run(start=start, states=states, target_id=target_id,
+                target_world=_target(topics, target_id), intrinsics=(k[0], k[4], k[2], k[5]),
+                buffer=_tf_buffer(topics), t_start=t_start, terminal=terminal)
+
+
+def analyse_bag(path, trial_index=0):
+    """(TrialMetrics, TrialSeries) of one trial bag; raises BagProblem."""
+    topics = _read_messages(path)
+    run = _run_of(path, topics)
+    start, states, target_id, target_world = run.start, run.states, run.target_id, run.target_world
+    verdict = topics[TRIAL_RESULT][-1] if topics[TRIAL_RESULT] else None
+    fx, fy, cx, cy = run.intrinsics
+    buffer = run.buffer
+    t_start, terminal = run.t_start, run.terminal
     t_end = _stamp(terminal.header)
 
     trial = metrics.TrialMetrics(trial=start.trial_index if start else trial_index, bag=path)
@@ -215,27 +235,18 @@ def camera_sequence(path):
     offline; raises BagProblem. For a faithful replay record with preview_every 1 and
     preview_scale 1 (trial_manager.yaml), so that every full-size frame is in the bag."""
     topics = _read_messages(path)
-    if not topics[CAMERA_PREVIEW] or not topics[CAMERA_INFO] or not topics[SERVO_STATE]:
-        raise BagProblem("%s holds no camera previews, camera_info or servo states" % path)
-    start = topics[TRIAL_START][0] if topics[TRIAL_START] else None
-    states = sorted(topics[SERVO_STATE], key=lambda s: _stamp(s.header))
-    target_id = start.target_id if start else states[-1].target_id
-    target_world = _target(topics, target_id)
-    k = topics[CAMERA_INFO][0].K
-    intrinsics = (k[0], k[4], k[2], k[5])
-    buffer = _tf_buffer(topics)
+    if not topics[CAMERA_PREVIEW]:
+        raise BagProblem("%s holds no camera previews" % path)
+    run = _run_of(path, topics)
+    target_id, intrinsics = run.target_id, run.intrinsics
     tracked_stamps = sorted(_stamp(m.header) for m in topics[TRACKED_POINTS]
                             if _target_point(m, target_id) is not None)
     if not tracked_stamps:
         raise BagProblem("%s holds no tracked point of target %d" % (path, target_id))
-    active = [s for s in states if s.phase in ACTIVE_PHASES]
-    t_start = _stamp(active[0].header) if active else _stamp(states[0].header)
-    end = next((_stamp(s.header) for s in states if _stamp(s.header) >= t_start
-                and s.phase not in ACTIVE_PHASES and s.phase != 0), _stamp(states[-1].header))
     frames = []
     for message in sorted(topics[CAMERA_PREVIEW], key=lambda m: _stamp(m.header)):
         stamp = _stamp(message.header)
-        camera_point = _position_in(buffer, CAMERA_FRAME, target_world, stamp)
+        camera_point = _position_in(run.buffer, CAMERA_FRAME, run.target_world, stamp)
         truth = metrics.project(camera_point, *intrinsics) if camera_point is not None else None
         frames.append((stamp, bytes(message.data), truth))
     step = 1
@@ -244,4 +255,5 @@ def camera_sequence(path):
         tracked_gap = np.median(np.diff(tracked_stamps))
         step = max(1, int(round(preview_gap / tracked_gap))) if tracked_gap > 0 else 1
     return CameraSequence(target_id=target_id, intrinsics=intrinsics, frames=frames,
-                          query_stamp=tracked_stamps[0], end_stamp=end, frame_step=step)
+                          query_stamp=tracked_stamps[0], end_stamp=_stamp(run.terminal.header),
+                          frame_step=step)
