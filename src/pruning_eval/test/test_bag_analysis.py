@@ -152,7 +152,7 @@ def test_report_of_trials_that_all_failed(tmp_path):
 def test_camera_sequence_gives_each_preview_its_true_pixel(trial_bag):
     sequence = bag_reader.camera_sequence(trial_bag)
     assert sequence.target_id == 7 and sequence.frame_step == 5
-    assert sequence.intrinsics == (FX, FY, CX, CY)
+    assert sequence.intrinsics == (FX, FY, CX, CY) and sequence.image_size == (640, 480)
     assert sequence.query_stamp == pytest.approx(100.0)
     assert sequence.end_stamp == pytest.approx(100.0 + 30 * DT)  # the first REACHED state
     assert len(sequence.frames) == 8

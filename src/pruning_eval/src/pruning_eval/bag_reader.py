@@ -224,6 +224,7 @@ class CameraSequence:
     """A trial's recorded camera view with the target's true pixel in every frame."""
     target_id: int
     intrinsics: tuple         # (fx, fy, cx, cy)
+    image_size: tuple         # (width, height) of camera_info: the size the truth pixels are in
     frames: list              # [(stamp_sec, jpeg bytes, (u, v) true pixel or None)]
     query_stamp: float        # stamp of the first tracked point of the target (the query's frame)
     end_stamp: float          # the servo's end of the run (REACHED, LOST, ...)
@@ -254,6 +255,8 @@ def camera_sequence(path):
         preview_gap = np.median(np.diff([f[0] for f in frames]))
         tracked_gap = np.median(np.diff(tracked_stamps))
         step = max(1, int(round(preview_gap / tracked_gap))) if tracked_gap > 0 else 1
-    return CameraSequence(target_id=target_id, intrinsics=intrinsics, frames=frames,
+    info = topics[CAMERA_INFO][0]
+    return CameraSequence(target_id=target_id, intrinsics=intrinsics,
+                          image_size=(info.width, info.height), frames=frames,
                           query_stamp=tracked_stamps[0], end_stamp=_stamp(run.terminal.header),
                           frame_step=step)
