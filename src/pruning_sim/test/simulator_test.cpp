@@ -11,6 +11,14 @@ namespace {
 
 std::string Urdf() { return ReadFile(PRUNING_URDF_PATH); }
 
+// The pruning points of a freshly built scene, projected into its first rendered frame.
+std::vector<PruningPointView> FirstFrameViews(const SimConfig& config) {
+  Simulator sim(config, Urdf());
+  RenderOutput out;
+  sim.Render(&out, nullptr);
+  return sim.ProjectPruningPoints();
+}
+
 // The default scene with a thick, still branch right in front of the camera.
 SimConfig WithThickOccluderInFront() {
   SimConfig config;
@@ -62,20 +70,16 @@ TEST(SimulatorTest, StepAdvancesTimeAndFollowsTheTarget) {
 }
 
 TEST(SimulatorTest, OccluderHidesPointsAndWindMovesThem) {
-  SimConfig config;
-  Simulator still(config, Urdf());
-  RenderOutput out;
-  still.Render(&out, nullptr);
   int visible_still = 0;
-  for (const PruningPointView& v : still.ProjectPruningPoints()) visible_still += v.visible;
-
-  Simulator occluded(WithThickOccluderInFront(), Urdf());
-  occluded.Render(&out, nullptr);
+  for (const PruningPointView& v : FirstFrameViews(SimConfig())) visible_still += v.visible;
   int visible_occluded = 0;
-  for (const PruningPointView& v : occluded.ProjectPruningPoints()) visible_occluded += v.visible;
+  for (const PruningPointView& v : FirstFrameViews(WithThickOccluderInFront())) {
+    visible_occluded += v.visible;
+  }
   EXPECT_LT(visible_occluded, visible_still);
 
-  config = SimConfig();
+  SimConfig config;
+  RenderOutput out;
   config.wind.amplitude = 0.05;
   config.wind.frequency = 1.0;
   Simulator windy(config, Urdf());
@@ -106,20 +110,16 @@ TEST(SimulatorTest, SweepClearSeesAWorldCylinderInTheCorridor) {
 }
 
 TEST(SimulatorTest, ANearerBranchInFrontBlocksTheApproach) {
-  SimConfig config;
-  Simulator still(config, Urdf());
-  RenderOutput out;
-  still.Render(&out, nullptr);
   int clear_still = 0;
-  for (const PruningPointView& v : still.ProjectPruningPoints()) {
+  for (const PruningPointView& v : FirstFrameViews(SimConfig())) {
     clear_still += v.approach_clear;
     if (v.approach_clear) EXPECT_TRUE(v.in_view);
   }
   EXPECT_GE(clear_still, 3);
-  Simulator blocked(WithThickOccluderInFront(), Urdf());
-  blocked.Render(&out, nullptr);
   int clear_blocked = 0;
-  for (const PruningPointView& v : blocked.ProjectPruningPoints()) clear_blocked += v.approach_clear;
+  for (const PruningPointView& v : FirstFrameViews(WithThickOccluderInFront())) {
+    clear_blocked += v.approach_clear;
+  }
   EXPECT_LT(clear_blocked, clear_still);
 }
 
