@@ -2,7 +2,8 @@
   <!-- The whole simulated pipeline: orchard simulator (+ robot_state_publisher), tracker, servo.
        Lockstep by default: results do not depend on the machine's speed (SPEC 6.1). -->
   <arg name="control_law" default="ibvs" doc="paper | ibvs: the servo's control law"/>
-  <arg name="align_before_approach" default="true" doc="servo: centre the target before advancing (false: advance from the first cycle, as the paper's law does)"/>
+  <arg name="align_before_approach" default="" doc="servo: centre the target before advancing (true; false: advance from the first cycle, as the paper's law does); empty = the servo config's (true) or its profile's"/>
+  <arg name="servo_profile" default="" doc="servo: a profile of pruning_visp_servo/config/profiles/ loaded over its config, e.g. paper_reproduction (with control_law:=paper); empty = none"/>
   <arg name="tracker_backend" default="klt" doc="klt | cotracker3 | auto (cotracker3 when a checkpoint is found)"/>
   <arg name="checkpoint" default="" doc="path of CoTracker3's scaled_online.pth (backend cotracker3/auto)"/>
   <arg name="seed" default="1" doc="orchard seed of the first world"/>
@@ -23,6 +24,7 @@
   <include file="$(find pruning_visp_servo)/launch/visp_servo.launch">
     <arg name="control_law" value="$(arg control_law)"/>
     <arg name="align_before_approach" value="$(arg align_before_approach)"/>
+    <arg name="profile" value="$(arg servo_profile)"/>
     <arg name="use_sim_time" value="true"/>
   </include>
 </launch>

@@ -7,6 +7,7 @@ import tempfile
 import xml.etree.ElementTree as ET
 
 import pytest
+import yaml
 
 WORKSPACE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SETUP = os.path.join(WORKSPACE, "catkin_ws_setup.sh")
@@ -102,3 +103,61 @@ def test_every_shipped_launch_file_resolves(launch):
                             text=True, timeout=60)
     assert result.returncode == 0, result.stdout + result.stderr
     assert result.stdout.strip(), "no node in %s" % launch
+
+
+SERVO_CONFIG_DIR = os.path.join(WORKSPACE, "src", "pruning_visp_servo", "config")
+SERVO_PROFILES = sorted(glob.glob(os.path.join(SERVO_CONFIG_DIR, "profiles", "*.yaml")))
+
+
+def _flat_keys(tree, prefix=""):
+    flat = {}
+    for key, value in tree.items():
+        if isinstance(value, dict):
+            flat.update(_flat_keys(value, prefix + key + "/"))
+        else:
+            flat[prefix + key] = value
+    return flat
+
+
+def _servo_params_of_campaign(*args):
+    result = subprocess.run(["roslaunch", "--dump-params",
+                             os.path.join(WORKSPACE, "launch", "campaign.launch"),
+                             "run_dir:=/tmp/x"] + list(args),
+                            env=ENV, capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stdout + result.stderr
+    dumped = yaml.safe_load(result.stdout)
+    return {key[len("/visp_servo/"):]: value for key, value in dumped.items()
+            if key.startswith("/visp_servo/")}
+
+
+def test_the_paper_reproduction_profile_is_shipped():
+    assert os.path.join(SERVO_CONFIG_DIR, "profiles", "paper_reproduction.yaml") in SERVO_PROFILES
+
+
+@pytest.mark.parametrize("profile", SERVO_PROFILES, ids=os.path.basename)
+def test_a_servo_profile_changes_only_known_keys_and_the_campaign_loads_it(profile):
+    """Every key of a profile is one of visp_servo.yaml (the node rejects others), and
+    servo_profile:= puts its values on the servo while the others stay the config's."""
+    if not os.environ.get("ROS_PACKAGE_PATH"):
+        pytest.skip("source devel/setup.bash first (run_tests.sh does)")
+    with open(os.path.join(SERVO_CONFIG_DIR, "visp_servo.yaml")) as f:
+        config = _flat_keys(yaml.safe_load(f))
+    with open(profile) as f:
+        overrides = _flat_keys(yaml.safe_load(f))
+    assert overrides, "empty profile"
+    assert set(overrides) <= set(config), sorted(set(overrides) - set(config))
+    name = os.path.splitext(os.path.basename(profile))[0]
+    loaded = _servo_params_of_campaign("servo_profile:=" + name)
+    plain = _servo_params_of_campaign()
+    for key, value in overrides.items():
+        assert loaded[key] == value, key
+    changed = {key for key in overrides if overrides[key] != config[key]}
+    assert changed, "the profile changes nothing"
+    for key in changed:
+        assert plain[key] == config[key], key
+    # An explicit launch arg still wins over the profile.
+    if "align_before_approach" in overrides:
+        explicit = not overrides["align_before_approach"]
+        forced = _servo_params_of_campaign("servo_profile:=" + name,
+                                           "align_before_approach:=%s" % str(explicit).lower())
+        assert forced["align_before_approach"] == explicit

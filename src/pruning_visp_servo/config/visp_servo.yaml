@@ -28,6 +28,9 @@ paper:                        # the paper's proportional law
   gain_vertical: 4.0e-5       # K_z: optical-y (down) step per px of error e_v [m/px]
   forward_step: 0.002         # constant optical-z (forward) step per cycle while approaching [m]
   max_lateral_step: 0.01      # clamp of the x and y steps per cycle [m]
+  land_on_stop_depth: true    # shorten the last forward step so it ends at stop_depth; false =
+                              # the paper: full steps until the depth check finds the target
+                              # within stop_depth (it passes it by up to one forward_step)
 
 ibvs:                         # ViSP vpServo EYEINHAND_CAMERA, features (x, y) + log(Z/Z*)
   gain_at_zero: 3.0           # adaptive gain lambda at |e| = 0 [1/s]

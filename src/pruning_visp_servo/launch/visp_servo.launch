@@ -5,7 +5,9 @@
   <arg name="config" default="$(find pruning_visp_servo)/config/visp_servo.yaml"
        doc="YAML with every parameter of the node"/>
   <arg name="control_law" default="paper" doc="paper | ibvs (overrides the YAML)"/>
-  <arg name="align_before_approach" default="true" doc="centre the target before advancing (false: advance from the first cycle, as the paper's law does)"/>
+  <arg name="align_before_approach" default="" doc="centre the target before advancing (true; false: advance from the first cycle, as the paper's law does); empty = the servo config's (true) or its profile's"/>
+  <arg name="profile" default=""
+       doc="name of a YAML in config/profiles/ loaded over the config (only its keys change; the args above still win), e.g. paper_reproduction; empty = none"/>
   <arg name="load_description" default="false"
        doc="load pruning_description's URDF into robot_description"/>
   <arg name="use_sim_time" default="false" doc="follow /clock (the simulator)"/>
@@ -21,6 +23,9 @@
         launch-prefix="$(arg launch_prefix)">
     <rosparam command="load" file="$(arg config)"/>
     <param name="control_law" value="$(arg control_law)"/>
-    <param name="align_before_approach" value="$(arg align_before_approach)"/>
+    <param if="$(eval align_before_approach != '')" name="align_before_approach"
+           value="$(arg align_before_approach)"/>
+    <rosparam if="$(eval profile != '')" command="load"
+              file="$(find pruning_visp_servo)/config/profiles/$(arg profile).yaml"/>
   </node>
 </launch>

@@ -200,8 +200,11 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   if (law_ == ControlLawType::kPaper) {
     double forward = 0.0;
     if (verdict.advance && o.depth_valid) {
-      forward = std::min(params_.paper.forward_step,
-                         std::max(0.0, o.depth - (params_.stop_depth - o.branch_radius)));
+      forward = params_.paper.forward_step;
+      if (params_.paper.land_on_stop_depth) {
+        forward = std::min(forward,
+                           std::max(0.0, o.depth - (params_.stop_depth - o.branch_radius)));
+      }
     }
     step = paper_law_.Compute(out.error_u, out.error_v, forward, dt);
   } else {

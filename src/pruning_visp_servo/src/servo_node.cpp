@@ -84,6 +84,7 @@ bool LoadServoParams(const ros::NodeHandle& private_nh, ServoParams* p,
   r.Get("paper/gain_vertical", &p->paper.gain_vertical);
   r.Get("paper/forward_step", &p->paper.forward_step);
   r.Get("paper/max_lateral_step", &p->paper.max_lateral_step);
+  r.Get("paper/land_on_stop_depth", &p->paper.land_on_stop_depth);
   r.Get("ibvs/gain_at_zero", &p->ibvs.gain_at_zero);
   r.Get("ibvs/gain_at_infinity", &p->ibvs.gain_at_infinity);
   r.Get("ibvs/gain_slope_at_zero", &p->ibvs.gain_slope_at_zero);

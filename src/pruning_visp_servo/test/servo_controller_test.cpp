@@ -138,6 +138,36 @@ TEST_F(ServoControllerTest, PaperLawReachesTheStopDepthWithTheTargetCentred) {
   EXPECT_EQ(after.phase, Phase::kReached);
 }
 
+TEST_F(ServoControllerTest, PaperStopWithoutLandingPassesTheStopDepthByLessThanOneStep) {
+  // The paper's stop: full forward steps until the depth check. Without the align phase the
+  // camera advances from the first cycle. Over several start depths the overshoot is spread
+  // over [0, forward_step); with landing every run ends at the stop depth.
+  double largest_overshoot = 0.0;
+  for (double start_depth : {0.4501, 0.4507, 0.4513, 0.4519}) {
+    for (bool land : {true, false}) {
+      ServoParams params;
+      params.align_before_approach = false;
+      params.paper.land_on_stop_depth = land;
+      params.paper.forward_step = 0.002;
+      auto controller = Started(params, ControlLawType::kPaper);
+      const Eigen::Vector3d bP = TargetAhead(0.0, 0.0, start_depth);
+      Vector6d q;
+      const CycleOutput out = RunToStop(controller.get(), bP, 600, &q);
+      ASSERT_EQ(out.phase, Phase::kReached) << out.reason;
+      const double depth = (arm_->Fk(q).inverse() * bP).z();
+      if (land) {
+        EXPECT_NEAR(depth, params.stop_depth, params.stop_depth_tolerance + 1e-4);
+      } else {
+        const double overshoot = params.stop_depth + params.stop_depth_tolerance - depth;
+        EXPECT_GE(overshoot, -1e-4) << "start depth " << start_depth;
+        EXPECT_LT(overshoot, params.paper.forward_step + 1e-4) << "start depth " << start_depth;
+        largest_overshoot = std::max(largest_overshoot, overshoot);
+      }
+    }
+  }
+  EXPECT_GT(largest_overshoot, 1e-3) << "without landing some run must pass the stop depth";
+}
+
 TEST_F(ServoControllerTest, IbvsReachesZStarWithSubPixelErrorAndTheTcpOnTheTarget) {
   ServoParams params;
   params.control_law = ControlLawType::kIbvs;

@@ -40,6 +40,10 @@ struct PaperLawParams {
   double gain_vertical = 4e-5;    // K_z (paper's name): optical-y step per pixel of e_v [m/px]
   double forward_step = 0.002;    // constant optical-z step per cycle while approaching [m]
   double max_lateral_step = 0.01; // clamp of each of the x / y steps per cycle [m]
+  // true: the last forward step is shortened so that it ends at the stop depth. false: the
+  // paper's stop ("motion ceases" once the depth is within stop_depth): full steps until the
+  // depth check, so the camera passes the stop depth by up to one forward step.
+  bool land_on_stop_depth = true;
 };
 
 // The paper's law: x / y steps proportional to the pixel error, constant z step, orientation
@@ -48,7 +52,8 @@ class PaperLaw {
  public:
   explicit PaperLaw(const PaperLawParams& params) : params_(params) {}
   // error_u, error_v: image centre minus target [px]; forward_step: the z step for this cycle
-  // (0 while aligning, at most params.forward_step, clamped by the caller to the stop); dt [s].
+  // (0 while aligning, at most params.forward_step; the caller shortens it to the stop
+  // when params.land_on_stop_depth); dt [s].
   CameraStep Compute(double error_u, double error_v, double forward_step, double dt) const;
   const PaperLawParams& params() const { return params_; }
 
