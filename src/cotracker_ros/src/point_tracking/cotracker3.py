@@ -23,6 +23,7 @@ align_corners=True, which is the same convention.
 """
 
 import collections
+import contextlib
 import ctypes
 import os
 from dataclasses import dataclass
@@ -33,6 +34,7 @@ import torch.nn.functional as F
 
 from point_tracking.cotracker3_model import (MODEL_RESOLUTION, STRIDE, WINDOW_LEN,
                                              CoTrackerThreeOnline)
+from point_tracking.config import PRECISIONS
 from point_tracking.interface import PointTracker
 
 CHECKPOINT_NAME = "scaled_online.pth"
@@ -51,6 +53,7 @@ class CoTracker3Options:
     support_grid_size: int = 0  # local grid g x g around each query, 0 = none
     support_grid_span_px: float = 50.0  # side of the local grid [image px]
     global_grid_size: int = 0  # G x G grid over the whole image per query, 0 = none
+    precision: str = "float32"  # float32 | bfloat16 (autocast: see CoTracker3Tracker._compute)
 
 
 def find_checkpoint(path=""):
@@ -118,6 +121,9 @@ class CoTracker3Tracker(PointTracker):
                              % (self.opt.model_resolution,))
         if not 1 <= self.opt.step <= WINDOW_LEN:
             raise ValueError("step must be in [1, %d]" % WINDOW_LEN)
+        if self.opt.precision not in PRECISIONS:
+            raise ValueError("precision must be one of %s, got %r"
+                             % (", ".join(PRECISIONS), self.opt.precision))
         self.model = model.eval().requires_grad_(False)
         self.device = torch.device(device or next(model.parameters()).device)
         self.model.to(self.device)
@@ -134,8 +140,24 @@ class CoTracker3Tracker(PointTracker):
                               align_corners=True)
             return 2.0 * (t / 255.0) - 1.0
 
+    def _compute(self):
+        """Context of every network call: inference mode, and bfloat16 autocast if asked.
+
+        bfloat16: convolutions and matrix products run in bfloat16 (8-bit mantissa) with
+        float32 accumulation, norms and the track state (coordinates, logits) stay float32.
+        An approximation of the float32 network, several times faster where the hardware has
+        bfloat16 units (Intel AMX / AVX512-BF16 CPUs, CUDA GPUs since Ampere); on other CPUs
+        it is emulated and slower than float32.
+        """
+        stack = contextlib.ExitStack()
+        stack.enter_context(torch.inference_mode())
+        if self.opt.precision == "bfloat16":
+            stack.enter_context(torch.autocast(device_type=self.device.type,
+                                               dtype=torch.bfloat16))
+        return stack
+
     def _encode(self, frames):
-        with torch.inference_mode():
+        with self._compute():
             return self.model.encode(frames)
 
     def _pyramid_of(self, entry):
@@ -167,7 +189,7 @@ class CoTracker3Tracker(PointTracker):
         pyramid = self._pyramid_of(entry)
         pts = torch.tensor(self._support_points(x, y), dtype=torch.float32, device=self.device)
         xy = pts * self._scale() / STRIDE
-        with torch.inference_mode():
+        with self._compute():
             feats = self.model.query_features(pyramid, xy)
         for j in range(xy.shape[0]):
             self._tracks[(query_id, j)] = _Track(frame_index, xy[j],
@@ -230,11 +252,12 @@ class CoTracker3Tracker(PointTracker):
         feats = [torch.stack([self._tracks[k].feats[lvl] for k in keys])
                  for lvl in range(len(pyramid))]
         feature_size = pyramid[0].shape[-2:]
-        with torch.inference_mode():
+        with self._compute():
             coords, vis, conf = self._initial_state(frames, keys)
             coords, vis, conf = self.model.forward_window(
                 pyramid, feats, coords, vis, conf, self.opt.iters, feature_size)
             out = torch.cat([coords, vis[..., None], conf[..., None]], dim=-1)[:len(frames)]
+            out = out.float()
             rows = out.unbind(1)  # per track [S', 4]
         oldest = frames[0]
         for j, key in enumerate(keys):

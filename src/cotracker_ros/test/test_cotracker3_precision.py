@@ -1,0 +1,76 @@
+"""cotracker3 under bfloat16 autocast (cotracker3/precision) against float32 (no ROS).
+
+bfloat16 is an approximation: convolutions and matrix products lose precision, while the
+track state (coordinates, logits) must stay float32 so that it does not round to bfloat16's
+coarse grid (0.125 feature px at 16-32 px). The tracks must stay within a fraction of a pixel
+of the float32 tracker on a random network whose update heads move them visibly.
+"""
+
+import math
+
+import pytest
+import torch
+
+from point_tracking.cotracker3 import CoTracker3Options, CoTracker3Tracker
+from point_tracking.cotracker3_model import CoTrackerThreeOnline
+from point_tracking.synthetic import MovingPlaneSequence
+
+TINY = (64, 96)
+QUERY = (38.5, 48.5)
+
+
+@pytest.fixture(scope="module")
+def model():
+    torch.manual_seed(1)
+    torch.set_num_threads(2)
+    net = CoTrackerThreeOnline().eval()
+    with torch.no_grad():
+        # As test_cotracker3_fast.py: heads large enough to move the tracks by many px.
+        net.updateformer.flow_head.weight.normal_(std=0.02)
+        net.updateformer.vis_conf_head.weight.normal_(std=0.02)
+    return net
+
+
+@pytest.fixture(scope="module")
+def runs(model):
+    seq = MovingPlaneSequence(width=128, height=96, num_frames=24, occluder=True,
+                              motion_amplitude=(6.0, 4.0), seed=3)
+    frames = [seq.frame(k) for k in range(24)]
+    result = {}
+    for precision in ("float32", "bfloat16"):
+        tracker = CoTracker3Tracker(model, CoTracker3Options(model_resolution=TINY, iters=2,
+                                                             precision=precision))
+        outputs = []
+        for k, frame in enumerate(frames):
+            outputs.append(tracker.update(frame))
+            if k == 2:
+                tracker.add_query(1, *QUERY)
+        result[precision] = (tracker, outputs)
+    return result
+
+
+def test_bfloat16_tracks_stay_within_half_a_pixel_of_float32(runs):
+    exact, approx = runs["float32"][1], runs["bfloat16"][1]
+    diffs = [math.hypot(a.u - b.u, a.v - b.v)
+             for out_a, out_b in zip(exact, approx) for a, b in zip(out_a, out_b)]
+    motion = max(math.hypot(a.u - QUERY[0], a.v - QUERY[1]) for out in exact for a in out)
+    assert len(diffs) == 21  # frames 3..23: the query is added after frame 2
+    assert motion > 5.0, "the random network must move the track for the test to mean much"
+    assert max(diffs) < 0.5, diffs
+    assert max(diffs) > 0.0, "bfloat16 changed nothing: autocast did not run"
+    conf = [abs(a.confidence - b.confidence)
+            for out_a, out_b in zip(exact, approx) for a, b in zip(out_a, out_b)]
+    assert max(conf) < 0.02
+
+
+def test_bfloat16_keeps_the_track_state_in_float32(runs):
+    tracker = runs["bfloat16"][0]
+    dtypes = {row.dtype for track in tracker._tracks.values() for row in track.history.values()}
+    assert dtypes == {torch.float32}
+    out = runs["bfloat16"][1][-1][0]
+    assert isinstance(out.u, float) and isinstance(out.confidence, float)
+
+
+def test_an_unknown_precision_is_rejected(model):
+    with pytest.raises(ValueError, match="precision must be one of float32, bfloat16"):
+        CoTracker3Tracker(model, CoTracker3Options(model_resolution=TINY, precision="half"))
