@@ -69,9 +69,9 @@ cotracker3:
   support_grid_size: 0
   support_grid_span_px: 50.0
   global_grid_size: 0
-  # float32 (the published network) | bfloat16: convolutions and matrix products under
-  # bfloat16 autocast, norms and the track state in float32. An approximation (tracks ~0.3 px
-  # from float32 on random weights; check it on your data with pruning_eval's replay_tracker)
-  # that is 2-3x faster where the hardware has bfloat16 units (Intel AMX CPUs, CUDA Ampere+);
-  # elsewhere it is emulated and slower than float32.
-  precision: float32
+  # float32 (the published network) | bfloat16: the encoder under bfloat16 autocast, its
+  # features and the refinement in float32. An approximation (tracks ~0.05 px from float32 on
+  # random weights; check it on your data with pruning_eval's replay_tracker), ~2.5x faster
+  # encoding where the hardware has bfloat16 units (Intel AMX CPUs, CUDA Ampere+); elsewhere
+  # it is emulated and slower than float32.
+  encoder_precision: float32

@@ -46,7 +46,7 @@ def test_every_shipped_key_is_known():
     ("cotracker3/device", "tpu", "~cotracker3/device"),
     ("cotracker3/model_resolution", [380, 512], "~cotracker3/model_resolution"),
     ("cotracker3/iters", 0, "~cotracker3/iters"),
-    ("cotracker3/precision", "float16", "~cotracker3/precision"),
+    ("cotracker3/encoder_precision", "float16", "~cotracker3/encoder_precision"),
     ("cotracker3/support_grid_size", 1, "~cotracker3/support_grid_size"),
 ])
 def test_bad_values_name_the_key(key, value, message):

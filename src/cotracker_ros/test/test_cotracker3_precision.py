@@ -1,9 +1,9 @@
-"""cotracker3 under bfloat16 autocast (cotracker3/precision) against float32 (no ROS).
+"""cotracker3 with the bfloat16 encoder (cotracker3/encoder_precision) against float32 (no ROS).
 
-bfloat16 is an approximation: convolutions and matrix products lose precision, while the
-track state (coordinates, logits) must stay float32 so that it does not round to bfloat16's
-coarse grid (0.125 feature px at 16-32 px). The tracks must stay within a fraction of a pixel
-of the float32 tracker on a random network whose update heads move them visibly.
+bfloat16 is an approximation: the encoder's convolutions lose precision, while its features,
+the refinement and the track state (coordinates, logits) stay float32. The tracks must stay
+within a small fraction of a pixel of the float32 tracker on a random network whose update
+heads move them visibly, and the caller's network must stay float32.
 """
 
 import math
@@ -39,7 +39,7 @@ def runs(model):
     result = {}
     for precision in ("float32", "bfloat16"):
         tracker = CoTracker3Tracker(model, CoTracker3Options(model_resolution=TINY, iters=2,
-                                                             precision=precision))
+                                                             encoder_precision=precision))
         outputs = []
         for k, frame in enumerate(frames):
             outputs.append(tracker.update(frame))
@@ -49,28 +49,32 @@ def runs(model):
     return result
 
 
-def test_bfloat16_tracks_stay_within_half_a_pixel_of_float32(runs):
+def test_bfloat16_encoder_tracks_stay_within_a_twentieth_of_a_pixel_of_float32(runs):
     exact, approx = runs["float32"][1], runs["bfloat16"][1]
     diffs = [math.hypot(a.u - b.u, a.v - b.v)
              for out_a, out_b in zip(exact, approx) for a, b in zip(out_a, out_b)]
     motion = max(math.hypot(a.u - QUERY[0], a.v - QUERY[1]) for out in exact for a in out)
     assert len(diffs) == 21  # frames 3..23: the query is added after frame 2
     assert motion > 5.0, "the random network must move the track for the test to mean much"
-    assert max(diffs) < 0.5, diffs
+    assert max(diffs) < 0.05, diffs  # measured: 0.004 px (0.06 px at 384x512)
     assert max(diffs) > 0.0, "bfloat16 changed nothing: autocast did not run"
     conf = [abs(a.confidence - b.confidence)
             for out_a, out_b in zip(exact, approx) for a, b in zip(out_a, out_b)]
-    assert max(conf) < 0.02
+    assert max(conf) < 0.002
 
 
-def test_bfloat16_keeps_the_track_state_in_float32(runs):
+def test_bfloat16_encoder_keeps_features_state_and_the_callers_network_in_float32(model, runs):
     tracker = runs["bfloat16"][0]
     dtypes = {row.dtype for track in tracker._tracks.values() for row in track.history.values()}
     assert dtypes == {torch.float32}
+    assert {level.dtype for _, pyramid in tracker._window for level in pyramid} == {torch.float32}
+    assert tracker.model.fnet.conv2.weight.dtype == torch.bfloat16
+    assert {p.dtype for p in model.parameters()} == {torch.float32}
     out = runs["bfloat16"][1][-1][0]
     assert isinstance(out.u, float) and isinstance(out.confidence, float)
 
 
 def test_an_unknown_precision_is_rejected(model):
-    with pytest.raises(ValueError, match="precision must be one of float32, bfloat16"):
-        CoTracker3Tracker(model, CoTracker3Options(model_resolution=TINY, precision="half"))
+    with pytest.raises(ValueError, match="encoder_precision must be one of float32, bfloat16"):
+        CoTracker3Tracker(model, CoTracker3Options(model_resolution=TINY,
+                                                   encoder_precision="half"))

@@ -14,7 +14,7 @@ from point_tracking.klt import KltOptions, KltTracker
 
 BACKENDS = ("auto", "klt", "cotracker3")
 DEVICES = ("auto", "cpu", "cuda")
-PRECISIONS = ("float32", "bfloat16")  # cotracker3/precision (CoTracker3Tracker._compute)
+PRECISIONS = ("float32", "bfloat16")  # cotracker3/encoder_precision (CoTracker3Tracker._encode)
 
 
 class ConfigError(ValueError):
@@ -36,7 +36,7 @@ class CoTracker3Section:
     support_grid_size: int = 0
     support_grid_span_px: float = 50.0
     global_grid_size: int = 0
-    precision: str = "float32"
+    encoder_precision: str = "float32"
 
 
 @dataclass
@@ -154,8 +154,8 @@ def parse_config(params, source="tracker.yaml"):
           c.support_grid_span_px)
     check(c.global_grid_size == 0 or 2 <= c.global_grid_size <= 10,
           "cotracker3/global_grid_size", "must be 0 (off) or in [2, 10]", c.global_grid_size)
-    check(c.precision in PRECISIONS, "cotracker3/precision",
-          "must be one of %s" % ", ".join(PRECISIONS), c.precision)
+    check(c.encoder_precision in PRECISIONS, "cotracker3/encoder_precision",
+          "must be one of %s" % ", ".join(PRECISIONS), c.encoder_precision)
     if cfg.resolved_backend == "cotracker3":
         # Imported here so that the klt backend works without torch.
         from point_tracking.cotracker3 import find_checkpoint
@@ -177,7 +177,7 @@ def make_tracker(cfg):
         model_resolution=tuple(c.model_resolution), iters=c.iters, per_frame=c.per_frame,
         cache_features=c.cache_features, visibility_threshold=c.visibility_threshold,
         support_grid_size=c.support_grid_size, support_grid_span_px=c.support_grid_span_px,
-        global_grid_size=c.global_grid_size, precision=c.precision)
+        global_grid_size=c.global_grid_size, encoder_precision=c.encoder_precision)
     try:
         return cotracker3.make_tracker(options, c.checkpoint, c.device, c.num_threads,
                                        cfg.frame_buffer_size)

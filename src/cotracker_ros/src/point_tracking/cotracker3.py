@@ -23,7 +23,7 @@ align_corners=True, which is the same convention.
 """
 
 import collections
-import contextlib
+import copy
 import ctypes
 import os
 from dataclasses import dataclass
@@ -53,7 +53,7 @@ class CoTracker3Options:
     support_grid_size: int = 0  # local grid g x g around each query, 0 = none
     support_grid_span_px: float = 50.0  # side of the local grid [image px]
     global_grid_size: int = 0  # G x G grid over the whole image per query, 0 = none
-    precision: str = "float32"  # float32 | bfloat16 (autocast: see CoTracker3Tracker._compute)
+    encoder_precision: str = "float32"  # float32 | bfloat16 (see CoTracker3Tracker._encode)
 
 
 def find_checkpoint(path=""):
@@ -121,12 +121,20 @@ class CoTracker3Tracker(PointTracker):
                              % (self.opt.model_resolution,))
         if not 1 <= self.opt.step <= WINDOW_LEN:
             raise ValueError("step must be in [1, %d]" % WINDOW_LEN)
-        if self.opt.precision not in PRECISIONS:
-            raise ValueError("precision must be one of %s, got %r"
-                             % (", ".join(PRECISIONS), self.opt.precision))
+        if self.opt.encoder_precision not in PRECISIONS:
+            raise ValueError("encoder_precision must be one of %s, got %r"
+                             % (", ".join(PRECISIONS), self.opt.encoder_precision))
         self.model = model.eval().requires_grad_(False)
         self.device = torch.device(device or next(model.parameters()).device)
         self.model.to(self.device)
+        if self.opt.encoder_precision == "bfloat16":
+            # Autocast re-casts float32 weights at every call (its cache holds only weights
+            # that require grad); the convolutions keep theirs in bfloat16, in a copy of the
+            # network so that the caller's stays float32.
+            self.model = copy.deepcopy(self.model)
+            for module in self.model.fnet.modules():
+                if isinstance(module, torch.nn.Conv2d):
+                    module.to(torch.bfloat16)
         self._window = collections.deque(maxlen=WINDOW_LEN)  # (frame_index, pyramid or frame)
         self._tracks = {}  # (query_id, j) -> _Track; j = 0 is the query itself
         self._last = {}  # query_id -> (x, y, visible, confidence)
@@ -140,25 +148,23 @@ class CoTracker3Tracker(PointTracker):
                               align_corners=True)
             return 2.0 * (t / 255.0) - 1.0
 
-    def _compute(self):
-        """Context of every network call: inference mode, and bfloat16 autocast if asked.
-
-        bfloat16: convolutions and matrix products run in bfloat16 (8-bit mantissa) with
-        float32 accumulation, norms and the track state (coordinates, logits) stay float32.
-        An approximation of the float32 network, several times faster where the hardware has
-        bfloat16 units (Intel AMX / AVX512-BF16 CPUs, CUDA GPUs since Ampere); on other CPUs
-        it is emulated and slower than float32.
-        """
-        stack = contextlib.ExitStack()
-        stack.enter_context(torch.inference_mode())
-        if self.opt.precision == "bfloat16":
-            stack.enter_context(torch.autocast(device_type=self.device.type,
-                                               dtype=torch.bfloat16))
-        return stack
-
     def _encode(self, frames):
-        with self._compute():
-            return self.model.encode(frames)
+        """Feature pyramid (float32) of frames [F,3,H,W].
+
+        encoder_precision bfloat16: the encoder runs under bfloat16 autocast (convolutions in
+        bfloat16 with float32 accumulation); its features are returned as float32 and the
+        refinement stays float32. An approximation of the published network, ~2.5x faster
+        encoding where the hardware has bfloat16 units (Intel AMX / AVX512-BF16 CPUs, CUDA
+        GPUs since Ampere); on other CPUs it is emulated and slower than float32. (bfloat16
+        in the refinement too was tried: 6x the track deviation and no faster, its token
+        matrices being too small for the matrix units to pay off.)
+        """
+        with torch.inference_mode():
+            if self.opt.encoder_precision != "bfloat16":
+                return self.model.encode(frames)
+            with torch.autocast(device_type=self.device.type, dtype=torch.bfloat16):
+                pyramid = self.model.encode(frames)
+            return [level.float() for level in pyramid]
 
     def _pyramid_of(self, entry):
         return entry if self.opt.cache_features else self._encode(entry)
@@ -189,7 +195,7 @@ class CoTracker3Tracker(PointTracker):
         pyramid = self._pyramid_of(entry)
         pts = torch.tensor(self._support_points(x, y), dtype=torch.float32, device=self.device)
         xy = pts * self._scale() / STRIDE
-        with self._compute():
+        with torch.inference_mode():
             feats = self.model.query_features(pyramid, xy)
         for j in range(xy.shape[0]):
             self._tracks[(query_id, j)] = _Track(frame_index, xy[j],
@@ -252,12 +258,11 @@ class CoTracker3Tracker(PointTracker):
         feats = [torch.stack([self._tracks[k].feats[lvl] for k in keys])
                  for lvl in range(len(pyramid))]
         feature_size = pyramid[0].shape[-2:]
-        with self._compute():
+        with torch.inference_mode():
             coords, vis, conf = self._initial_state(frames, keys)
             coords, vis, conf = self.model.forward_window(
                 pyramid, feats, coords, vis, conf, self.opt.iters, feature_size)
             out = torch.cat([coords, vis[..., None], conf[..., None]], dim=-1)[:len(frames)]
-            out = out.float()
             rows = out.unbind(1)  # per track [S', 4]
         oldest = frames[0]
         for j, key in enumerate(keys):
