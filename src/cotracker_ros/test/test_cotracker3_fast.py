@@ -12,27 +12,17 @@ import torch
 import torch.nn.functional as F
 
 from point_tracking.cotracker3 import CoTracker3Options, CoTracker3Tracker
-from point_tracking.cotracker3_model import (CoTrackerThreeOnline, MultiHeadAttention,
-                                             gelu_tanh_fast, norm_relu)
+from point_tracking.cotracker3_model import MultiHeadAttention, gelu_tanh_fast, norm_relu
 from point_tracking.synthetic import MovingPlaneSequence
 
 TINY = (64, 96)
 
 
 @pytest.fixture(scope="module")
-def models():
+def models(active_network):
     """(plain, fast) copies of one random model whose update heads move the tracks visibly."""
-    torch.manual_seed(1)
-    torch.set_num_threads(2)
-    model = CoTrackerThreeOnline().eval()
-    with torch.no_grad():
-        # The published initialisation (std 1e-3) barely moves the tracks; larger heads make
-        # the comparison sensitive (several px of motion and visibly changing logits). Much
-        # larger ones (0.05) make this random network chaotic: any rounding is amplified.
-        model.updateformer.flow_head.weight.normal_(std=0.02)
-        model.updateformer.vis_conf_head.weight.normal_(std=0.02)
-    plain = copy.deepcopy(model).set_fast(False)
-    return plain, model.set_fast(True)
+    return (copy.deepcopy(active_network).set_fast(False),
+            copy.deepcopy(active_network).set_fast(True))
 
 
 @pytest.fixture(scope="module")

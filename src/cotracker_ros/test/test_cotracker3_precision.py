@@ -12,7 +12,6 @@ import pytest
 import torch
 
 from point_tracking.cotracker3 import CoTracker3Options, CoTracker3Tracker
-from point_tracking.cotracker3_model import CoTrackerThreeOnline
 from point_tracking.synthetic import MovingPlaneSequence
 
 TINY = (64, 96)
@@ -20,15 +19,8 @@ QUERY = (38.5, 48.5)
 
 
 @pytest.fixture(scope="module")
-def model():
-    torch.manual_seed(1)
-    torch.set_num_threads(2)
-    net = CoTrackerThreeOnline().eval()
-    with torch.no_grad():
-        # As test_cotracker3_fast.py: heads large enough to move the tracks by many px.
-        net.updateformer.flow_head.weight.normal_(std=0.02)
-        net.updateformer.vis_conf_head.weight.normal_(std=0.02)
-    return net
+def model(active_network):
+    return active_network
 
 
 @pytest.fixture(scope="module")

@@ -18,6 +18,8 @@ What this adds to the published online predictor:
 - confidence exposed (sigmoid of the confidence logit); visible = p_vis * p_conf > threshold;
 - an optional support grid per query (a local grid around it and a coarse global grid),
   tracked with it and not reported, against drift after occlusion.
+- an opt-in bfloat16 encoder (`encoder_precision`), ~2.5x faster encoding on hardware with
+  bfloat16 units; an approximation (see _encode).
 Internal pixel convention: OpenCV (0 = centre of pixel 0); the model samples with
 align_corners=True, which is the same convention.
 """
