@@ -81,6 +81,23 @@ def test_a_file_that_is_not_a_state_dict_is_refused(tmp_path):
         make_tracker(cfg)
 
 
+def test_the_factory_passes_the_cotracker3_section_to_a_strictly_loaded_tracker(tmp_path):
+    import torch
+    from point_tracking.cotracker3_model import CoTrackerThreeOnline
+    checkpoint = tmp_path / "scaled_online.pth"
+    torch.save(CoTrackerThreeOnline().state_dict(), str(checkpoint))
+    params = shipped()
+    params["backend"] = "cotracker3"
+    params["cotracker3"].update(checkpoint=str(checkpoint), device="cpu", num_threads=2,
+                                model_resolution=[64, 96], iters=2,
+                                encoder_precision="bfloat16")
+    tracker = make_tracker(parse_config(params))
+    assert tracker.name == "cotracker3"
+    assert tracker.opt.model_resolution == (64, 96) and tracker.opt.iters == 2
+    assert tracker.opt.encoder_precision == "bfloat16"
+    assert tracker.model.fnet.conv1.weight.dtype == torch.bfloat16
+
+
 def test_core_modules_import_without_ros():
     code = ("import sys; import point_tracking.klt, point_tracking.cotracker3, "
             "point_tracking.config, point_tracking.overlay, point_tracking.synthetic; "
