@@ -88,16 +88,20 @@ def check_unprivileged_setup(tmp_path):
     assert "run as root or with sudo" in result.stderr
 
 
+# roslaunch resolves $(find) through the sourced workspace.
+needs_sourced_workspace = pytest.mark.skipif(not os.environ.get("ROS_PACKAGE_PATH"),
+                                             reason="source devel/setup.bash first "
+                                                    "(run_tests.sh does)")
+
 LAUNCH_FILES = sorted(glob.glob(os.path.join(WORKSPACE, "launch", "*.launch"))
                       + glob.glob(os.path.join(WORKSPACE, "src", "*", "launch", "*.launch")))
 REQUIRED_ARGS = {"campaign.launch": ["run_dir:=/tmp/x"], "trial_manager.launch": ["run_dir:=/tmp/x"]}
 
 
+@needs_sourced_workspace
 @pytest.mark.parametrize("launch", LAUNCH_FILES, ids=os.path.basename)
 def test_every_shipped_launch_file_resolves(launch):
     """roslaunch parses the file, resolves every include, arg and $(find) and lists its nodes."""
-    if not os.environ.get("ROS_PACKAGE_PATH"):
-        pytest.skip("source devel/setup.bash first (run_tests.sh does)")
     args = REQUIRED_ARGS.get(os.path.basename(launch), [])
     result = subprocess.run(["roslaunch", "--nodes", launch] + args, env=ENV, capture_output=True,
                             text=True, timeout=60)
@@ -134,12 +138,11 @@ def test_the_paper_reproduction_profile_is_shipped():
     assert os.path.join(SERVO_CONFIG_DIR, "profiles", "paper_reproduction.yaml") in SERVO_PROFILES
 
 
+@needs_sourced_workspace
 @pytest.mark.parametrize("profile", SERVO_PROFILES, ids=os.path.basename)
 def test_a_servo_profile_changes_only_known_keys_and_the_campaign_loads_it(profile):
     """Every key of a profile is one of visp_servo.yaml (the node rejects others), and
     servo_profile:= puts its values on the servo while the others stay the config's."""
-    if not os.environ.get("ROS_PACKAGE_PATH"):
-        pytest.skip("source devel/setup.bash first (run_tests.sh does)")
     with open(os.path.join(SERVO_CONFIG_DIR, "visp_servo.yaml")) as f:
         config = _flat_keys(yaml.safe_load(f))
     with open(profile) as f:

@@ -132,8 +132,13 @@ class CoTracker3Tracker(PointTracker):
         if self.opt.encoder_precision == "bfloat16":
             # Autocast re-casts float32 weights at every call (its cache holds only weights
             # that require grad); the convolutions keep theirs in bfloat16, in a copy of the
-            # network so that the caller's stays float32.
-            self.model = copy.deepcopy(self.model)
+            # network so that the caller's stays float32. Only the encoder is copied: the
+            # memo shares every other tensor (~90 % of the weights) with the caller's network.
+            encoder = {id(t) for t in list(self.model.fnet.parameters())
+                       + list(self.model.fnet.buffers())}
+            shared = {id(t): t for t in list(self.model.parameters()) + list(self.model.buffers())
+                      if id(t) not in encoder}
+            self.model = copy.deepcopy(self.model, memo=shared)
             for module in self.model.fnet.modules():
                 if isinstance(module, torch.nn.Conv2d):
                     module.to(torch.bfloat16)
