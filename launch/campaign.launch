@@ -12,6 +12,8 @@
   <arg name="tracker_backend" default="klt" doc="klt | cotracker3 | auto"/>
   <arg name="checkpoint" default="" doc="path of CoTracker3's scaled_online.pth"/>
   <arg name="mode" default="lockstep" doc="lockstep | realtime"/>
+  <arg name="camera_latency" default="" doc="simulator: camera capture to publish [s]; empty = pruning_sim.yaml's (0.066, a D435)"/>
+  <arg name="speed_scaling" default="" doc="simulator: initial speed scaling factor [0, 1]; empty = pruning_sim.yaml's (1.0)"/>
 
   <include file="$(dirname)/pruning.launch">
     <arg name="control_law" value="$(arg control_law)"/>
@@ -22,6 +24,8 @@
     <arg name="seed" value="$(arg base_seed)"/>
     <arg name="mode" value="$(arg mode)"/>
     <arg name="respawn_tracker" value="true"/>
+    <arg name="camera_latency" value="$(arg camera_latency)"/>
+    <arg name="speed_scaling" value="$(arg speed_scaling)"/>
   </include>
 
   <include file="$(find pruning_eval)/launch/trial_manager.launch">

@@ -10,11 +10,15 @@
   <arg name="mode" default="lockstep" doc="lockstep | realtime"/>
   <arg name="lockstep_timeout" default="2.0" doc="bounded wall wait for the command answering a frame [s]"/>
   <arg name="respawn_tracker" default="false" doc="restart the tracker if it dies (the campaign sets it)"/>
+  <arg name="camera_latency" default="" doc="simulator: camera capture to publish [s]; empty = pruning_sim.yaml's (0.066, a D435)"/>
+  <arg name="speed_scaling" default="" doc="simulator: initial speed scaling factor [0, 1]; empty = pruning_sim.yaml's (1.0)"/>
 
   <include file="$(find pruning_sim)/launch/pruning_sim.launch">
     <arg name="mode" value="$(arg mode)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="lockstep_timeout" value="$(arg lockstep_timeout)"/>
+    <arg name="camera_latency" value="$(arg camera_latency)"/>
+    <arg name="speed_scaling" value="$(arg speed_scaling)"/>
   </include>
   <include file="$(find cotracker_ros)/launch/tracker_node.launch">
     <arg name="backend" value="$(arg tracker_backend)"/>

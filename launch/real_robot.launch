@@ -1,16 +1,30 @@
 <launch>
-  <!-- Tracker + servo against a real UR5e and D435. Start the drivers first (not packaged in
-       Debian 12; build them from source): ur_robot_driver (ur5e_bringup.launch, which publishes
-       /joint_states and accepts /scaled_pos_joint_traj_controller/command) and
-       realsense2_camera (rs_camera.launch align_depth:=true color_width:=640 color_height:=480).
-       Their topic names are the ones the nodes use; no remapping is needed. -->
+  <!-- Tracker + servo against a real UR5e and D435, beside the drivers' own bring-ups (not
+       packaged in Debian 12; build them from source). Start them first:
+         roslaunch ur_robot_driver ur5e_bringup.launch robot_ip:=<ip>
+             (publishes /joint_states, /robot_description with the robot's factory calibration,
+              /speed_scaling_factor, /ur_hardware_interface/robot_program_running, and runs its
+              own robot_state_publisher; accepts /scaled_pos_joint_traj_controller/command)
+         roslaunch realsense2_camera rs_camera.launch align_depth:=true
+             color_width:=640 color_height:=480 color_fps:=30
+             depth_width:=640 depth_height:=480 depth_fps:=30
+       Their topic names are the ones the nodes use; no remapping is needed.
+       This file replaces nothing of theirs: /robot_description and /robot_state_publisher stay
+       the driver's. It adds the tool-side frames (tool0 -> camera and shear, from
+       pruning_description, a robot_state_publisher of its own under another name) and gives
+       the servo its own copy of the full description for its IK chain. -->
   <arg name="control_law" default="ibvs" doc="paper | ibvs"/>
   <arg name="tracker_backend" default="klt" doc="klt | cotracker3 | auto"/>
   <arg name="checkpoint" default="" doc="path of CoTracker3's scaled_online.pth"/>
-  <arg name="description" default="true" doc="load robot_description and run robot_state_publisher (false if the driver's bringup already does)"/>
 
   <param name="/use_sim_time" value="false"/>
-  <include if="$(arg description)" file="$(find pruning_description)/launch/load_description.launch"/>
+  <group ns="pruning">
+    <param name="robot_description" textfile="$(find pruning_description)/urdf/ur5e_pruning.urdf"/>
+    <param name="tool_description" command="$(find pruning_description)/scripts/generate_urdf --tool-only"/>
+    <node pkg="robot_state_publisher" type="robot_state_publisher" name="tool_state_publisher">
+      <remap from="robot_description" to="/pruning/tool_description"/>
+    </node>
+  </group>
   <include file="$(find cotracker_ros)/launch/tracker_node.launch">
     <arg name="backend" value="$(arg tracker_backend)"/>
     <arg name="checkpoint" value="$(arg checkpoint)"/>
@@ -18,5 +32,6 @@
   <include file="$(find pruning_visp_servo)/launch/visp_servo.launch">
     <arg name="control_law" value="$(arg control_law)"/>
     <arg name="use_sim_time" value="false"/>
+    <arg name="description_param" value="/pruning/robot_description"/>
   </include>
 </launch>

@@ -164,3 +164,24 @@ def test_a_servo_profile_changes_only_known_keys_and_the_campaign_loads_it(profi
         forced = _servo_params_of_campaign("servo_profile:=" + name,
                                            "align_before_approach:=%s" % str(explicit).lower())
         assert forced["align_before_approach"] == explicit
+
+
+@needs_sourced_workspace
+def test_real_robot_launch_leaves_the_drivers_description_and_state_publisher_alone():
+    """Beside ur_robot_driver's bring-up: no second /robot_state_publisher, no overwritten
+    /robot_description (it holds the robot's factory calibration); the tool-side frames come
+    from a description rooted at tool0, the servo's IK chain from a copy of its own."""
+    launch = os.path.join(WORKSPACE, "launch", "real_robot.launch")
+    nodes = subprocess.run(["roslaunch", "--nodes", launch], env=ENV, capture_output=True, text=True,
+                           timeout=60)
+    assert nodes.returncode == 0, nodes.stdout + nodes.stderr
+    assert "/robot_state_publisher" not in nodes.stdout.split()
+    params = subprocess.run(["roslaunch", "--dump-params", launch], env=ENV, capture_output=True,
+                            text=True, timeout=60)
+    assert params.returncode == 0, params.stdout + params.stderr
+    dumped = yaml.safe_load(params.stdout)
+    assert "/robot_description" not in dumped
+    tool = dumped["/pruning/tool_description"]
+    assert "camera_color_optical_frame" in tool and "pruner_tcp" in tool
+    assert "shoulder_pan_joint" not in tool
+    assert "shoulder_pan_joint" in dumped["/pruning/robot_description"]

@@ -12,6 +12,7 @@
   <exec_depend>rosbag</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <exec_depend>tf2_py</exec_depend>
   <exec_depend>python3-imageio</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
@@ -20,4 +21,5 @@
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>std_msgs</test_depend>
 </package>

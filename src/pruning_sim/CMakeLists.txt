@@ -15,6 +15,7 @@ find_package(catkin REQUIRED COMPONENTS
   rosgraph_msgs
   sensor_msgs
   std_msgs
+  std_srvs
   trajectory_msgs
 )
 find_package(Bullet REQUIRED)
@@ -28,7 +29,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_core
   CATKIN_DEPENDS geometry_msgs kdl_parser pruning_msgs roscpp rosgraph_msgs sensor_msgs std_msgs
-    trajectory_msgs
+    std_srvs trajectory_msgs
   DEPENDS BULLET EIGEN3 orocos_kdl urdfdom
 )
 
@@ -37,11 +38,11 @@ add_library(${PROJECT_NAME}_core
   src/arm_model.cpp
   src/camera_model.cpp
   src/collision_scene.cpp
-  src/joint_controller.cpp
   src/mesh.cpp
   src/orchard.cpp
   src/renderer.cpp
   src/simulator.cpp
+  src/trajectory_executor.cpp
 )
 target_include_directories(${PROJECT_NAME}_core PUBLIC include)
 # The core's headers need only Eigen; Bullet, KDL, urdfdom and epoxy stay private.
@@ -80,7 +81,8 @@ if(CATKIN_ENABLE_TESTING)
     test/arm_test.cpp
     test/orchard_test.cpp
     test/renderer_test.cpp
-    test/simulator_test.cpp)
+    test/simulator_test.cpp
+    test/trajectory_executor_test.cpp)
   target_compile_definitions(${PROJECT_NAME}_core_test PRIVATE
     PRUNING_URDF_PATH="${PROJECT_SOURCE_DIR}/../pruning_description/urdf/ur5e_pruning.urdf")
   target_link_libraries(${PROJECT_NAME}_core_test ${PROJECT_NAME}_core gtest_main)

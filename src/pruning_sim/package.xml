@@ -19,6 +19,7 @@
   <depend>rosgraph_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>std_msgs</depend>
+  <depend>std_srvs</depend>
   <depend>trajectory_msgs</depend>
   <depend>urdfdom</depend>
   <exec_depend>pruning_description</exec_depend>

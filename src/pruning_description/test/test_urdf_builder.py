@@ -27,6 +27,22 @@ def test_tcp_distance_is_one_parameter():
     assert [float(v) for v in joint.find("origin").get("xyz").split()] == [0.0, 0.0, 0.25]
 
 
+def test_the_tool_urdf_holds_the_tool_side_of_the_full_one_and_nothing_else():
+    tool = parse(urdf_builder.build_tool_urdf())
+    full = parse(urdf_builder.build_urdf())
+    tool_joints = {j.get("name"): j for j in tool.findall("joint")}
+    assert {j.find("parent").get("link") for j in tool_joints.values()} - {"tool0"} <= {
+        j.find("child").get("link") for j in tool_joints.values()}  # a tree rooted at tool0
+    assert "shoulder_pan_joint" not in tool_joints and "world-base_link" not in tool_joints
+    links = {l.get("name") for l in tool.findall("link")}
+    assert {"tool0", "camera_color_optical_frame", "pruner_tcp", "shear_link"} <= links
+    assert "base_link" not in links
+    for name, joint in tool_joints.items():  # the same frames as in the full description
+        twin = full.find("joint[@name='%s']" % name)
+        assert twin is not None, name
+        assert ET.tostring(twin.find("origin")) == ET.tostring(joint.find("origin")), name
+
+
 @pytest.mark.parametrize("bad", [0.0, -0.1])
 def test_non_positive_tcp_distance_is_refused(bad):
     with pytest.raises(ValueError, match="tcp_distance"):

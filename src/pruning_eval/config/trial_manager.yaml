@@ -8,7 +8,11 @@ control_law: ""            # paper | ibvs, sent with /servo/start; "" = the serv
 tracker_backend: klt       # recorded in the results only (the tracker node's own parameter decides)
 trial_timeout: 30.0        # [s, simulated] a run not ended by then is a TIMEOUT (a good run: 7-13 s)
 wall_timeout: 300.0        # [s, wall clock] guard against a stalled pipeline
-settle_frames: 3           # frames to wait after a reset before listing the pruning points
+settle_frames: 3           # frames the simulator publishes after a reset before it pauses for the
+                           # listing, the query and the servo's start (then /sim/resume)
+trial_epoch: 1000.0        # [s, simulated] trial i's run starts at trial_epoch * (i + 1) (the clock jumps
+                           # forward): every trial runs on the same numbers whenever it runs, so reruns
+                           # are bit-identical; 0 = no jump (longer than any trial, selection included)
 lost_grace: 2.0            # [s, simulated] LOST for longer than this ends the trial as LOST
 hold_after_reached: 0.5    # [s, simulated] recording continues this long after REACHED
 preview_every: 3           # keep every Nth colour frame in the bag ...

@@ -7,6 +7,11 @@
   tracker_killed  the tracker is killed while trial 0 approaches: the arm completes its last
                   command and then holds still, trial 0 fails cleanly, and trial 1 still runs
                   (the campaign goes on).
+  driver_like     the simulator as strict as ur_robot_driver (its topics and controller rules,
+                  camera latency ~camera_latency): speed scaling drops to 0.5 for
+                  ~slow_frames frames once trial 0 approaches; the trial must still reach its
+                  target with E_pos < ~max_e_pos_mm, no trajectory point dropped or rejected,
+                  no joint faster than ~max_joint_velocity between frames.
 """
 import json
 import os
@@ -15,8 +20,9 @@ import unittest
 
 import rosnode
 import rospy
-from pruning_msgs.msg import ServoState
+from pruning_msgs.msg import ServoState, SimStatus
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
 RESULT_WAIT = 240.0  # [s wall] for the trials to finish
@@ -73,6 +79,39 @@ class CampaignCheck(unittest.TestCase):
         reached = [r["e_pos_mm"] for r in results if r["outcome"] == "REACHED"]
         self.assertEqual(summary["reached"], len(reached))
         self.assertAlmostEqual(summary["mean_ee_error_mm"], sum(reached) / len(reached), places=6)
+
+    def check_driver_like(self):
+        statuses, scaling_seen = [], []
+        rospy.Subscriber("/sim/status", SimStatus, statuses.append)
+        rospy.Subscriber("/speed_scaling_factor", Float64, lambda m: scaling_seen.append(m.data))
+        slow = rospy.Publisher("/sim/set_speed_scaling", Float64, queue_size=1, latch=True)
+        wait_for(lambda: any(s.phase == ServoState.APPROACHING for s in self.states), 120.0,
+                 "trial 0 to start approaching")
+        slow.publish(Float64(0.5))
+        start = len(statuses)
+        wait_for(lambda: len(statuses) >= start + rospy.get_param("~slow_frames", 30), 60.0, "slow frames")
+        slow.publish(Float64(1.0))
+        result = wait_for(lambda: load_trial(self.run_dir, 0), RESULT_WAIT, "trial_000.json")
+        self.assertEqual(result["outcome"], "REACHED", "trial 0: %s" % result)
+        self.assertLess(result["e_pos_mm"], rospy.get_param("~max_e_pos_mm", 2.0), result)
+        self.assertIn(0.5, scaling_seen, "the speed scaling never reached 0.5")
+        latency = rospy.get_param("~camera_latency")
+        run = [s for s in statuses if s.seed == statuses[-1].seed]  # this trial's frames
+        self.assertTrue(run, "no simulator status")
+        self.assertTrue(all(abs(s.camera_latency - latency) < 1e-9 for s in run))
+        self.assertTrue(any(s.speed_scaling == 0.5 for s in run))
+        last = run[-1]
+        self.assertGreater(last.trajectories_accepted, 30)
+        self.assertEqual(last.points_dropped, 0, "the controller dropped trajectory points")
+        self.assertEqual(last.trajectories_dropped, 0)
+        self.assertEqual(last.trajectories_rejected, 0)
+        limit = rospy.get_param("~max_joint_velocity") / 30.0
+        active = [s.header.stamp.to_sec() for s in self.states
+                  if s.phase in (ServoState.ALIGNING, ServoState.APPROACHING)]
+        steps = [max(abs(a - b) for a, b in zip(m1.position, m0.position))
+                 for m0, m1 in zip(self.joints, self.joints[1:])
+                 if active[0] <= m0.header.stamp.to_sec() <= active[-1] + 1.0]
+        self.assertLessEqual(max(steps), limit + 1e-9, "a joint moved faster than the servo's limit")
 
     def check_tracker_killed(self):
         wait_for(lambda: any(s.phase == ServoState.APPROACHING for s in self.states), 120.0,

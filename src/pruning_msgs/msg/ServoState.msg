@@ -19,4 +19,5 @@ float64[] joint_command    # last commanded joint positions (joint_names order) 
 string[] joint_names
 uint32 cycles              # control cycles since the run started
 uint32 ik_iterations       # iterations the IK used for the last command
+bool command_sent          # this cycle published a JointTrajectory (a lockstep simulator waits for it)
 string reason              # why the phase is what it is (empty when nothing to say)

@@ -9,6 +9,13 @@ mode: lockstep            # lockstep: publish frame k, wait for the command stam
 lockstep_timeout: 1.0     # longest wall-clock wait for the command answering a frame [s] (> 0); then the frame counts as missed
 seed: 1                   # orchard generator seed (same seed -> same world); /sim/reset can change it
 urdf_path: ""             # URDF file; empty = the /robot_description parameter
+lockstep_answer_topic: /servo/state  # lockstep: frame k is answered by a message on this topic stamped
+                          # with frame k's image stamp (and by the command it says it sent)
+camera_latency: 0.066     # capture to publish of every frame [s], [0, 0.5]; the images keep their
+                          # capture stamp, the joint states are stamped when published. 66 ms is the
+                          # D435 colour latency measured with realsense-ros' latency tool
+                          # (realsense-ros issue 2686: "average RGB image latency is ~66ms"); 0 =
+                          # an ideal camera
 
 # Start pose (also the /sim/reset default) [rad]: camera_color_optical_frame at world
 # (0.00, 0.30, 1.20) looking horizontally along +y at the middle tree (trunk 0.55 m ahead).
@@ -20,9 +27,13 @@ start_joint_positions:
   wrist_2_joint: 0.451293
   wrist_3_joint: -1.570796
 
-controller:
-  velocity_scale: 0.5      # fraction of each joint's max_velocity the position controller uses, (0, 1]
+controller:                # the arm as ur_robot_driver's scaled JointTrajectoryController drives it
+  velocity_scale: 0.5      # fraction of each joint's max_velocity the joint servo uses, (0, 1]
   acceleration_scale: 1.0  # fraction of each joint's max_acceleration, (0, 1]
+  servoj_lookahead_time: 0.03  # the UR joint servo's lag (servoj lookahead_time) [s], [0.03, 0.2]; the driver's default
+  servoj_gain: 2000        # servoj gain, [100, 2000]; the driver's default. Lag time constant = lookahead + 1/gain
+  speed_scaling: 1.0       # initial speed scaling factor (the pendant's slider) [0, 1]; change it at run
+                           # time on /sim/set_speed_scaling, read it on /speed_scaling_factor
 
 orchard:                   # one row along world x; lengths [m]
   num_trees: 5             # trees in the row [1, 50]

@@ -3,6 +3,8 @@
   <arg name="mode" default="lockstep" doc="lockstep | realtime"/>
   <arg name="seed" default="1" doc="orchard seed"/>
   <arg name="lockstep_timeout" default="1.0" doc="bounded wall wait for the command answering a frame [s]"/>
+  <arg name="camera_latency" default="" doc="capture to publish [s]; empty = the config's"/>
+  <arg name="speed_scaling" default="" doc="initial speed scaling factor [0, 1]; empty = the config's"/>
   <arg name="config" default="$(find pruning_sim)/config/pruning_sim.yaml" doc="simulator parameters"/>
   <arg name="description" default="true" doc="also load robot_description and start robot_state_publisher"/>
   <arg name="debug" default="false" doc="run the node under gdb"/>
@@ -20,5 +22,7 @@
     <param name="mode" value="$(arg mode)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="lockstep_timeout" value="$(arg lockstep_timeout)"/>
+    <param if="$(eval str(arg('camera_latency')) != '')" name="camera_latency" value="$(arg camera_latency)"/>
+    <param if="$(eval str(arg('speed_scaling')) != '')" name="controller/speed_scaling" value="$(arg speed_scaling)"/>
   </node>
 </launch>

@@ -115,31 +115,86 @@ pruning_msgs::Contacts ToContacts(const std::vector<ContactInfo>& contacts, cons
   return msg;
 }
 
-bool TargetFromTrajectory(const trajectory_msgs::JointTrajectory& msg,
+bool JointPositionsByName(const std::vector<std::string>& joint_names,
+                          const std::vector<double>& positions,
                           const std::vector<std::string>& names, const Eigen::VectorXd& current,
-                          Eigen::VectorXd* target, std::string* error) {
-  if (msg.points.empty()) {
-    *error = "trajectory has no point";
+                          Eigen::VectorXd* q, std::string* error) {
+  if (positions.size() != joint_names.size()) {
+    *error = std::to_string(joint_names.size()) + " joint names but " + std::to_string(positions.size()) +
+             " positions";
     return false;
   }
-  const trajectory_msgs::JointTrajectoryPoint& last = msg.points.back();
-  if (last.positions.size() != msg.joint_names.size()) {
-    *error = "trajectory: " + std::to_string(msg.joint_names.size()) + " joint names but " +
-             std::to_string(last.positions.size()) + " positions";
-    return false;
-  }
-  *target = current;
-  for (size_t i = 0; i < msg.joint_names.size(); ++i) {
-    const auto it = std::find(names.begin(), names.end(), msg.joint_names[i]);
+  *q = current;
+  for (size_t i = 0; i < joint_names.size(); ++i) {
+    const auto it = std::find(names.begin(), names.end(), joint_names[i]);
     if (it == names.end()) {
-      *error = "trajectory: unknown joint " + msg.joint_names[i];
+      *error = "unknown joint " + joint_names[i];
       return false;
     }
-    if (!std::isfinite(last.positions[i])) {
-      *error = "trajectory: non-finite position for " + msg.joint_names[i];
+    if (!std::isfinite(positions[i])) {
+      *error = "non-finite position for " + joint_names[i];
       return false;
     }
-    (*target)[static_cast<int>(it - names.begin())] = last.positions[i];
+    (*q)[static_cast<int>(it - names.begin())] = positions[i];
+  }
+  return true;
+}
+
+namespace {
+
+// values (in message order) -> executor order through `order`; empty stays empty.
+bool Reorder(const std::vector<double>& values, const std::vector<int>& order, const char* what,
+             size_t point, Eigen::VectorXd* out, std::string* error) {
+  if (values.empty()) {
+    *out = Eigen::VectorXd();
+    return true;
+  }
+  if (values.size() != order.size()) {
+    *error = "point " + std::to_string(point) + " has " + std::to_string(values.size()) + " " + what +
+             " for " + std::to_string(order.size()) + " joints";
+    return false;
+  }
+  *out = Eigen::VectorXd(static_cast<int>(order.size()));
+  for (size_t i = 0; i < order.size(); ++i) (*out)[order[i]] = values[i];
+  return true;
+}
+
+}  // namespace
+
+bool TrajectoryFromMsg(const trajectory_msgs::JointTrajectory& msg,
+                       const std::vector<std::string>& names, TrajectoryCommand* command,
+                       std::string* error) {
+  std::vector<int> order;  // message joint i -> executor index
+  for (const std::string& name : msg.joint_names) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    if (it == names.end()) {
+      *error = "unknown joint " + name;
+      return false;
+    }
+    order.push_back(static_cast<int>(it - names.begin()));
+  }
+  std::vector<int> sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  if (sorted.size() != names.size() || std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
+    *error = "the trajectory must name each of the " + std::to_string(names.size()) +
+             " joints once (no partial goals)";
+    return false;
+  }
+  command->start_time = msg.header.stamp.toSec();
+  command->points.resize(msg.points.size());
+  for (size_t k = 0; k < msg.points.size(); ++k) {
+    const trajectory_msgs::JointTrajectoryPoint& p = msg.points[k];
+    TrajectoryPointCommand& out = command->points[k];
+    out.time_from_start = p.time_from_start.toSec();
+    if (p.positions.empty()) {
+      *error = "point " + std::to_string(k) + " has no positions";
+      return false;
+    }
+    if (!Reorder(p.positions, order, "positions", k, &out.positions, error) ||
+        !Reorder(p.velocities, order, "velocities", k, &out.velocities, error) ||
+        !Reorder(p.accelerations, order, "accelerations", k, &out.accelerations, error)) {
+      return false;
+    }
   }
   return true;
 }

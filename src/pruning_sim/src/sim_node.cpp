@@ -54,6 +54,12 @@ void LoadConfig(const ros::NodeHandle& pnh, NodeConfig* node, SimConfig* sim) {
   if (node->mode != "lockstep" && node->mode != "realtime") Bad("mode", "must be lockstep | realtime, got " + node->mode);
   GetDouble(pnh, "lockstep_timeout", &node->lockstep_timeout);
   if (!(node->lockstep_timeout > 0)) Bad("lockstep_timeout", "must be > 0 s, got " + std::to_string(node->lockstep_timeout));
+  Get(pnh, "lockstep_answer_topic", &node->answer_topic);
+  if (node->answer_topic.empty()) Bad("lockstep_answer_topic", "must name a topic");
+  GetDouble(pnh, "camera_latency", &node->camera_latency);
+  if (!(node->camera_latency >= 0.0 && node->camera_latency <= 0.5)) {
+    Bad("camera_latency", "must be in [0, 0.5] s, got " + std::to_string(node->camera_latency));
+  }
   int seed = static_cast<int>(sim->seed);
   Get(pnh, "seed", &seed);
   if (seed < 0) Bad("seed", "must be >= 0, got " + std::to_string(seed));
@@ -98,6 +104,9 @@ void LoadConfig(const ros::NodeHandle& pnh, NodeConfig* node, SimConfig* sim) {
   }
   GetDouble(pnh, "controller/velocity_scale", &sim->velocity_scale);
   GetDouble(pnh, "controller/acceleration_scale", &sim->acceleration_scale);
+  GetDouble(pnh, "controller/servoj_lookahead_time", &sim->joint_servo.lookahead_time);
+  GetDouble(pnh, "controller/servoj_gain", &sim->joint_servo.gain);
+  GetDouble(pnh, "controller/speed_scaling", &sim->speed_scaling);
 
   OrchardParams& o = sim->orchard;
   Get(pnh, "orchard/num_trees", &o.num_trees);
@@ -171,83 +180,176 @@ SimNode::SimNode(ros::NodeHandle nh, const NodeConfig& node_config, const SimCon
   points_pub_ = nh_.advertise<pruning_msgs::PruningPoints>("/sim/pruning_points", 1, true);
   contacts_pub_ = nh_.advertise<pruning_msgs::Contacts>("/sim/contacts", 10);
   status_pub_ = nh_.advertise<pruning_msgs::SimStatus>("/sim/status", 10);
+  // As ur_robot_driver: the speed scaling state controller publishes in the root namespace,
+  // the hardware interface whether the robot program runs (latched).
+  speed_scaling_pub_ = nh_.advertise<std_msgs::Float64>("/speed_scaling_factor", 10);
+  program_running_pub_ = nh_.advertise<std_msgs::Bool>("/ur_hardware_interface/robot_program_running", 1, true);
   command_sub_ = nh_.subscribe("/scaled_pos_joint_traj_controller/command", 10, &SimNode::OnCommand, this,
                                ros::TransportHints().tcpNoDelay());
+  answer_sub_ = nh_.subscribe(config_.answer_topic, 10, &SimNode::OnAnswer, this, ros::TransportHints().tcpNoDelay());
+  // The pendant's speed slider and its play / stop buttons, for tests and experiments.
+  speed_scaling_sub_ = nh_.subscribe("/sim/set_speed_scaling", 1, &SimNode::OnSpeedScaling, this);
+  program_running_sub_ = nh_.subscribe("/sim/set_robot_program_running", 1, &SimNode::OnProgramRunning, this);
   reset_srv_ = nh_.advertiseService("/sim/reset", &SimNode::OnReset, this);
   list_srv_ = nh_.advertiseService("/sim/list_pruning_points", &SimNode::OnList, this);
+  resume_srv_ = nh_.advertiseService("/sim/resume", &SimNode::OnResume, this);
   ROS_INFO_STREAM_NAMED("pruning_sim", "pruning_sim: " << sim_->renderer().Description() << ", "
-                        << sim_->renderer().triangle_count() << " triangles, mode " << config_.mode);
+                        << sim_->renderer().triangle_count() << " triangles, mode " << config_.mode
+                        << ", camera latency " << config_.camera_latency << " s");
+  std_msgs::Bool running;
+  running.data = program_running_;
+  program_running_pub_.publish(running);
   PublishPruningPoints();
-}
-
-ros::Time SimNode::StampOf(uint64_t frame) const {
-  return ros::Time(static_cast<double>(frame) * sim_->config().dt);
 }
 
 void SimNode::PublishPruningPoints() {
   pruning_msgs::PruningPoints msg;
-  msg.header.stamp = StampOf(sim_->frame());
+  msg.header.stamp = Stamp(sim_->time());
   msg.header.frame_id = "world";
   for (const PruningPointGt& p : sim_->orchard().pruning_points) msg.points.push_back(ToPruningPoint(p));
   points_pub_.publish(msg);
 }
 
-void SimNode::PublishFrame() {
-  const ros::Time stamp = StampOf(sim_->frame());
-  rosgraph_msgs::Clock clock;
-  clock.clock = stamp;
-  clock_pub_.publish(clock);
+void SimNode::Capture() {
   sim_->Render(&render_, &depth_counts_);
-  last_frame_stamp_ = stamp;
+  PendingFrame frame;
+  frame.frame = sim_->frame();
+  frame.publish_time = sim_->time() + config_.camera_latency;
+  const ros::Time stamp = Stamp(sim_->time());  // the capture time, as realsense2_camera stamps
   const CameraIntrinsics& cam = sim_->config().camera;
+  frame.info = ToCameraInfo(cam, stamp, config_.camera_frame);
+  frame.depth = ToDepthImage(depth_counts_, cam, stamp, config_.camera_frame);
+  frame.color = ToColorImage(render_.rgb, cam, stamp, config_.camera_frame);
+  frame.capture = sim_->last_capture();
+  pending_.push_back(std::move(frame));
+}
+
+void SimNode::Publish(const PendingFrame& frame) {
+  const ros::Time now = Stamp(sim_->time());
+  rosgraph_msgs::Clock clock;
+  clock.clock = now;
+  clock_pub_.publish(clock);
+  last_frame_stamp_ = frame.color.header.stamp;
+  published_capture_ = frame.capture;
+  // The driver's joint states are fresh (500 Hz): the arm as it is now, not at the capture.
   joint_pub_.publish(ToJointState(ArmModel::JointNames(), sim_->controller().position(),
-                                  sim_->controller().velocity(), stamp));
-  color_info_pub_.publish(ToCameraInfo(cam, stamp, config_.camera_frame));
-  depth_info_pub_.publish(ToCameraInfo(cam, stamp, config_.camera_frame));
-  depth_pub_.publish(ToDepthImage(depth_counts_, cam, stamp, config_.camera_frame));
-  color_pub_.publish(ToColorImage(render_.rgb, cam, stamp, config_.camera_frame));
-  contacts_pub_.publish(ToContacts(sim_->contacts(), stamp));
+                                  sim_->controller().velocity(), now));
+  std_msgs::Float64 scaling;
+  scaling.data = sim_->controller().speed_scaling();
+  speed_scaling_pub_.publish(scaling);
+  // Answers to this frame are awaited from here on (they may come before the images are
+  // out of the publishers' queues).
+  awaited_stamp_ = frame.color.header.stamp;
+  answer_seen_ = answer_needs_command_ = false;
+  commands_since_publish_ = 0;
+  color_info_pub_.publish(frame.info);
+  depth_info_pub_.publish(frame.info);
+  depth_pub_.publish(frame.depth);
+  color_pub_.publish(frame.color);
+  contacts_pub_.publish(ToContacts(sim_->contacts(), now));
   if (!sim_->contacts().empty()) {
     ROS_WARN_STREAM_THROTTLE_NAMED(2.0, "pruning_sim", "contact: " << sim_->contacts().front().robot_link
                                    << " touches " << sim_->contacts().front().world_object);
   }
+  const ExecutorCounters& c = sim_->controller().counters();
   pruning_msgs::SimStatus status;
-  status.header.stamp = stamp;
+  status.header.stamp = frame.color.header.stamp;
   status.header.frame_id = "world";
-  status.frame = sim_->frame();
+  status.frame = frame.frame;
   status.mode = config_.mode;
   status.missed_commands = missed_;
   status.seed = sim_->seed();
+  status.camera_latency = config_.camera_latency;
+  status.speed_scaling = sim_->controller().speed_scaling();
+  status.robot_program_running = program_running_;
+  status.trajectories_accepted = static_cast<uint32_t>(c.trajectories_accepted);
+  status.trajectories_dropped = static_cast<uint32_t>(c.trajectories_dropped);
+  status.trajectories_rejected = static_cast<uint32_t>(c.trajectories_rejected);
+  status.points_dropped = static_cast<uint32_t>(c.points_dropped);
+  const uint64_t ticks = c.ticks - std::min(c.ticks, ticks_at_last_publish_);
+  const uint64_t moving = c.ticks_setpoint_moving - std::min(c.ticks_setpoint_moving, moving_ticks_at_last_publish_);
+  status.setpoint_moving_fraction = ticks ? static_cast<double>(moving) / ticks : 0.0;
+  status.max_setpoint_acceleration = c.max_setpoint_acceleration;
+  ticks_at_last_publish_ = c.ticks;
+  moving_ticks_at_last_publish_ = c.ticks_setpoint_moving;
   status_pub_.publish(status);
 }
 
 void SimNode::OnCommand(const trajectory_msgs::JointTrajectory::ConstPtr& msg) {
-  Eigen::VectorXd target;
+  ++commands_since_publish_;
+  if (config_.mode == "realtime") {  // arrives now, but never past the next frame event
+    sim_->AdvanceTo(std::max(sim_->time(), std::min(RealtimeNow(), NextEventTime())));
+  }
+  if (!program_running_) {
+    ROS_WARN_STREAM_THROTTLE_NAMED(1.0, "pruning_sim", "ignoring command: the robot program is not running");
+    return;
+  }
+  if (!msg->header.stamp.isZero() && msg->header.stamp <= reset_stamp_) {
+    // Sent before the last /sim/reset (a simulator-only event): it answers the old world.
+    ROS_WARN_STREAM_THROTTLE_NAMED(1.0, "pruning_sim", "ignoring command stamped "
+                                   << msg->header.stamp << ", before the last reset");
+    return;
+  }
+  TrajectoryCommand command;
   std::string error;
-  if (!TargetFromTrajectory(*msg, ArmModel::JointNames(), sim_->controller().target(), &target, &error)) {
+  if (!TrajectoryFromMsg(*msg, ArmModel::JointNames(), &command, &error)) {
     ROS_WARN_STREAM_THROTTLE_NAMED(1.0, "pruning_sim", "ignoring command: " << error);
     return;
   }
-  sim_->SetJointTarget(target);
-  if (std::abs((msg->header.stamp - last_frame_stamp_).toSec()) < 1e-4) answered_ = true;
+  const CommandVerdict verdict = sim_->ReceiveTrajectory(command, &error);
+  if (verdict == CommandVerdict::kRejected || verdict == CommandVerdict::kDroppedAll ||
+      (verdict == CommandVerdict::kAccepted && error != "accepted")) {
+    ROS_WARN_STREAM_THROTTLE_NAMED(1.0, "pruning_sim", "command: " << error);
+  }
+}
+
+void SimNode::OnAnswer(const pruning_msgs::ServoState::ConstPtr& msg) {
+  if (msg->header.stamp != awaited_stamp_) return;
+  answer_seen_ = true;
+  answer_needs_command_ = msg->command_sent;
+}
+
+void SimNode::OnSpeedScaling(const std_msgs::Float64::ConstPtr& msg) {
+  if (!(msg->data >= 0.0 && msg->data <= 1.0)) {
+    ROS_WARN_STREAM_NAMED("pruning_sim", "/sim/set_speed_scaling: " << msg->data << " is not in [0, 1]: ignored");
+    return;
+  }
+  sim_->SetSpeedScaling(msg->data);
+}
+
+void SimNode::OnProgramRunning(const std_msgs::Bool::ConstPtr& msg) {
+  program_running_ = msg->data;
+  if (!program_running_) {  // the driver's controllers stop: the arm holds where it is
+    std::string unused;
+    sim_->ReceiveTrajectory(TrajectoryCommand(), &unused);
+  }
+  program_running_pub_.publish(*msg);
 }
 
 bool SimNode::OnReset(pruning_msgs::ResetSim::Request& req, pruning_msgs::ResetSim::Response& res) {
   Eigen::VectorXd q = sim_->config().start_q;
-  if (!req.joint_names.empty() || !req.joint_positions.empty()) {
-    trajectory_msgs::JointTrajectory t;
-    t.joint_names = req.joint_names;
-    t.points.resize(1);
-    t.points[0].positions = req.joint_positions;
-    std::string error;
-    if (!TargetFromTrajectory(t, ArmModel::JointNames(), q, &q, &error)) {
-      res.success = false;
-      res.message = "reset refused: " + error;
-      return true;
-    }
+  std::string error;
+  if ((!req.joint_names.empty() || !req.joint_positions.empty()) &&
+      !JointPositionsByName(req.joint_names, req.joint_positions, ArmModel::JointNames(), q, &q, &error)) {
+    res.success = false;
+    res.message = "reset refused: " + error;
+    return true;
   }
-  sim_->Reset(req.seed, q);
+  if (req.start_time != 0.0 && !(req.start_time > sim_->time())) {
+    res.success = false;
+    res.message = "reset refused: start_time " + std::to_string(req.start_time) +
+                  " s is not after the current time " + std::to_string(sim_->time()) + " s";
+    return true;
+  }
+  sim_->Reset(req.seed, q, req.start_time);
+  reset_stamp_ = Stamp(sim_->time());
+  pause_after_ = req.pause_after_frames;
+  published_since_reset_ = 0;
+  paused_ = false;
+  res.first_frame = sim_->frame() + 1;
+  pending_.clear();  // frames of the old world are never published
   world_changed_ = true;
+  ticks_at_last_publish_ = moving_ticks_at_last_publish_ = 0;
   PublishPruningPoints();
   res.success = true;
   res.message = "world seed " + std::to_string(req.seed) + " with " +
@@ -255,9 +357,19 @@ bool SimNode::OnReset(pruning_msgs::ResetSim::Request& req, pruning_msgs::ResetS
   return true;
 }
 
+bool SimNode::OnResume(std_srvs::Trigger::Request& /*req*/, std_srvs::Trigger::Response& res) {
+  res.success = paused_ || pause_after_ > 0;
+  res.message = paused_ ? "resumed" : (pause_after_ > 0 ? "resumed before the pause" : "not paused");
+  paused_ = false;
+  pause_after_ = 0;
+  wall_start_ = ros::WallTime::now();  // realtime: the wall clock runs on from here
+  sim_start_ = sim_->time();
+  return true;
+}
+
 bool SimNode::OnList(pruning_msgs::ListPruningPoints::Request& req,
                      pruning_msgs::ListPruningPoints::Response& res) {
-  for (const PruningPointView& v : sim_->ProjectPruningPoints()) {
+  for (const PruningPointView& v : sim_->ProjectPruningPoints(published_capture_)) {
     if (req.only_visible && !v.visible) continue;
     res.points.push_back(ToPruningPoint(v));
   }
@@ -265,30 +377,66 @@ bool SimNode::OnList(pruning_msgs::ListPruningPoints::Request& req,
   return true;
 }
 
+double SimNode::RealtimeNow() const {
+  return sim_start_ + (ros::WallTime::now() - wall_start_).toSec();
+}
+
+void SimNode::WaitForAnswer(uint64_t frame) {
+  ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(config_.lockstep_timeout);
+  auto answered = [this] { return answer_seen_ && (!answer_needs_command_ || commands_since_publish_ > 0); };
+  while (ros::ok() && !answered() && !world_changed_ && ros::WallTime::now() < deadline) {
+    queue->callAvailable(ros::WallDuration(0.0005));
+  }
+  if (!answered() && !world_changed_ && ros::ok()) {
+    ++missed_;
+    ROS_WARN_STREAM_THROTTLE_NAMED(5.0, "pruning_sim", "lockstep: no answer on " << config_.answer_topic
+                                   << " to frame " << frame << " within " << config_.lockstep_timeout
+                                   << " s (" << missed_ << " missed)");
+  }
+}
+
+double SimNode::NextEventTime() const {
+  const double next_capture = sim_->capture_time(sim_->frame() + 1);
+  return pending_.empty() ? next_capture : std::min(next_capture, pending_.front().publish_time);
+}
+
 void SimNode::Run() {
   ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
   const bool lockstep = config_.mode == "lockstep";
-  ros::WallRate rate(1.0 / sim_->config().dt);
+  wall_start_ = ros::WallTime::now();
+  sim_start_ = sim_->time();
+  Capture();
+  // Events in time order: the next capture (every period) and the oldest pending publish
+  // (capture + latency). Lockstep waits for the answer after each publish; realtime sleeps
+  // until each event's time.
   while (ros::ok()) {
-    answered_ = false;
     world_changed_ = false;
-    PublishFrame();
-    if (lockstep) {
-      const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(config_.lockstep_timeout);
-      while (ros::ok() && !answered_ && !world_changed_ && ros::WallTime::now() < deadline) {
-        queue->callAvailable(ros::WallDuration(0.0005));
-      }
-      if (!answered_ && !world_changed_ && ros::ok()) {
-        ++missed_;
-        ROS_WARN_STREAM_THROTTLE_NAMED(5.0, "pruning_sim", "lockstep: no command answered frame "
-                                       << sim_->frame() << " within " << config_.lockstep_timeout
-                                       << " s (" << missed_ << " missed)");
-      }
-    } else {
-      queue->callAvailable(ros::WallDuration(0.0));
-      rate.sleep();
+    if (paused_) {  // after a reset's pause_after_frames frames, until /sim/resume
+      queue->callAvailable(ros::WallDuration(0.002));
+      continue;
     }
-    sim_->Step();
+    const double event_time = NextEventTime();
+    const bool capture_first = pending_.empty() || event_time < pending_.front().publish_time - 1e-9;
+    if (!lockstep) {
+      while (ros::ok() && RealtimeNow() < event_time) {
+        queue->callAvailable(ros::WallDuration(std::min(0.002, std::max(0.0, event_time - RealtimeNow()))));
+      }
+    }
+    if (world_changed_) continue;  // a reset during the wait: the events start again
+    if (capture_first) {
+      sim_->Step();
+      Capture();
+      continue;
+    }
+    sim_->AdvanceTo(event_time);
+    const PendingFrame frame = std::move(pending_.front());
+    pending_.pop_front();
+    Publish(frame);
+    ++published_since_reset_;
+    if (lockstep) WaitForAnswer(frame.frame);
+    else queue->callAvailable(ros::WallDuration(0.0));
+    if (pause_after_ > 0 && published_since_reset_ >= pause_after_ && !world_changed_) paused_ = true;
   }
 }
 

@@ -51,6 +51,11 @@ void ValidateSimConfig(const SimConfig& c) {
   }
   Check(c.velocity_scale > 0 && c.velocity_scale <= 1.0, "controller/velocity_scale", "must be in (0, 1]", c.velocity_scale);
   Check(c.acceleration_scale > 0 && c.acceleration_scale <= 1.0, "controller/acceleration_scale", "must be in (0, 1]", c.acceleration_scale);
+  Check(c.joint_servo.lookahead_time >= 0.03 && c.joint_servo.lookahead_time <= 0.2,
+        "controller/servoj_lookahead_time", "must be in [0.03, 0.2] s (ur_robot_driver's range)", c.joint_servo.lookahead_time);
+  Check(c.joint_servo.gain >= 100 && c.joint_servo.gain <= 2000, "controller/servoj_gain",
+        "must be in [100, 2000] (ur_robot_driver's range)", c.joint_servo.gain);
+  Check(c.speed_scaling >= 0 && c.speed_scaling <= 1, "controller/speed_scaling", "must be in [0, 1]", c.speed_scaling);
   Check(c.wind.amplitude >= 0 && c.wind.amplitude <= 0.5, "wind/amplitude", "must be in [0, 0.5] m", c.wind.amplitude);
   Check(c.wind.frequency >= 0 && c.wind.frequency <= 10, "wind/frequency", "must be in [0, 10] Hz", c.wind.frequency);
   const OccluderParams& o = c.occluder;
@@ -80,7 +85,12 @@ Simulator::Simulator(const SimConfig& config, const std::string& urdf_xml) : con
     l.max_velocity *= config_.velocity_scale;
     l.max_acceleration *= config_.acceleration_scale;
   }
-  controller_.reset(new JointController(limits));
+  // The servo tick nearest the UR's 2 ms that divides the camera period (1/30 s: 17 ticks of
+  // 1.96 ms): every frame, and every trial whenever it starts, sees the same tick phase.
+  const double ticks_per_frame = std::max(1.0, std::round(config_.dt / TrajectoryExecutor::kTick));
+  executor_.reset(new TrajectoryExecutor(limits, config_.joint_servo, config_.dt / ticks_per_frame));
+  executor_->SetSpeedScaling(config_.speed_scaling);
+  time_ = capture_time(frame_);
   renderer_.reset(new Renderer(config_.renderer));
   collision_.reset(new CollisionScene);
   collision_->SetRobot(arm_->CollisionParts(config_.contact_excluded_links));
@@ -89,8 +99,15 @@ Simulator::Simulator(const SimConfig& config, const std::string& urdf_xml) : con
 
 Simulator::~Simulator() = default;
 
-void Simulator::Reset(uint32_t seed, const Eigen::VectorXd& q) {
+void Simulator::Reset(uint32_t seed, const Eigen::VectorXd& q, double start_time) {
+  if (start_time > time_) {
+    // The first frame of the new world is captured at start_time (rounded up to a frame).
+    frame_ = static_cast<uint64_t>(std::ceil(start_time / config_.dt - 1e-9)) - 1;
+    time_ = capture_time(frame_);
+    executor_->JumpTo(time_);
+  }
   seed_ = seed;
+  reset_frame_ = frame_;
   orchard_ = GenerateOrchard(config_.orchard, seed);
   noiser_.reset(new DepthNoiser(config_.depth, config_.camera.fx, seed));
   renderer_->ClearMeshes();
@@ -115,63 +132,85 @@ void Simulator::Reset(uint32_t seed, const Eigen::VectorXd& q) {
     c.radius = 0.5 * o.diameter;
     occluder_object_ = collision_->AddWorldCylinder(c);
   }
-  controller_->Reset(q);
-  last_depth_.clear();
+  executor_->Reset(q);
+  last_capture_ = CaptureState();
   UpdateDynamic();
 }
 
-void Simulator::SetJointTarget(const Eigen::VectorXd& q) { controller_->SetTarget(q); }
+CommandVerdict Simulator::ReceiveTrajectory(const TrajectoryCommand& command, std::string* message) {
+  return executor_->Receive(command, time_, message);
+}
+
+void Simulator::SetJointTarget(const Eigen::VectorXd& q) {
+  TrajectoryCommand command;
+  command.points.resize(1);
+  command.points[0].time_from_start = config_.dt;
+  command.points[0].positions = q;
+  std::string message;
+  if (executor_->Receive(command, time_, &message) != CommandVerdict::kAccepted) {
+    throw std::invalid_argument("SetJointTarget: " + message);
+  }
+}
 
 Eigen::Isometry3d Simulator::OccluderPose() const {
   const OccluderParams& o = config_.occluder;
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.linear() = Eigen::AngleAxisd(o.tilt, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  t.translation() = Eigen::Vector3d(o.x_center + o.sweep * std::sin(2.0 * M_PI * time() / o.period), o.y, o.z_center);
+  t.translation() = Eigen::Vector3d(o.x_center + o.sweep * std::sin(2.0 * M_PI * trial_time() / o.period), o.y, o.z_center);
   return t;
 }
 
 void Simulator::UpdateDynamic() {
-  renderer_->SetWind(config_.wind.amplitude, config_.wind.frequency, time());
-  if (config_.wind.amplitude > 0) collision_->ApplyWind(config_.wind.amplitude, config_.wind.frequency, time());
+  renderer_->SetWind(config_.wind.amplitude, config_.wind.frequency, trial_time());
+  if (config_.wind.amplitude > 0) collision_->ApplyWind(config_.wind.amplitude, config_.wind.frequency, trial_time());
   if (occluder_mesh_ >= 0) {
     const Eigen::Isometry3d pose = OccluderPose();
     renderer_->SetModelPose(occluder_mesh_, pose);
     collision_->SetWorldCylinderPose(occluder_object_, pose);
   }
-  collision_->UpdateRobot(arm_->LinkPoses(controller_->position()));
+  collision_->UpdateRobot(arm_->LinkPoses(executor_->position()));
   contacts_ = collision_->Query();
 }
 
 void Simulator::Step() {
-  controller_->Step(config_.dt);
   ++frame_;
+  AdvanceTo(capture_time(frame_));
+}
+
+void Simulator::AdvanceTo(double t) {
+  if (t < time_ - 1e-9) throw std::invalid_argument("Simulator::AdvanceTo: time runs forward only");
+  if (t <= time_ + 1e-12) return;  // nothing moved since the last update
+  executor_->AdvanceTo(t);
+  time_ = std::max(time_, t);
   UpdateDynamic();
 }
 
 void Simulator::Render(RenderOutput* out, std::vector<uint16_t>* depth_counts) {
-  last_wMc_ = CameraPose();
-  renderer_->Render(last_wMc_, out);
-  last_depth_ = out->depth;
-  if (depth_counts) noiser_->Apply(out->depth, frame_, depth_counts);
+  last_capture_.wMc = CameraPose();
+  last_capture_.trial_time = trial_time();
+  renderer_->Render(last_capture_.wMc, out);
+  last_capture_.depth = out->depth;
+  // Noise keyed on the seed and the frame counted from the reset: reruns are identical.
+  if (depth_counts) noiser_->Apply(out->depth, frame_ - reset_frame_, depth_counts);
 }
 
-std::vector<PruningPointView> Simulator::ProjectPruningPoints() const {
-  const Eigen::Isometry3d cMw = last_wMc_.inverse();
+std::vector<PruningPointView> Simulator::ProjectPruningPoints(const CaptureState& capture) const {
+  const Eigen::Isometry3d cMw = capture.wMc.inverse();
   const CameraIntrinsics& cam = config_.camera;
   std::vector<PruningPointView> out;
   for (const PruningPointGt& p : orchard_.pruning_points) {
     PruningPointView view;
     view.point = p;
     view.position = p.position + SwayOffset(p.sway.first, p.sway.second, config_.wind.amplitude,
-                                            config_.wind.frequency, time());
+                                            config_.wind.frequency, capture.trial_time);
     const Eigen::Vector3d pc = cMw * view.position;
     view.depth = pc.z();
     if (ProjectPoint(cam, pc, &view.u, &view.v) && pc.z() > config_.renderer.near_clip) {
       view.in_view = InImage(cam, view.u, view.v);
     }
-    if (view.in_view && !last_depth_.empty()) {
+    if (view.in_view && !capture.depth.empty()) {
       const int i = static_cast<int>(std::lround(view.u)), j = static_cast<int>(std::lround(view.v));
-      const float d = last_depth_[static_cast<size_t>(j) * cam.width + i];
+      const float d = capture.depth[static_cast<size_t>(j) * cam.width + i];
       // The surface seen at the point is the branch's own front face (about one radius nearer).
       view.visible = d <= 0.0f || d >= pc.z() - (0.5 * p.diameter + 0.02);
     }
@@ -179,8 +218,8 @@ std::vector<PruningPointView> Simulator::ProjectPruningPoints() const {
       // The servo first centres the point at constant depth (the camera moves from c0 to
       // c1, orientation held), then advances along the optical axis: every line of sight on
       // that way must be free, from the camera up to end_margin before the point.
-      const Eigen::Vector3d axis = last_wMc_.linear().col(2);  // optical z in the world
-      const Eigen::Vector3d c0 = last_wMc_.translation();
+      const Eigen::Vector3d axis = capture.wMc.linear().col(2);  // optical z in the world
+      const Eigen::Vector3d c0 = capture.wMc.translation();
       const Eigen::Vector3d c1 = view.position - pc.z() * axis;
       view.approach_clear = true;
       for (int k = 0; k <= config_.approach.centring_samples && view.approach_clear; ++k) {
@@ -198,7 +237,7 @@ std::vector<PruningPointView> Simulator::ProjectPruningPoints() const {
 Eigen::Isometry3d Simulator::CameraPose() const { return LinkPose("camera_color_optical_frame"); }
 
 Eigen::Isometry3d Simulator::LinkPose(const std::string& link) const {
-  return arm_->LinkPose(link, controller_->position());
+  return arm_->LinkPose(link, executor_->position());
 }
 
 }  // namespace pruning_sim

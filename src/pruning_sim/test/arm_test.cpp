@@ -5,7 +5,6 @@
 
 #include "pruning_sim/arm_model.h"
 #include "pruning_sim/collision_scene.h"
-#include "pruning_sim/joint_controller.h"
 #include "pruning_sim/simulator.h"
 
 namespace pruning_sim {
@@ -27,43 +26,6 @@ TEST(ArmModelTest, StartPoseLooksAtTheRow) {
   EXPECT_GE(arm.CollisionParts({}).size(), 10u);
 }
 
-TEST(JointControllerTest, MovesWithinVelocityAccelerationAndPositionLimits) {
-  std::vector<JointLimit> limits(6);
-  for (JointLimit& l : limits) {
-    l.max_velocity = 1.0;
-    l.max_acceleration = 3.0;
-  }
-  limits[2].min_position = -M_PI;
-  limits[2].max_position = M_PI;
-  JointController c(limits);
-  c.Reset(Eigen::VectorXd::Zero(6));
-  Eigen::VectorXd target(6);
-  target << 1.0, -0.5, 10.0, 0.01, 0.0, -2.0;  // elbow beyond its limit: clamped
-  c.SetTarget(target);
-  EXPECT_DOUBLE_EQ(c.target()[2], M_PI);
-  const double dt = 1.0 / 30.0;
-  Eigen::VectorXd q_prev = c.position(), v_prev = c.velocity();
-  for (int k = 0; k < 300; ++k) {
-    c.Step(dt);
-    for (int i = 0; i < 6; ++i) {
-      const double v = (c.position()[i] - q_prev[i]) / dt;
-      EXPECT_LE(std::abs(v), limits[i].max_velocity + 1e-9) << "joint " << i << " step " << k;
-      EXPECT_LE(std::abs(c.velocity()[i] - v_prev[i]), limits[i].max_acceleration * dt + 1e-9);
-      EXPECT_LE(c.position()[i], limits[i].max_position + 1e-12);
-    }
-    q_prev = c.position();
-    v_prev = c.velocity();
-  }
-  for (int i = 0; i < 6; ++i) EXPECT_NEAR(c.position()[i], c.target()[i], 1e-6) << "joint " << i;
-  EXPECT_LT(c.velocity().norm(), 1e-6);
-  // A 1 rad move takes at least 1 s at 1 rad/s (plus the ramps).
-  c.Reset(Eigen::VectorXd::Zero(6));
-  target.setZero();
-  target[0] = 1.0;
-  c.SetTarget(target);
-  for (int k = 0; k < 30; ++k) c.Step(dt);
-  EXPECT_LT(c.position()[0], 1.0 - 0.1);
-}
 
 TEST(ContactTest, ShearTouchingABranchIsReported) {
   const ArmModel arm(Urdf());

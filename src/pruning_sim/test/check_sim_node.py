@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""rostest checker of pruning_sim_node: every topic, consistent stamps, lockstep, services."""
+"""rostest checker of pruning_sim_node: every topic, consistent stamps, lockstep, services, and
+the real controller's rule that a command stamped with an (old) image's stamp is dropped."""
 import collections
 import threading
 import time
@@ -7,10 +8,11 @@ import unittest
 
 import rospy
 import rostest
-from pruning_msgs.msg import Contacts, PruningPoints, SimStatus
+from pruning_msgs.msg import Contacts, PruningPoints, ServoState, SimStatus
 from pruning_msgs.srv import ListPruningPoints, ResetSim
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, JointState
+from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 DT = 1.0 / 30.0
@@ -44,6 +46,7 @@ class SimNodeCheck(unittest.TestCase):
         rospy.Subscriber('/sim/pruning_points', PruningPoints, lambda m: cls.points.append(m), queue_size=5)
         cls.command_pub = rospy.Publisher('/scaled_pos_joint_traj_controller/command',
                                           JointTrajectory, queue_size=10)
+        cls.state_pub = rospy.Publisher('/servo/state', ServoState, queue_size=10)
 
     @classmethod
     def on_msg(cls, msg, topic):
@@ -62,26 +65,46 @@ class SimNodeCheck(unittest.TestCase):
             time.sleep(0.005)
         return False
 
-    def answer(self, stamp_ns, positions):
+    def at(self, topic, stamp_ns, tolerance_ns=100000):
+        """The message of topic stamped within tolerance of stamp_ns, or None (call locked)."""
+        for stamp, msg in self.by_topic[topic].items():
+            if abs(stamp - stamp_ns) <= tolerance_ns:
+                return msg
+        return None
+
+    def answer(self, image_stamp_ns, positions, command_stamp=rospy.Time(0)):
+        """Answers a frame as the servo does: a command (stamped 'now' by default), then the
+        state naming the image it answered."""
         msg = JointTrajectory()
-        msg.header.stamp = rospy.Time(int(stamp_ns // 1000000000), int(stamp_ns % 1000000000))
+        msg.header.stamp = command_stamp
         msg.joint_names = list(reversed(JOINTS))  # by name, not by order
         msg.points = [JointTrajectoryPoint(positions=list(reversed(positions)),
                                            time_from_start=rospy.Duration(DT))]
         self.command_pub.publish(msg)
+        state = ServoState()
+        state.header.stamp = rospy.Time(int(image_stamp_ns // 1000000000), int(image_stamp_ns % 1000000000))
+        state.command_sent = True
+        self.state_pub.publish(state)
 
     def test_node(self):
         self.assertTrue(self.wait_for(lambda: self.points, 30.0), 'no latched /sim/pruning_points')
         self.assertGreater(len(self.points[-1].points), 20)
         # Wait for the command publisher to be connected, then for a first frame.
-        self.assertTrue(self.wait_for(lambda: self.command_pub.get_num_connections() > 0, 20.0))
+        self.assertTrue(self.wait_for(lambda: self.command_pub.get_num_connections() > 0 and
+                                      self.state_pub.get_num_connections() > 0, 20.0))
         self.assertTrue(self.wait_for(lambda: self.color_arrivals, 20.0), 'no colour image')
+        # Frames are published camera_latency after their capture; the joint states then.
+        latency = rospy.get_param('/pruning_sim/camera_latency')
+        latency_ns = int(round(latency * 1e9))
+        self.assertTrue(self.wait_for(lambda: self.color_arrivals[0][1] in self.by_topic['/sim/status'], 2.0))
+        with self.lock:
+            self.assertAlmostEqual(self.by_topic['/sim/status'][self.color_arrivals[0][1]].camera_latency, latency)
         # Before any command the arm stands at the configured start pose.
         start = rospy.get_param('/pruning_sim/start_joint_positions')
         self.assertTrue(self.wait_for(
-            lambda: self.color_arrivals[0][1] in self.by_topic['/joint_states'], 2.0))
+            lambda: self.at('/joint_states', self.color_arrivals[0][1] + latency_ns), 2.0))
         with self.lock:
-            js = self.by_topic['/joint_states'][self.color_arrivals[0][1]]
+            js = self.at('/joint_states', self.color_arrivals[0][1] + latency_ns)
         for name, value in start.items():
             self.assertAlmostEqual(js.position[js.name.index(name)], value, places=6)
         # Lockstep: unanswered, the simulator waits lockstep_timeout (3 s) per frame, then
@@ -101,10 +124,10 @@ class SimNodeCheck(unittest.TestCase):
         self.assertLess(wall_b - wall_a, 5.0)
         self.assertAlmostEqual((current - stamp_a) * 1e-9, DT, delta=1e-6)
         self.assertTrue(self.wait_for(lambda: current in self.by_topic['/sim/status'] and
-                                      current in self.by_topic['/joint_states'], 2.0))
+                                      self.at('/joint_states', current + latency_ns), 2.0))
         with self.lock:
             self.assertGreaterEqual(self.by_topic['/sim/status'][current].missed_commands, 1)
-            js = self.by_topic['/joint_states'][current]
+            js = self.at('/joint_states', current + latency_ns)
             q0 = [js.position[js.name.index(j)] for j in JOINTS]
         target = list(q0)
         target[0] += 0.05
@@ -124,12 +147,13 @@ class SimNodeCheck(unittest.TestCase):
         with self.lock:
             for stamp in stamps[:-1]:
                 for topic in TOPICS:
-                    self.assertIn(stamp, self.by_topic[topic], '%s lacks stamp %d' % (topic, stamp))
-            self.assertGreaterEqual(max(self.clock), stamps[-1])
+                    published = stamp + (latency_ns if topic in ('/joint_states', '/sim/contacts') else 0)
+                    self.assertIsNotNone(self.at(topic, published), '%s lacks stamp %d' % (topic, published))
+            self.assertGreaterEqual(max(self.clock), stamps[-1] + latency_ns - 100000)
             color = self.by_topic['/camera/color/image_raw'][stamps[-1]]
             depth = self.by_topic['/camera/aligned_depth_to_color/image_raw'][stamps[-1]]
             info = self.by_topic['/camera/color/camera_info'][stamps[-1]]
-            js = self.by_topic['/joint_states'][stamps[-1]]
+            js = self.at('/joint_states', stamps[-1] + latency_ns)
             status = self.by_topic['/sim/status'][stamps[-1]]
         self.assertEqual((color.width, color.height, color.encoding), (640, 480, 'rgb8'))
         self.assertEqual((depth.width, depth.height, depth.encoding), (640, 480, '16UC1'))
@@ -144,6 +168,27 @@ class SimNodeCheck(unittest.TestCase):
         pan = js.position[js.name.index('shoulder_pan_joint')]
         self.assertGreater(pan, q0[0] + 0.01, 'the arm did not follow the command')
         self.assertLessEqual(pan, target[0] + 1e-6)
+        self.assertEqual(status.points_dropped, 0)
+        self.assertGreaterEqual(status.trajectories_accepted, 30)
+
+        # As a real controller: a command stamped with the image it answers starts in the past.
+        # With camera latency >= one period its only point has passed on arrival: dropped.
+        if latency >= DT:
+            back = list(q0)
+            for _ in range(5):
+                self.answer(stamps[-1], back, command_stamp=rospy.Time(
+                    int(stamps[-1] // 1000000000), int(stamps[-1] % 1000000000)))
+                self.assertTrue(self.wait_for(lambda: self.color_arrivals[-1][1] > stamps[-1], 2.0))
+                with self.lock:
+                    stamps.append(self.color_arrivals[-1][1])
+            time.sleep(0.3)
+            with self.lock:
+                status = self.by_topic['/sim/status'][stamps[-1]]
+                js = self.at('/joint_states', stamps[-1] + latency_ns)
+            self.assertEqual(status.points_dropped, 5)
+            self.assertEqual(status.trajectories_dropped, 5)
+            self.assertAlmostEqual(js.position[js.name.index('shoulder_pan_joint')], pan, delta=0.002,
+                                   msg='a dropped command moved the arm')
 
         rospy.wait_for_service('/sim/list_pruning_points', 10.0)
         listed = rospy.ServiceProxy('/sim/list_pruning_points', ListPruningPoints)(True)
@@ -154,11 +199,32 @@ class SimNodeCheck(unittest.TestCase):
             self.assertGreater(p.depth, 0.2)
         n_before = len(self.points)
         old = self.points[-1].points[0].position
-        reset = rospy.ServiceProxy('/sim/reset', ResetSim)(5, [], [])
+        # A reset that jumps the clock to 100 s and pauses after 2 frames of the new world.
+        reset_sim = rospy.ServiceProxy('/sim/reset', ResetSim)
+        reset = reset_sim(seed=5, start_time=100.0, pause_after_frames=2)
         self.assertTrue(reset.success, reset.message)
         self.assertTrue(self.wait_for(lambda: len(self.points) > n_before, 10.0))
         self.assertNotEqual(self.points[-1].points[0].position, old)
-        bad = rospy.ServiceProxy('/sim/reset', ResetSim)(5, ['no_such_joint'], [0.0])
+        self.assertEqual(reset.first_frame, 3000)  # 100 s at 30 fps
+        for _ in range(2):  # answer the two frames as a servo outside a run does: state only
+            self.assertTrue(self.wait_for(lambda: self.color_arrivals[-1][1] >= 100e9, 5.0))
+            with self.lock:
+                stamp = self.color_arrivals[-1][1]
+            state = ServoState()
+            state.header.stamp = rospy.Time(int(stamp // 1000000000), int(stamp % 1000000000))
+            self.state_pub.publish(state)
+            self.wait_for(lambda: self.color_arrivals[-1][1] > stamp, 1.0)
+        time.sleep(4.0)  # paused: no frame, although the bounded wait (3 s) has passed
+        with self.lock:
+            after_reset = [s for _, s in self.color_arrivals if s >= 100e9]
+        self.assertEqual(len(after_reset), 2, 'the simulator did not pause after 2 frames')
+        self.assertAlmostEqual(after_reset[0] * 1e-9, 100.0, places=6)
+        resumed = rospy.ServiceProxy('/sim/resume', Trigger)()
+        self.assertTrue(resumed.success, resumed.message)
+        self.assertTrue(self.wait_for(lambda: len([s for _, s in self.color_arrivals if s >= 100e9]) > 2, 8.0),
+                        'no frame after /sim/resume')
+        self.assertFalse(reset_sim(seed=5, start_time=50.0).success, 'the clock must not run back')
+        bad = reset_sim(seed=5, joint_names=['no_such_joint'], joint_positions=[0.0])
         self.assertFalse(bad.success)
 
 

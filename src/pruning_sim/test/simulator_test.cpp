@@ -69,6 +69,40 @@ TEST(SimulatorTest, StepAdvancesTimeAndFollowsTheTarget) {
   EXPECT_EQ(sim.frame(), k + 60);
 }
 
+// The same trial (seed, pose, commands) run after different histories: the depth noise and
+// the arm's motion depend only on the time since the reset; started at the same time, the
+// trial is bit-identical.
+TEST(SimulatorTest, ATrialDoesNotDependOnWhatRanBeforeIt) {
+  Simulator a(SimConfig(), Urdf()), b(SimConfig(), Urdf());
+  for (int k = 0; k < 5; ++k) a.Step();
+  for (int k = 0; k < 11; ++k) b.Step();
+  Eigen::VectorXd elsewhere = a.config().start_q;
+  elsewhere[0] += 0.2;
+  b.SetJointTarget(elsewhere);  // b's arm moves before its reset: it must not matter
+  b.Step();
+  auto run = [](Simulator* sim, double start_time, std::vector<uint16_t>* depth) {
+    sim->Reset(7, sim->config().start_q, start_time);
+    Eigen::VectorXd target = sim->config().start_q;
+    target[1] += 0.05;
+    RenderOutput out;
+    for (int k = 0; k < 20; ++k) {
+      sim->SetJointTarget(target);
+      sim->Step();
+    }
+    sim->Render(&out, depth);
+    return sim->controller().position();
+  };
+  std::vector<uint16_t> depth_a, depth_b;
+  const Eigen::VectorXd qa = run(&a, 0.0, &depth_a), qb = run(&b, 0.0, &depth_b);
+  EXPECT_EQ(depth_a, depth_b);  // the noise is keyed on the frame since the reset
+  EXPECT_LT((qa - qb).cwiseAbs().maxCoeff(), 1e-12);
+  const Eigen::VectorXd qa2 = run(&a, 100.0, &depth_a), qb2 = run(&b, 100.0, &depth_b);
+  EXPECT_NEAR(a.time(), 100.0 + 20.0 / 30.0 - 1.0 / 30.0, 1e-9);
+  EXPECT_EQ(qa2, qb2);  // the same numbers: bit-identical
+  EXPECT_EQ(depth_a, depth_b);
+  EXPECT_THROW(a.AdvanceTo(a.time() - 1.0), std::invalid_argument);
+}
+
 TEST(SimulatorTest, OccluderHidesPointsAndWindMovesThem) {
   int visible_still = 0;
   for (const PruningPointView& v : FirstFrameViews(SimConfig())) visible_still += v.visible;

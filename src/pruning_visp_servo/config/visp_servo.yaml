@@ -60,13 +60,18 @@ safety:                       # SPEC 9
   min_confidence: 0.5         # tracker confidence below this = target not seen [0..1]
   lost_after_frames: 3        # consecutive unseen frames before LOST (holds from the first) [frames]
   lost_timeout: 3.0           # LOST for longer than this -> FAULT [s]
-  stale_timeout: 0.1          # tracked points / joint states older than this -> hold [s]
+  stale_timeout: 0.1          # tracked points / joint states this far from now (older or in the
+                              # future) -> hold [s]; > camera latency
   fault_timeout: 1.0          # stale (or no tracked points) for longer than this -> FAULT [s]
   run_timeout: 60.0           # a run longer than this -> FAULT [s]
   depth_memory: 0.5           # ibvs may reuse the last valid depth for this long [s]
   depth_timeout: 2.0          # no valid depth at the target for this long -> FAULT [s]
   max_ik_failures: 3          # consecutive IK failures (each a hold) before FAULT [cycles]
   max_joint_step: 0.15        # largest joint change accepted per cycle [rad]
+
+output:                       # the commands (docs/controller.md): stamped now, a point one period
+                              # ahead with its velocity, then a braking point; only during a run
+  holds_after_run: 3          # hold commands sent after a run ends, then nothing [0, 100]
 
 motion:                       # each cycle's joint step is scaled down as a whole (all joints
                               # in step: the camera stays on the law's path) to what the arm
@@ -84,11 +89,12 @@ ik:                           # per-cycle IK on the chain frames/base -> frames/
   damping: 1.0e-4             # lambda of J^T (J J^T + lambda I)^-1
   max_joint_step: 0.1         # per-iteration joint step clamp [rad]
   max_wrist_step: 0.05        # per-iteration clamp of the wrist joints ("small wrist moves") [rad]
-  predictor_step: true        # paper solver: first iteration with the full step (alpha = 1),
-                              # then the paper's loop: ~40 us instead of ~1 ms per cycle, and
+  predictor_step: true        # paper solver: full steps (alpha = 1) while they reduce the error,
+                              # then the paper's loop: p99 28 us instead of 1.1 ms per cycle, and
                               # residuals far below the tolerance. false = the paper's loop as
                               # written (alpha ~ 0.01: ~385 iterations per 3 mm step)
-  timeout: 0.02               # wall-clock budget of one solve (< control_period) [s]
+  timeout: 0.02               # wall-clock watchdog of one solve (< control_period) [s]: a safety
+                              # fault on an overloaded machine, never the budget (max_iterations is)
 
 frames:
   base: base_link                      # IK chain root (URDF link)

@@ -11,6 +11,8 @@
   <arg name="load_description" default="false"
        doc="load pruning_description's URDF into robot_description"/>
   <arg name="use_sim_time" default="false" doc="follow /clock (the simulator)"/>
+  <arg name="description_param" default="robot_description"
+       doc="the parameter holding the URDF of the IK chain base_link -> camera (a real robot: a copy of its own, beside the driver's robot_description)"/>
   <arg name="debug" default="false" doc="run the node in gdb"/>
   <arg unless="$(arg debug)" name="launch_prefix" value=""/>
   <arg if="$(arg debug)" name="launch_prefix" value="gdb -ex run --args"/>
@@ -21,6 +23,7 @@
 
   <node pkg="pruning_visp_servo" type="visp_servo_node" name="visp_servo" output="screen"
         launch-prefix="$(arg launch_prefix)">
+    <remap from="robot_description" to="$(arg description_param)"/>
     <rosparam command="load" file="$(arg config)"/>
     <param name="control_law" value="$(arg control_law)"/>
     <param if="$(eval align_before_approach != '')" name="align_before_approach"

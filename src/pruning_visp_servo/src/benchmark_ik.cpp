@@ -183,20 +183,24 @@ int Main(int argc, char** argv) {
     long iterations = 0;
     int solved = 0;
     double total_s = 0.0;
+    std::vector<double> times;
     for (int k = 0; k < cycle_samples; ++k) {
       const auto start = Clock::now();
       const IkResult result = solver.Solve(cycle_targets[k], cycle_seeds[k]);
-      total_s += std::chrono::duration<double>(Clock::now() - start).count();
+      times.push_back(std::chrono::duration<double>(Clock::now() - start).count());
+      total_s += times.back();
       iterations += result.iterations;
       solved += result.ok();
     }
-    std::printf("  paper solver, %-26s  solved %6.2f %%  mean %8.1f us  mean iterations %.1f\n",
+    std::sort(times.begin(), times.end());
+    const double p99 = times[std::min(times.size() - 1, static_cast<size_t>(0.99 * times.size()))];
+    std::printf("  paper solver, %-26s  solved %6.2f %%  mean %8.1f us  p99 %8.1f us  mean iterations %.1f\n",
                 variant == 0   ? "finite-diff J"
                 : variant == 1 ? "analytic J"
                 : variant == 2 ? "analytic J, alpha = 1 (!)"
                 : variant == 3 ? "finite-diff J, predictor"
                                : "analytic J, predictor",
-                100.0 * solved / cycle_samples, 1e6 * total_s / cycle_samples,
+                100.0 * solved / cycle_samples, 1e6 * total_s / cycle_samples, 1e6 * p99,
                 static_cast<double>(iterations) / cycle_samples);
   }
   {

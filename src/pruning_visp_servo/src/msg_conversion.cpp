@@ -111,16 +111,34 @@ std::optional<TargetObservation> FindTarget(const pruning_msgs::TrackedPoints& p
 }
 
 trajectory_msgs::JointTrajectory ToJointTrajectory(const std::vector<std::string>& names,
-                                                   const std::optional<Vector6d>& q,
-                                                   const ros::Time& stamp, double period) {
+                                                   const CycleOutput& output,
+                                                   const ros::Time& now, double period,
+                                                   double speed_scaling) {
   trajectory_msgs::JointTrajectory trajectory;
-  trajectory.header.stamp = stamp;
+  trajectory.header.stamp = now;
   trajectory.joint_names = names;
-  if (q) {
-    trajectory_msgs::JointTrajectoryPoint point;
-    point.positions.assign(q->data(), q->data() + kNumJoints);
-    point.time_from_start = ros::Duration(period);
-    trajectory.points.push_back(point);
+  // Below 0.1 the braking point is timed as at 0.1 (a slower, safe stop) so that it is never
+  // so near in time that transport delay makes the controller drop it.
+  const double clock = std::max(speed_scaling, 0.1);
+  auto point = [&](const Vector6d& q, const Vector6d& velocity, double time_from_start) {
+    trajectory_msgs::JointTrajectoryPoint p;
+    p.positions.assign(q.data(), q.data() + kNumJoints);
+    p.velocities.assign(velocity.data(), velocity.data() + kNumJoints);
+    p.time_from_start = ros::Duration(time_from_start);
+    trajectory.points.push_back(p);
+  };
+  switch (output.command) {
+    case CommandKind::kMove:
+      point(output.q_command, output.velocity / std::max(speed_scaling, 1e-3),
+            std::max(speed_scaling, 1e-3) * period);
+      point(output.q_stop, Vector6d::Zero(), clock * output.stop_after);
+      break;
+    case CommandKind::kHold:
+      point(output.q_stop, Vector6d::Zero(), clock * output.stop_after);
+      break;
+    case CommandKind::kStop:
+    case CommandKind::kNone:
+      break;
   }
   return trajectory;
 }
@@ -144,9 +162,12 @@ pruning_msgs::ServoState ToServoState(const CycleOutput& output, const ros::Time
   state.camera_twist.angular.x = output.twist[3];
   state.camera_twist.angular.y = output.twist[4];
   state.camera_twist.angular.z = output.twist[5];
-  if (output.have_command) {
+  if (output.command == CommandKind::kMove) {
     state.joint_command.assign(output.q_command.data(), output.q_command.data() + kNumJoints);
+  } else if (output.command == CommandKind::kHold) {
+    state.joint_command.assign(output.q_stop.data(), output.q_stop.data() + kNumJoints);
   }
+  state.command_sent = output.command != CommandKind::kNone;
   state.joint_names = names;
   state.cycles = output.cycles;
   state.ik_iterations = static_cast<uint32_t>(output.ik_iterations);

@@ -35,12 +35,16 @@ bool JointPositionsByName(const sensor_msgs::JointState& state,
 std::optional<TargetObservation> FindTarget(const pruning_msgs::TrackedPoints& points,
                                             uint32_t id);
 
-// One-point trajectory to q reached after `period`, positions only (a hold when q is the
-// current position);
-// with q = nullopt, an empty trajectory (the controller's "stop": it holds where it is).
+// The cycle's command as ur_robot_driver's scaled JointTrajectoryController executes it as
+// meant (docs/controller.md): stamped `now` (never the image's stamp, which is in the past on a
+// real robot: the controller would drop the points), times in the controller's clock, which
+// runs at speed_scaling (so time_from_start = speed_scaling x real time, velocities / it).
+// kMove: the point one period ahead with its velocity, then the braking point at rest;
+// kHold: the braking point; kStop: no point (the controller holds where it is). Not for kNone.
 trajectory_msgs::JointTrajectory ToJointTrajectory(const std::vector<std::string>& names,
-                                                   const std::optional<Vector6d>& q,
-                                                   const ros::Time& stamp, double period);
+                                                   const CycleOutput& output,
+                                                   const ros::Time& now, double period,
+                                                   double speed_scaling);
 
 pruning_msgs::ServoState ToServoState(const CycleOutput& output, const ros::Time& stamp,
                                       uint32_t target_id, ControlLawType law,

@@ -76,6 +76,14 @@ IkResult PaperIkSolver::Solve(const Eigen::Isometry3d& rootMtarget, const Vector
   Vector6d error = PoseError(rootMtarget, rootMtip);
   int iteration = 0;
   result.status = IkStatus::kMaxIterations;
+  // predictor_step: full (alpha = 1) damped Gauss-Newton steps while each one reduces the
+  // error (measured in tolerances); the first that does not is undone and the paper's loop
+  // takes over from there.
+  bool full_steps = options_.predictor_step;
+  auto in_tolerances = [this](const Vector6d& e) {
+    return std::hypot(e.head<3>().norm() / options_.position_tolerance,
+                      e.tail<3>().norm() / options_.rotation_tolerance);
+  };
   while (true) {
     const double position_error = error.head<3>().norm();
     const double rotation_error = error.tail<3>().norm();
@@ -85,6 +93,8 @@ IkResult PaperIkSolver::Solve(const Eigen::Isometry3d& rootMtarget, const Vector
       break;
     }
     if (iteration >= options_.max_iterations) break;
+    // A wall-clock watchdog only (results must not depend on the machine's load): the budget
+    // is the iteration count.
     if (options_.timeout_s > 0.0 && (iteration & 7) == 0 && iteration > 0) {
       const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start;
       if (elapsed.count() > options_.timeout_s) {
@@ -109,10 +119,9 @@ IkResult PaperIkSolver::Solve(const Eigen::Isometry3d& rootMtarget, const Vector
     const Matrix6d damped = jjt + options_.damping * Matrix6d::Identity();
     const Vector6d dq = jacobian.transpose() * damped.ldlt().solve(error);
 
-    double alpha = options_.predictor_step && iteration == 1
-                       ? 1.0
-                       : std::clamp(options_.alpha_gain * (1.0 + error.norm()),
-                                    options_.alpha_min, options_.alpha_max);
+    double alpha = full_steps ? 1.0
+                              : std::clamp(options_.alpha_gain * (1.0 + error.norm()),
+                                           options_.alpha_min, options_.alpha_max);
     if (jjt.determinant() < options_.singular_det) alpha *= options_.singular_step_scale;
     Vector6d step = alpha * dq;
     double scale = 1.0;
@@ -123,9 +132,16 @@ IkResult PaperIkSolver::Solve(const Eigen::Isometry3d& rootMtarget, const Vector
       if (magnitude > limit) scale = std::min(scale, limit / magnitude);
     }
     step *= scale;
-    q = (q + step).cwiseMax(lower).cwiseMin(upper);
-    rootMtip = Fk(q);
-    error = PoseError(rootMtarget, rootMtip);
+    const Vector6d q_next = (q + step).cwiseMax(lower).cwiseMin(upper);
+    const Eigen::Isometry3d rootMtip_next = Fk(q_next);
+    const Vector6d error_next = PoseError(rootMtarget, rootMtip_next);
+    if (full_steps && in_tolerances(error_next) >= in_tolerances(error)) {
+      full_steps = false;  // undone; the paper's loop goes on from q
+      continue;
+    }
+    q = q_next;
+    rootMtip = rootMtip_next;
+    error = error_next;
   }
   result.q = q;
   result.iterations = iteration;

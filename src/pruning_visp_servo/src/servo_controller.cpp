@@ -8,6 +8,8 @@
 namespace pruning_visp_servo {
 namespace {
 
+constexpr double kMinSpeedScaling = 0.01;  // below: the robot counts as paused (no motion)
+
 std::string Format(const char* format, double a, double b = 0.0) {
   char buffer[160];
   std::snprintf(buffer, sizeof(buffer), format, a, b);
@@ -35,10 +37,18 @@ ServoController::ServoController(std::shared_ptr<const ArmModel> arm, const Serv
     throw std::invalid_argument("ServoController: the arm model must be the chain " +
                                 params_.base_frame + " -> " + params_.camera_frame);
   }
+  // The fast solver is the IK (ik/solver fast) or the paper solver's fallback where its
+  // iteration does not converge (near singularities); it needs a UR DH chain.
+  FastIkOptions options;
+  options.timeout_s = params_.ik_timeout;
   if (params_.ik_solver == IkSolverType::kFast) {
-    FastIkOptions options;
-    options.timeout_s = params_.ik_timeout;
     fast_ik_ = std::make_unique<FastIkSolver>(arm_, options);  // throws if not a UR chain
+  } else {
+    try {
+      fast_ik_ = std::make_unique<FastIkSolver>(arm_, options);
+    } catch (const std::runtime_error&) {
+      fast_ik_.reset();  // not a UR chain: the paper solver alone
+    }
   }
 }
 
@@ -59,7 +69,9 @@ bool ServoController::Start(uint32_t target_id, std::optional<ControlLawType> la
   held_rotation_.reset();
   reference_.reset();
   last_joint_step_.setZero();
-  last_command_.reset();
+  last_command_.reset();  // the arm may have been moved since the last run
+  last_was_move_ = false;
+  holds_left_ = params_.holds_after_run;
   branch_radii_.clear();
   branch_radius_ = 0.0;
   state_machine_.Start(now, law_);
@@ -68,14 +80,41 @@ bool ServoController::Start(uint32_t target_id, std::optional<ControlLawType> la
   return true;
 }
 
+bool ServoController::Fault(const std::string& reason) {
+  if (!state_machine_.running()) return false;
+  state_machine_.Fault(reason);
+  return true;
+}
+
+void ServoController::Hold(double now, CycleOutput* out) const {
+  if (!last_command_) {
+    out->command = CommandKind::kStop;
+    return;
+  }
+  out->command = CommandKind::kHold;
+  out->q_stop = planned_stop_;
+  out->stop_after = std::max(params_.control_period, planned_stop_time_ - now);
+}
+
 bool ServoController::SolveIk(const Eigen::Isometry3d& baseMcamera, const Vector6d& q,
                               Vector6d* q_command, int* iterations, std::string* reason) {
-  const IkResult result = params_.ik_solver == IkSolverType::kFast
-                              ? fast_ik_->Solve(baseMcamera, q)
-                              : paper_ik_.Solve(baseMcamera, q);
+  IkResult result = params_.ik_solver == IkSolverType::kFast ? fast_ik_->Solve(baseMcamera, q)
+                                                              : paper_ik_.Solve(baseMcamera, q);
+  if (!result.ok() && params_.ik_solver == IkSolverType::kPaper && fast_ik_ &&
+      result.status != IkStatus::kInvalidInput) {
+    // Near a singularity the damped iteration crawls; the closed form does not.
+    const int paper_iterations = result.iterations;
+    const IkResult fallback = fast_ik_->Solve(baseMcamera, q);
+    if (fallback.ok() && (fallback.q - q).cwiseAbs().maxCoeff() <= params_.max_joint_step) {
+      result = fallback;
+      result.iterations += paper_iterations;
+    }
+  }
   *iterations = result.iterations;
   if (!result.ok()) {
-    *reason = "IK " + ToString(result.status) + " after " + std::to_string(result.iterations) +
+    *reason = std::string(result.status == IkStatus::kTimeout ? "IK wall-clock watchdog (machine overloaded?): "
+                                                             : "IK ") +
+              ToString(result.status) + " after " + std::to_string(result.iterations) +
               " iterations" +
               Format(", residual %.2g m / %.2g rad", result.position_residual,
                      result.rotation_residual);
@@ -112,30 +151,41 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   // The joint step of the last cycle, for the acceleration limit; zero unless this cycle moves.
   const Vector6d previous_joint_step = last_joint_step_;
   last_joint_step_.setZero();
-  out.have_command = input.have_joints && input.q.allFinite();
-  out.q_command = input.q;
+  const bool previous_was_move = last_was_move_;
+  last_was_move_ = false;  // unless this cycle moves
+  const bool have_joints = input.have_joints && input.q.allFinite();
   out.phase = state_machine_.phase();
   out.reason = state_machine_.reason();
   out.cycles = state_machine_.cycles();
-  if (!state_machine_.running()) return out;
-  // During a run a hold re-sends the last command (the arm ends the motion it was given)
-  // rather than the measured joints, which lag a moving arm: commanding those would reverse
-  // it, a jerk that makes the tracker lose the point. The measured joints when the last
-  // command is not that close (outside a run, too: the arm may have been moved since).
-  if (last_command_ && input.q.allFinite() &&
-      (*last_command_ - input.q).cwiseAbs().maxCoeff() <= params_.max_joint_step) {
-    out.q_command = *last_command_;
+  if (!state_machine_.running()) {
+    // After a run a few holds (the arm ends the motion it was given), then nothing: other
+    // controllers, MoveIt or the pendant may drive the arm.
+    if (holds_left_ > 0) {
+      --holds_left_;
+      Hold(input.now, &out);
+    }
+    return out;
   }
+  // Until this cycle moves, it holds: braking along the last command's path, never back to
+  // the measured joints (they lag a moving arm, or are stale).
+  Hold(input.now, &out);
 
   CycleObservation o;
   o.now = input.now;
-  // Stale or unusable inputs: hold (SPEC 9).
-  if (!out.have_command) {
+  // Stale or unusable inputs: hold (docs/controller.md, "Inputs"). Stamps too far in the future are as bad
+  // as old ones: a clock that jumped, or a replayed bag.
+  if (!have_joints) {
     o.inputs_stale = true;
     o.stale_reason = "no joint states";
-  } else if (input.now - input.stamp > params_.stale_timeout) {
+  } else if (std::abs(input.now - input.stamp) > params_.stale_timeout) {
     o.inputs_stale = true;
-    o.stale_reason = Format("tracked points are %.3f s old", input.now - input.stamp);
+    o.stale_reason = Format("tracked points are %.3f s from now", input.now - input.stamp);
+  } else if (std::abs(input.now - input.joints_stamp) > params_.stale_timeout) {
+    o.inputs_stale = true;
+    o.stale_reason = Format("joint states are %.3f s from now", input.now - input.joints_stamp);
+  } else if (!(input.speed_scaling > kMinSpeedScaling)) {
+    o.inputs_stale = true;
+    o.stale_reason = Format("speed scaling %.2f: the robot is paused", input.speed_scaling);
   } else if (std::abs(input.stamp - input.joints_stamp) > params_.stale_timeout) {
     o.inputs_stale = true;
     o.stale_reason =
@@ -184,7 +234,15 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   if (!verdict.may_move) return out;
 
   const double dt = params_.control_period;
-  const Eigen::Isometry3d measured = arm_->Fk(input.q);
+  // Where this command starts: where the controller's trajectory is now. That is the last
+  // command after a move, its planned stop after holds; the measured joints at the start of
+  // a run, or when the arm is far from the command (moved by something else).
+  Vector6d base = input.q;
+  if (last_command_) {
+    const Vector6d& commanded = previous_was_move ? *last_command_ : planned_stop_;
+    if ((commanded - input.q).cwiseAbs().maxCoeff() <= params_.max_joint_step) base = commanded;
+  }
+  const Eigen::Isometry3d measured = arm_->Fk(base);
   if (!held_rotation_) held_rotation_ = measured.linear();
   if (reference_) {
     const Vector6d drift = PoseError(*reference_, measured);
@@ -225,9 +283,9 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   }
   Eigen::Isometry3d baseMcamera_next = baseMcamera * step.cMcnext;
   if (hold_orientation) baseMcamera_next.linear() = *held_rotation_;
-  Vector6d q_command;
+  Vector6d q_solution;
   std::string ik_reason;
-  if (!SolveIk(baseMcamera_next, input.q, &q_command, &out.ik_iterations, &ik_reason)) {
+  if (!SolveIk(baseMcamera_next, base, &q_solution, &out.ik_iterations, &ik_reason)) {
     state_machine_.ReportIkFailure(input.now, ik_reason);
     out.phase = state_machine_.phase();
     out.reason = state_machine_.reason();
@@ -235,17 +293,31 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   }
   state_machine_.ReportIkSuccess();
   reference_ = baseMcamera_next;
-  const Vector6d joint_step = q_command - input.q;
+  // The scaled controller runs its clock at the speed scaling factor: in one period the arm
+  // covers that share of the step, so the step is scaled likewise (and the law sees it).
+  const double scaling = std::min(1.0, input.speed_scaling);
+  const Vector6d joint_step = scaling * (q_solution - base);
   const double scale = JointStepScale(joint_step, previous_joint_step, dt, params_.joint_motion);
-  if (scale < 1.0) {
-    q_command = input.q + scale * joint_step;
-    reference_ = arm_->Fk(q_command);
-  }
-  last_joint_step_ = q_command - input.q;
+  const Vector6d q_command = base + scale * joint_step;
+  if (scale * scaling < 1.0) reference_ = arm_->Fk(q_command);
+  last_joint_step_ = q_command - base;
+  // Then the arm brakes as fast as the joint acceleration limit allows (at least over a period).
+  const Vector6d velocity = last_joint_step_ / dt;
+  const double max_acceleration = params_.joint_motion.max_acceleration;
+  const double braking = max_acceleration > 0.0
+                             ? std::max(dt, velocity.cwiseAbs().maxCoeff() / max_acceleration)
+                             : dt;
   last_command_ = q_command;
+  last_was_move_ = true;
+  planned_stop_ = q_command + 0.5 * braking * velocity;
+  planned_stop_time_ = input.now + dt + braking;
+  out.command = CommandKind::kMove;
   out.q_command = q_command;
+  out.velocity = velocity;
+  out.q_stop = planned_stop_;
+  out.stop_after = dt + braking;
   out.moved = true;
-  out.twist = scale * step.twist;
+  out.twist = scale * scaling * step.twist;
   return out;
 }
 

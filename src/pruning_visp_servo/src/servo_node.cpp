@@ -112,6 +112,7 @@ bool LoadServoParams(const ros::NodeHandle& private_nh, ServoParams* p,
   r.Get("safety/depth_timeout", &p->depth_timeout);
   r.Get("safety/max_ik_failures", &p->max_ik_failures);
   r.Get("safety/max_joint_step", &p->max_joint_step);
+  r.Get("output/holds_after_run", &p->holds_after_run);
   r.GetEnum("ik/solver", &ParseIkSolver, "paper | fast", &p->ik_solver);
   r.GetEnum("ik/jacobian", &ParseJacobianType, "finite_difference | analytic",
             &p->paper_ik.jacobian);
@@ -150,6 +151,11 @@ ServoNode::ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmModel> arm,
                              this);
   joints_sub_ = nh_.subscribe("joint_states", 10, &ServoNode::OnJointStates, this);
   points_sub_ = nh_.subscribe("tracker/points", 10, &ServoNode::OnTrackedPoints, this);
+  // ur_robot_driver: the speed scaling state controller (root namespace) and the hardware
+  // interface's flag for the External Control program.
+  speed_scaling_sub_ = nh_.subscribe("speed_scaling_factor", 1, &ServoNode::OnSpeedScaling, this);
+  program_sub_ = nh_.subscribe("ur_hardware_interface/robot_program_running", 1,
+                               &ServoNode::OnProgramRunning, this);
   start_srv_ = nh_.advertiseService("servo/start", &ServoNode::OnStart, this);
   abort_srv_ = nh_.advertiseService("servo/abort", &ServoNode::OnAbort, this);
   watchdog_ = nh_.createTimer(ros::Duration(0.1), &ServoNode::OnWatchdog, this);
@@ -215,7 +221,9 @@ void ServoNode::OnDepthWaitTimeout(const ros::WallTimerEvent& /*event*/) {
 void ServoNode::RunCycle(const pruning_msgs::TrackedPoints& msg) {
   CycleInput input;
   input.stamp = msg.header.stamp.toSec();
-  input.now = ros::Time::now().toSec();
+  const ros::Time now = ros::Time::now();
+  input.now = now.toSec();
+  input.speed_scaling = speed_scaling_;
   if (controller_.running()) input.target = FindTarget(msg, controller_.target_id());
   input.have_joints = have_joints_;
   input.q = q_;
@@ -223,10 +231,10 @@ void ServoNode::RunCycle(const pruning_msgs::TrackedPoints& msg) {
   input.depth = DepthFor(msg.header.stamp);
   const Phase before = controller_.phase();
   const CycleOutput output = controller_.Step(input);
-  std::optional<Vector6d> command;
-  if (output.have_command) command = output.q_command;
-  command_pub_.publish(ToJointTrajectory(arm_->joint_names(), command, msg.header.stamp,
-                                         controller_.params().control_period));
+  if (output.command != CommandKind::kNone) {
+    command_pub_.publish(ToJointTrajectory(arm_->joint_names(), output, now,
+                                           controller_.params().control_period, speed_scaling_));
+  }
   PublishState(output, msg.header.stamp);
   if (output.phase != before) {
     ROS_INFO_NAMED(kLogger, "visp_servo: %s -> %s (%s)", ToString(before).c_str(),
@@ -277,6 +285,23 @@ void ServoNode::OnJointStates(const sensor_msgs::JointState::ConstPtr& msg) {
   have_joints_ = true;
 }
 
+void ServoNode::OnSpeedScaling(const std_msgs::Float64::ConstPtr& msg) {
+  if (!(msg->data >= 0.0 && msg->data <= 1.0)) {
+    ROS_WARN_THROTTLE_NAMED(2.0, kLogger, "visp_servo: speed_scaling_factor %g not in [0, 1]: ignored",
+                            msg->data);
+    return;
+  }
+  speed_scaling_ = msg->data;
+}
+
+void ServoNode::OnProgramRunning(const std_msgs::Bool::ConstPtr& msg) {
+  program_running_ = msg->data;
+  if (!program_running_ &&
+      controller_.Fault("the robot program stopped (ur_hardware_interface/robot_program_running)")) {
+    ROS_ERROR_NAMED(kLogger, "visp_servo: FAULT: %s", controller_.reason().c_str());
+  }
+}
+
 bool ServoNode::OnStart(pruning_msgs::StartServo::Request& request,
                         pruning_msgs::StartServo::Response& response) {
   std::optional<ControlLawType> law;
@@ -292,6 +317,11 @@ bool ServoNode::OnStart(pruning_msgs::StartServo::Request& request,
   if (!have_joints_) {
     response.success = false;
     response.message = "no joint_states received yet: cannot start";
+    return true;
+  }
+  if (!program_running_) {
+    response.success = false;
+    response.message = "the robot program is not running (ur_hardware_interface/robot_program_running): cannot start";
     return true;
   }
   response.success = controller_.Start(request.target_id, law, intrinsics_,
@@ -317,7 +347,6 @@ void ServoNode::OnWatchdog(const ros::TimerEvent& /*event*/) {
     CycleOutput output;
     output.phase = controller_.phase();
     output.reason = controller_.reason();
-    output.have_command = false;
     PublishState(output, now);
   }
 }

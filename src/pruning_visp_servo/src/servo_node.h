@@ -15,6 +15,8 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
+#include <std_msgs/Bool.h>
+#include <std_msgs/Float64.h>
 
 #include "pruning_visp_servo/servo_controller.h"
 
@@ -26,8 +28,8 @@ namespace pruning_visp_servo {
 bool LoadServoParams(const ros::NodeHandle& private_nh, ServoParams* params,
                      std::vector<std::string>* errors);
 
-// Wires the topics of SPEC 3 to the controller; answers every TrackedPoints message with
-// exactly one JointTrajectory stamped like it.
+// Wires the topics (docs/controller.md, "Topics") to the controller; answers every TrackedPoints message
+// with one ServoState stamped like it and, during a run, one JointTrajectory stamped now.
 class ServoNode {
  public:
   ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmModel> arm, const ServoParams& params);
@@ -42,6 +44,8 @@ class ServoNode {
   void OnDepth(const sensor_msgs::Image::ConstPtr& msg);
   void OnCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg);
   void OnJointStates(const sensor_msgs::JointState::ConstPtr& msg);
+  void OnSpeedScaling(const std_msgs::Float64::ConstPtr& msg);
+  void OnProgramRunning(const std_msgs::Bool::ConstPtr& msg);
   bool OnStart(pruning_msgs::StartServo::Request& request,
                pruning_msgs::StartServo::Response& response);
   bool OnAbort(pruning_msgs::AbortServo::Request& request,
@@ -60,7 +64,9 @@ class ServoNode {
   std::deque<DepthImage> depth_buffer_;  // newest at the back
   std::deque<pruning_msgs::TrackedPoints::ConstPtr> pending_;  // waiting for their depth
   ros::WallTimer depth_wait_timer_;
-  ros::Subscriber points_sub_, depth_sub_, info_sub_, joints_sub_;
+  double speed_scaling_ = 1.0;   // 1 until the driver says otherwise
+  bool program_running_ = true;  // true until the driver says otherwise (a robot without it)
+  ros::Subscriber points_sub_, depth_sub_, info_sub_, joints_sub_, speed_scaling_sub_, program_sub_;
   ros::Publisher command_pub_, state_pub_;
   ros::ServiceServer start_srv_, abort_srv_;
   ros::Timer watchdog_;

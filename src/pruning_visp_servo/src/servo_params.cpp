@@ -123,6 +123,8 @@ std::vector<std::string> ValidateServoParams(const ServoParams& p) {
   check.Positive("safety/depth_timeout", p.depth_timeout);
   check.Rule(p.max_ik_failures >= 1, "safety/max_ik_failures", "must be >= 1");
   check.InRange("safety/max_joint_step", p.max_joint_step, 1e-4, 0.5);
+  check.Rule(p.holds_after_run >= 0 && p.holds_after_run <= 100, "output/holds_after_run",
+             "must be in [0, 100]");
   check.NonNegative("motion/max_joint_velocity", p.joint_motion.max_velocity);
   check.NonNegative("motion/max_joint_acceleration", p.joint_motion.max_acceleration);
 

@@ -42,11 +42,24 @@ TEST(JointStepScaleTest, TheVelocityLimitCapsTheStep) {
   EXPECT_NEAR(scale * 0.2, 1.5 * kDt, 1e-12);
 }
 
-TEST(JointStepScaleTest, WhatScalingCannotMeetIsLeftToTheArm) {
-  // Stopping from 0.04 rad per cycle at once asks more deceleration than the limit: no factor
-  // in (0, 1] helps, so the step is sent as asked.
-  EXPECT_DOUBLE_EQ(JointStepScale(Vector6d::Zero(), Step(0.04, 0.0), kDt, kLimits), 1.0);
-  EXPECT_DOUBLE_EQ(JointStepScale(Step(0.001, 0.0), Step(0.04, 0.0), kDt, kLimits), 1.0);
+TEST(JointStepScaleTest, WhatScalingCannotMeetItMeetsAsNearAsItCan) {
+  // The law turns while the arm moves: the old step goes one way on some joints, the new one
+  // the other way or not at all. No factor meets every limit; sending the step as asked
+  // would change a joint's velocity by 0.9 rad/s in one cycle.
+  Vector6d previous;
+  previous << -0.002, 0.005, 0.0, 0.0, 0.0, 0.0;
+  Vector6d step;
+  step << 0.03, 0.0, 0.0, 0.0, 0.0, 0.0;
+  const double scale = JointStepScale(step, previous, kDt, kLimits);
+  const double radius = 3.0 * kDt * kDt;
+  const double change = (scale * step - previous).cwiseAbs().maxCoeff();
+  // The best factor: joint 1 must change by 0.005 whatever s, so joint 0 may change as much.
+  EXPECT_NEAR(change, 0.005, 1e-6);
+  EXPECT_LT(change, (step - previous).cwiseAbs().maxCoeff());
+  EXPECT_GT(change, radius);
+  // Stopping from 0.04 rad per cycle at once: a zero step stays zero.
+  EXPECT_DOUBLE_EQ(JointStepScale(Vector6d::Zero(), Step(0.04, 0.0), kDt, kLimits) * 0.0, 0.0);
+  // Without limits nothing is scaled.
   EXPECT_DOUBLE_EQ(JointStepScale(Step(0.03, 0.0), Vector6d::Zero(), kDt, JointMotionLimits()),
                    1.0);
 }

@@ -134,7 +134,8 @@ TEST_F(ServoControllerTest, PaperLawReachesTheStopDepthWithTheTargetCentred) {
   // Once REACHED, every further frame is a hold.
   const CycleOutput after = controller->Step(Frame(bP, q, 30.0));
   EXPECT_FALSE(after.moved);
-  EXPECT_EQ(after.q_command, q);
+  EXPECT_EQ(after.command, CommandKind::kHold);  // braking to the last move's planned stop
+  EXPECT_LT((after.q_stop - q).cwiseAbs().maxCoeff(), 2e-3);
   EXPECT_EQ(after.phase, Phase::kReached);
 }
 
@@ -275,7 +276,7 @@ TEST_F(ServoControllerTest, InvisibleTargetHoldsAtOnceThenLostThenFault) {
     input.target->visible = false;
     const CycleOutput out = controller->Step(input);
     EXPECT_FALSE(out.moved);
-    EXPECT_EQ(out.q_command, q0_) << "a hold is the current joint positions";
+    EXPECT_EQ(out.command, CommandKind::kStop) << "nothing commanded yet: hold where the arm is";
     EXPECT_EQ(out.phase, frame < params.lost_after_frames ? Phase::kAligning : Phase::kLost);
   }
   // Seen again before the timeout: back to ALIGNING and moving.
@@ -343,7 +344,7 @@ TEST_F(ServoControllerTest, NoJointStatesGivesNoCommandAndNoMotion) {
   CycleInput input = Frame(TargetAhead(0.05, 0.0, 0.5), q0_, 0.0);
   input.have_joints = false;
   const CycleOutput out = controller->Step(input);
-  EXPECT_FALSE(out.have_command);
+  EXPECT_EQ(out.command, CommandKind::kStop);  // nothing commanded yet: hold where it is
   EXPECT_FALSE(out.moved);
 }
 
@@ -388,17 +389,28 @@ TEST_F(ServoControllerTest, InvalidDepthIsNotUsedForTheStopNorToAdvance) {
   EXPECT_EQ(out.phase, Phase::kFault);
 }
 
+TEST_F(ServoControllerTest, WhereThePaperIterationFailsTheClosedFormTakesOver) {
+  ServoParams params;
+  params.paper_ik.max_iterations = 1;      // the paper's loop cannot converge in one iteration
+  params.paper_ik.predictor_step = false;  // (the full steps would)
+  auto controller = Started(params, ControlLawType::kPaper);
+  const CycleOutput out = controller->Step(Frame(TargetAhead(0.1, 0.0, 0.5), q0_, 0.0));
+  EXPECT_TRUE(out.moved) << out.reason;
+  EXPECT_GE(out.ik_iterations, 1);  // the paper's failed iteration counts too
+}
+
 TEST_F(ServoControllerTest, IkFailureHoldsThenFaults) {
   ServoParams params;
-  params.paper_ik.max_iterations = 1;  // the paper's loop cannot converge in one iteration
-  params.paper_ik.predictor_step = false;  // (the predictor would)
+  params.paper_ik.max_iterations = 1;
+  params.paper_ik.predictor_step = false;
+  params.max_joint_step = 1e-4;  // and the fallback's solution is refused as a jump
   auto controller = Started(params, ControlLawType::kPaper);
   const Eigen::Vector3d bP = TargetAhead(0.1, 0.0, 0.5);
   CycleOutput out;
   for (int cycle = 0; cycle < params.max_ik_failures; ++cycle) {
     out = controller->Step(Frame(bP, q0_, cycle * kDt));
     EXPECT_FALSE(out.moved);
-    EXPECT_EQ(out.q_command, q0_);
+    EXPECT_EQ(out.command, CommandKind::kStop);
   }
   EXPECT_EQ(out.phase, Phase::kFault);
   EXPECT_NE(out.reason.find("IK"), std::string::npos);
@@ -410,14 +422,85 @@ TEST_F(ServoControllerTest, IdleAndAbortHold) {
   CycleOutput out = controller.Step(Frame(bP, q0_, 0.0));
   EXPECT_EQ(out.phase, Phase::kIdle);
   EXPECT_FALSE(out.moved);
-  EXPECT_TRUE(out.have_command);
+  EXPECT_EQ(out.command, CommandKind::kNone);  // outside a run the servo sends nothing
   std::string message;
   ASSERT_TRUE(controller.Start(kTargetId, std::nullopt, intrinsics_, 0.0, &message));
-  EXPECT_TRUE(controller.Step(Frame(bP, q0_, kDt)).moved);
+  const CycleOutput moved = controller.Step(Frame(bP, q0_, kDt));
+  ASSERT_EQ(moved.command, CommandKind::kMove);
+  // A run that ends by itself (here: FAULT) is followed by holds_after_run holds that brake
+  // along the last move's path (never back to the measured joints), then nothing.
+  ASSERT_TRUE(controller.Fault("test"));
+  for (int k = 0; k < controller.params().holds_after_run; ++k) {
+    out = controller.Step(Frame(bP, q0_, (2 + k) * kDt));
+    EXPECT_EQ(out.phase, Phase::kFault);
+    EXPECT_FALSE(out.moved);
+    ASSERT_EQ(out.command, CommandKind::kHold);
+    EXPECT_EQ(out.q_stop, moved.q_stop);
+    EXPECT_GE(out.stop_after, kDt);
+  }
+  EXPECT_EQ(controller.Step(Frame(bP, q0_, 10 * kDt)).command, CommandKind::kNone);
+  // An abort ends the commands at once: the caller takes the arm over.
+  ASSERT_TRUE(controller.Start(kTargetId, std::nullopt, intrinsics_, 0.0, &message));
+  ASSERT_EQ(controller.Step(Frame(bP, q0_, 11 * kDt)).command, CommandKind::kMove);
   controller.Abort("test");
-  out = controller.Step(Frame(bP, q0_, 2 * kDt));
+  out = controller.Step(Frame(bP, q0_, 12 * kDt));
   EXPECT_EQ(out.phase, Phase::kIdle);
+  EXPECT_EQ(out.command, CommandKind::kNone);
+}
+
+TEST_F(ServoControllerTest, CommandsChainFromTheLastCommandAndHonourSpeedScaling) {
+  ServoParams params;
+  params.joint_motion = JointMotionLimits{0.0, 0.0};  // no time scaling: the law's steps as they are
+  auto full = Started(params, ControlLawType::kPaper);
+  auto half = Started(params, ControlLawType::kPaper);
+  const Eigen::Vector3d bP = TargetAhead(0.1, 0.0, 0.5);
+  CycleInput slow = Frame(bP, q0_, 0.0);
+  slow.speed_scaling = 0.5;
+  const CycleOutput a = full->Step(Frame(bP, q0_, 0.0));
+  const CycleOutput b = half->Step(slow);
+  ASSERT_TRUE(a.moved && b.moved);
+  // Half the clock, half the step in a period.
+  EXPECT_NEAR((b.q_command - q0_).norm(), 0.5 * (a.q_command - q0_).norm(), 1e-6);
+  EXPECT_NEAR((a.velocity * kDt - (a.q_command - q0_)).norm(), 0.0, 1e-12);
+  // The arm lags (the measured joints stay at q0): the next step starts at the last command.
+  const CycleOutput a2 = full->Step(Frame(bP, q0_, kDt));
+  ASSERT_TRUE(a2.moved);
+  EXPECT_NEAR((a2.q_command - a.q_command).norm(), (a.q_command - q0_).norm(), 0.5 * (a.q_command - q0_).norm());
+  // Paused (speed scaling 0): a hold along the planned stop, no motion.
+  CycleInput paused = Frame(bP, q0_, 2 * kDt);
+  paused.speed_scaling = 0.0;
+  const CycleOutput held = full->Step(paused);
+  EXPECT_FALSE(held.moved);
+  EXPECT_EQ(held.command, CommandKind::kHold);
+  EXPECT_EQ(held.q_stop, a2.q_stop);
+}
+
+TEST_F(ServoControllerTest, InputsStampedInTheFutureAreStale) {
+  auto controller = Started(ServoParams(), ControlLawType::kPaper);
+  const Eigen::Vector3d bP = TargetAhead(0.1, 0.0, 0.5);
+  CycleInput input = Frame(bP, q0_, 100.0);  // points, depth and joints stamped 100 s ahead
+  input.now = 0.0;
+  const CycleOutput out = controller->Step(input);
   EXPECT_FALSE(out.moved);
+  EXPECT_NE(out.reason.find("from now"), std::string::npos) << out.reason;
+}
+
+TEST_F(ServoControllerTest, AFaultAfterMotionHoldsAtThePlannedStop) {
+  auto controller = Started(ServoParams(), ControlLawType::kPaper);
+  const Eigen::Vector3d bP = TargetAhead(0.1, 0.0, 0.5);
+  CycleOutput moved;
+  for (int k = 0; k < 5; ++k) moved = controller->Step(Frame(bP, q0_, k * kDt));
+  ASSERT_TRUE(moved.moved);
+  // Joint states 1 s old: stale, hold; never a jump back to those joints.
+  CycleInput stale = Frame(bP, q0_, 5 * kDt);
+  stale.joints_stamp -= 1.0;
+  const CycleOutput out = controller->Step(stale);
+  EXPECT_FALSE(out.moved);
+  ASSERT_EQ(out.command, CommandKind::kHold);
+  EXPECT_EQ(out.q_stop, moved.q_stop);
+  EXPECT_TRUE(controller->Fault("robot program stopped"));
+  EXPECT_EQ(controller->phase(), Phase::kFault);
+  EXPECT_EQ(controller->Step(Frame(bP, q0_, 6 * kDt)).q_stop, moved.q_stop);
 }
 
 TEST_F(ServoControllerTest, StartNeedsCameraIntrinsics) {

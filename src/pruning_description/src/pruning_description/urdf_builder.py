@@ -236,13 +236,28 @@ def _add_world_and_warthog(writer, kinematics):
     writer.fixed("base_link-warthog", "base_link", "warthog_base_link")
 
 
-def build_urdf(tcp_distance=None, kinematics_path=KINEMATICS_YAML, limits_path=JOINT_LIMITS_YAML):
-    """Returns the URDF text; tcp_distance overrides the YAML value when given."""
+def _kinematics(tcp_distance, kinematics_path):
     kinematics = load_yaml(kinematics_path)
     if tcp_distance is not None:
         kinematics["tcp_distance"] = tcp_distance
     if not float(kinematics["tcp_distance"]) > 0.0:
         raise ValueError("tcp_distance must be > 0 m, got %r" % kinematics["tcp_distance"])
+    return kinematics
+
+
+def build_tool_urdf(tcp_distance=None, kinematics_path=KINEMATICS_YAML):
+    """The tool side alone, rooted at tool0: the camera and the shear (their frames are fixed).
+    On a real robot it runs beside the driver's own description, which keeps the arm's factory
+    calibration: a robot_state_publisher of this one publishes only the tool-side frames."""
+    writer = UrdfWriter("pruning_tool")
+    writer.link("tool0")
+    _add_camera_and_shear(writer, _kinematics(tcp_distance, kinematics_path))
+    return writer.to_string()
+
+
+def build_urdf(tcp_distance=None, kinematics_path=KINEMATICS_YAML, limits_path=JOINT_LIMITS_YAML):
+    """Returns the URDF text; tcp_distance overrides the YAML value when given."""
+    kinematics = _kinematics(tcp_distance, kinematics_path)
     limits = load_yaml(limits_path)["joints"]
     missing = [joint for joint in ARM_JOINTS if joint not in limits]
     if missing:

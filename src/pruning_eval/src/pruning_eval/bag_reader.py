@@ -260,3 +260,47 @@ def camera_sequence(path):
                           image_size=(info.width, info.height), frames=frames,
                           query_stamp=tracked_stamps[0], end_stamp=_stamp(run.terminal.header),
                           frame_step=step)
+
+
+@dataclasses.dataclass
+class ControllerFigures:
+    """How the simulated UR controller executed one trial's commands (docs/controller.md)."""
+    bag: str
+    camera_latency: float        # [s]
+    speed_scaling_min: float     # lowest speed scaling factor in force during the run
+    points_dropped: int          # trajectory points already passed on arrival
+    trajectories_dropped: int    # trajectories whose every point had passed
+    trajectories_rejected: int   # malformed
+    moving_share: float          # share of the run's 2 ms ticks in which the setpoint moved
+    max_setpoint_acceleration: float  # [rad/s^2]
+    max_joint_step: float        # largest joint change between two frames [rad]
+    frames: int                  # frames of the run
+
+
+def controller_figures(path):
+    """ControllerFigures of one trial bag, from its /sim/status, servo states and joint
+    states; raises BagProblem."""
+    topics = _read_messages(path)
+    if not topics[SIM_STATUS]:
+        raise BagProblem("%s holds no %s message" % (path, SIM_STATUS))
+    run = _run_of(path, topics)
+    t_end = _stamp(run.terminal.header)
+    # The frames after the run's first cycle, up to the stop: the ticks between two of them
+    # are the ones the servo's commands drive.
+    during = [s for s in sorted(topics[SIM_STATUS], key=lambda s: _stamp(s.header))
+              if run.t_start < _stamp(s.header) <= t_end]
+    if not during:
+        raise BagProblem("%s: no simulator status during the run" % path)
+    last = during[-1]
+    joints = sorted(topics[JOINT_STATES], key=lambda m: _stamp(m.header))
+    joints = [m for m in joints if run.t_start <= _stamp(m.header) <= t_end + 1.0]
+    steps = [max(abs(a - b) for a, b in zip(m1.position, m0.position)) for m0, m1 in zip(joints, joints[1:])]
+    return ControllerFigures(
+        bag=path, camera_latency=last.camera_latency,
+        speed_scaling_min=min(s.speed_scaling for s in during),
+        points_dropped=last.points_dropped, trajectories_dropped=last.trajectories_dropped,
+        trajectories_rejected=last.trajectories_rejected,
+        moving_share=float(np.mean([s.setpoint_moving_fraction for s in during])),
+        max_setpoint_acceleration=max(s.max_setpoint_acceleration for s in during),
+        max_joint_step=max(steps) if steps else 0.0, frames=len(during))
+

@@ -27,6 +27,7 @@ class CampaignConfig:
     trial_timeout: float = 40.0
     wall_timeout: float = 300.0
     settle_frames: int = 3
+    trial_epoch: float = 1000.0
     lost_grace: float = 2.0
     hold_after_reached: float = 0.5
     preview_every: int = 3
@@ -111,6 +112,7 @@ def load_campaign_config(params, source="trial_manager.yaml"):
         trial_timeout=_number(params, "trial_timeout", 40.0, float, 0.0, strict_low=True),
         wall_timeout=_number(params, "wall_timeout", 300.0, float, 0.0, strict_low=True),
         settle_frames=_number(params, "settle_frames", 3, int, 1),
+        trial_epoch=_number(params, "trial_epoch", 1000.0, float, 0.0),
         lost_grace=_number(params, "lost_grace", 2.0, float, 0.0),
         hold_after_reached=_number(params, "hold_after_reached", 0.5, float, 0.0),
         preview_every=_number(params, "preview_every", 3, int, 1),

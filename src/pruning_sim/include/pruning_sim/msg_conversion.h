@@ -18,6 +18,7 @@
 #include "pruning_sim/collision_scene.h"
 #include "pruning_sim/orchard.h"
 #include "pruning_sim/simulator.h"
+#include "pruning_sim/trajectory_executor.h"
 
 namespace pruning_sim {
 
@@ -33,12 +34,19 @@ pruning_msgs::PruningPoint ToPruningPoint(const PruningPointGt& point);
 pruning_msgs::PruningPoint ToPruningPoint(const PruningPointView& view);
 pruning_msgs::Contacts ToContacts(const std::vector<ContactInfo>& contacts, const ros::Time& stamp);
 
-// The joint target of a trajectory: the last point's positions, mapped by name onto `names`
-// starting from `current` (joints the message does not name keep their value). Returns false
-// and sets `error` when the message is malformed (no point, size mismatch, unknown joint, NaN).
-bool TargetFromTrajectory(const trajectory_msgs::JointTrajectory& msg,
+// A JointTrajectory in the executor's joint order. Like ros_control's JointTrajectoryController
+// (allow_partial_joints_goal false) it needs every joint of `names`, by name in any order; false
+// with `error` when a joint is missing or unknown or a point's sizes do not match.
+bool TrajectoryFromMsg(const trajectory_msgs::JointTrajectory& msg,
+                       const std::vector<std::string>& names, TrajectoryCommand* command,
+                       std::string* error);
+
+// Positions given by joint name, onto `names` starting from `current` (joints not named keep
+// their value); false with `error` for an unknown joint, a size mismatch or a NaN.
+bool JointPositionsByName(const std::vector<std::string>& joint_names,
+                          const std::vector<double>& positions,
                           const std::vector<std::string>& names, const Eigen::VectorXd& current,
-                          Eigen::VectorXd* target, std::string* error);
+                          Eigen::VectorXd* q, std::string* error);
 
 }  // namespace pruning_sim
 

@@ -13,9 +13,9 @@
 #include "pruning_sim/arm_model.h"
 #include "pruning_sim/camera_model.h"
 #include "pruning_sim/collision_scene.h"
-#include "pruning_sim/joint_controller.h"
 #include "pruning_sim/orchard.h"
 #include "pruning_sim/renderer.h"
+#include "pruning_sim/trajectory_executor.h"
 
 namespace pruning_sim {
 
@@ -63,6 +63,8 @@ struct SimConfig {
   std::vector<JointLimit> joint_limits = std::vector<JointLimit>(6);  // JointNames() order
   double velocity_scale = 1.0;      // fraction of max_velocity the controller uses
   double acceleration_scale = 1.0;  // fraction of max_acceleration
+  JointServoParams joint_servo;     // the UR joint servo's lag (servoj)
+  double speed_scaling = 1.0;       // initial speed scaling factor [0, 1]
   std::vector<std::string> contact_excluded_links = {"world", "warthog_base_link"};
   WindParams wind;
   OccluderParams occluder;
@@ -84,30 +86,54 @@ struct PruningPointView {
   bool approach_clear = false;  // in view and the approach corridor is free (ApproachCheckParams)
 };
 
+// What a camera frame saw, kept to answer questions about that frame later (with camera
+// latency, frames are published after the arm has moved on).
+struct CaptureState {
+  Eigen::Isometry3d wMc = Eigen::Isometry3d::Identity();  // camera_color_optical_frame
+  std::vector<float> depth;  // clean depth [m]
+  double trial_time = 0.0;   // since the last Reset [s]
+};
+
 // Owns the world; single-threaded (the renderer's GL context belongs to the calling thread).
 class Simulator {
  public:
   Simulator(const SimConfig& config, const std::string& urdf_xml);
   ~Simulator();
 
-  // Rebuilds the orchard from `seed` and puts the arm at q (velocity 0). Time goes on.
-  void Reset(uint32_t seed, const Eigen::VectorXd& q);
-  // Joint target of the position controller (JointNames() order).
+  // Rebuilds the orchard from `seed` and puts the arm at rest at q, with no trajectory. Time
+  // goes on; every random draw and the wind from now on are keyed on the seed and the time
+  // since this reset, so a trial does not depend on what ran before it.
+  // start_time > time(): the clock first jumps forward so that the first frame of the new world
+  // is captured at start_time (rounded up to a frame): a trial that starts at the same time runs
+  // bit-identically, its arithmetic on the same numbers.
+  void Reset(uint32_t seed, const Eigen::VectorXd& q, double start_time = 0.0);
+  // A joint trajectory arriving now (trajectory_executor.h has the rules).
+  CommandVerdict ReceiveTrajectory(const TrajectoryCommand& command, std::string* message);
+  // Convenience for tests and benchmarks: a one-point trajectory to q, one period from now.
   void SetJointTarget(const Eigen::VectorXd& q);
-  // Advances one period dt: joints, wind, occluder, then contacts.
+  void SetSpeedScaling(double factor) { executor_->SetSpeedScaling(factor); }
+  // Advances to the next camera frame's capture time (frame() + 1 periods): joints, wind,
+  // occluder, then contacts.
   void Step();
+  // Advances to time t [s] (between time() and the next capture), e.g. to a frame's publish
+  // time under camera latency.
+  void AdvanceTo(double t);
   // Renders the current state: colour, clean depth [m] and D435 depth (16UC1 counts).
   void Render(RenderOutput* out, std::vector<uint16_t>* depth_counts);
-  // Pruning points projected into the last rendered frame (visible: depth test against it).
-  std::vector<PruningPointView> ProjectPruningPoints() const;
+  const CaptureState& last_capture() const { return last_capture_; }
+  // Pruning points projected into a captured frame (visible: depth test against it).
+  std::vector<PruningPointView> ProjectPruningPoints(const CaptureState& capture) const;
+  std::vector<PruningPointView> ProjectPruningPoints() const { return ProjectPruningPoints(last_capture_); }
 
   Eigen::Isometry3d CameraPose() const;                 // wMc of camera_color_optical_frame
   Eigen::Isometry3d LinkPose(const std::string& link) const;
-  uint64_t frame() const { return frame_; }             // starts at 1 (no zero stamp)
-  double time() const { return frame_ * config_.dt; }  // [s]
+  uint64_t frame() const { return frame_; }       // captures so far; starts at 1 (no zero stamp)
+  double capture_time(uint64_t frame) const { return frame * config_.dt; }  // [s]
+  double time() const { return time_; }           // [s]
+  double trial_time() const { return time_ - reset_frame_ * config_.dt; }  // since the reset's frame [s]
   uint32_t seed() const { return seed_; }
   const Orchard& orchard() const { return orchard_; }
-  const JointController& controller() const { return *controller_; }
+  const TrajectoryExecutor& controller() const { return *executor_; }
   const std::vector<ContactInfo>& contacts() const { return contacts_; }
   const SimConfig& config() const { return config_; }
   const ArmModel& arm() const { return *arm_; }
@@ -119,18 +145,19 @@ class Simulator {
 
   SimConfig config_;
   std::unique_ptr<ArmModel> arm_;
-  std::unique_ptr<JointController> controller_;
+  std::unique_ptr<TrajectoryExecutor> executor_;
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<CollisionScene> collision_;
   std::unique_ptr<DepthNoiser> noiser_;
   Orchard orchard_;
   uint32_t seed_ = 0;
   uint64_t frame_ = 1;
+  uint64_t reset_frame_ = 1;  // frame_ at the last Reset
+  double time_ = 0.0;
   int occluder_mesh_ = -1;
   int occluder_object_ = -1;
   std::vector<ContactInfo> contacts_;
-  std::vector<float> last_depth_;     // clean depth of the last render
-  Eigen::Isometry3d last_wMc_ = Eigen::Isometry3d::Identity();
+  CaptureState last_capture_;  // of the last render
 };
 
 }  // namespace pruning_sim

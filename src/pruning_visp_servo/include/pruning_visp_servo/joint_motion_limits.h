@@ -20,9 +20,9 @@ struct JointMotionLimits {
 
 // The largest s in (0, 1] such that s * step keeps every joint within limits.max_velocity and
 // changes each joint's velocity from previous_step / dt by at most max_acceleration * dt.
-// 1 when step already complies, or when no s can (e.g. a stop asked faster than the arm
-// decelerates: then the arm's own limiter decides). step, previous_step: joint changes over
-// one period dt [rad].
+// When no s can (the law turned while the arm moves, a stop asked faster than the arm
+// decelerates), the s within the velocity limit that exceeds the acceleration limit least.
+// step, previous_step: joint changes over one period dt [rad].
 double JointStepScale(const Vector6d& step, const Vector6d& previous_step, double dt,
                       const JointMotionLimits& limits);
 

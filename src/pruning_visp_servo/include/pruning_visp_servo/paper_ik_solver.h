@@ -8,11 +8,13 @@
 //   q     = clamp(q + step, q_min, q_max)
 // until |e_pos| < 1e-4 m and |e_rot| < 1e-3 rad, or 1000 iterations.
 // J is the finite-difference Jacobian (the paper) or KDL's analytic one (option).
-// Option predictor_step: the first iteration takes the full step (alpha = 1, the same clamps),
-// i.e. one Gauss-Newton predictor from the seed, and the paper's loop corrects from there.
-// Why: with alpha ~ 0.01 each iteration removes ~1 % of the error, so a 3 mm servo step
-// needs ~385 iterations (~1 ms); after the predictor the residual of a small step is second
-// order and the loop ends in 1-2 iterations. Off = the paper's loop exactly.
+// Option predictor_step: full steps (alpha = 1, the same clamps), i.e. damped Gauss-Newton,
+// while each reduces the error; the first that does not is undone and the paper's loop goes on
+// from there. Why: with alpha ~ 0.01 each iteration removes ~1 % of the error, so a 3 mm
+// servo step needs ~385 iterations (~1 ms); one full step leaves a second-order residual, but
+// one that is often just above the tolerance, and the paper's loop then crawls for hundreds
+// of iterations (the per-cycle p99 was ~900 us); a second full step ends it. Off = the
+// paper's loop exactly. timeout_s is a wall-clock watchdog, not the budget.
 #ifndef PRUNING_VISP_SERVO_PAPER_IK_SOLVER_H_
 #define PRUNING_VISP_SERVO_PAPER_IK_SOLVER_H_
 

@@ -31,6 +31,7 @@ struct TargetObservation {
 struct CycleInput {
   double stamp = 0.0;  // stamp of the tracked-points message (= the image) [s]
   double now = 0.0;    // node clock [s]
+  double speed_scaling = 1.0;  // the arm controller's speed scaling factor [0, 1]
   std::optional<TargetObservation> target;  // nullopt: the target id is not in the message
   bool have_joints = false;
   Vector6d q = Vector6d::Zero();            // current joints, ArmModel order
@@ -38,11 +39,26 @@ struct CycleInput {
   const DepthImage* depth = nullptr;        // the depth frame paired with the stamp, or null
 };
 
+// The arm command of a cycle, in real time (the node turns it into a JointTrajectory for the
+// scaled controller, docs/controller.md):
+// - kMove: reach q_command one control period from now moving at `velocity`, then brake to
+//   rest at q_stop, stop_after seconds from now (the fastest stop the joint acceleration
+//   limit allows, at least one period): if the next command is late, the arm goes on
+//   smoothly and stops there instead of stopping dead at q_command.
+// - kHold: no new motion: go on braking to q_stop, reached stop_after from now (the same path
+//   the last kMove planned, so a hold never reverses a moving arm).
+// - kStop: hold where the arm is (an empty trajectory): nothing was commanded in this run.
+// - kNone: send nothing (outside a run, after its last holds).
+enum class CommandKind { kNone, kMove, kHold, kStop };
+
 // What the cycle produced.
 struct CycleOutput {
-  bool have_command = false;     // false only when the joints are unknown (send a stop)
-  Vector6d q_command = Vector6d::Zero();
-  bool moved = false;            // false: q_command is the current q (a hold)
+  CommandKind command = CommandKind::kNone;
+  Vector6d q_command = Vector6d::Zero();  // kMove: the position one period ahead [rad]
+  Vector6d velocity = Vector6d::Zero();   // kMove: joint velocity there [rad/s]
+  Vector6d q_stop = Vector6d::Zero();     // kMove, kHold: where the arm comes to rest [rad]
+  double stop_after = 0.0;                // kMove, kHold: [s] from now
+  bool moved = false;            // true for kMove
   Phase phase = Phase::kIdle;
   std::string reason;
   double error_u = NAN, error_v = NAN, pixel_error = NAN;  // [px]
@@ -65,7 +81,14 @@ class ServoController {
   bool Start(uint32_t target_id, std::optional<ControlLawType> law,
              const std::optional<CameraIntrinsics>& intrinsics, double now,
              std::string* message);
-  void Abort(const std::string& reason) { state_machine_.Abort(reason); }
+  // Ends the run at once and sends nothing more: whoever aborts takes the arm over (the last
+  // command already brings it to rest).
+  void Abort(const std::string& reason) {
+    state_machine_.Abort(reason);
+    holds_left_ = 0;
+  }
+  // Ends a running run as FAULT (e.g. the robot program stopped); false when none runs.
+  bool Fault(const std::string& reason);
   CycleOutput Step(const CycleInput& input);
   bool Watchdog(double now) { return state_machine_.Watchdog(now); }
 
@@ -81,6 +104,8 @@ class ServoController {
   // With stop/compensate_branch_radius: adds the radius at the target to the samples while
   // approaching (depth below depth/branch_max_z); branch_radius_ = their median.
   void UpdateBranchRadius(const DepthImage& image, double u, double v, double depth);
+  // Fills out's command with a hold: braking to the last planned stop, or kStop.
+  void Hold(double now, CycleOutput* out) const;
   // Joint positions for the camera pose baseMcamera from q; false (with reason) on failure.
   bool SolveIk(const Eigen::Isometry3d& baseMcamera, const Vector6d& q, Vector6d* q_command,
                int* iterations, std::string* reason);
@@ -98,7 +123,13 @@ class ServoController {
   std::optional<Eigen::Matrix3d> held_rotation_;  // baseRcamera held during the run
   std::optional<Eigen::Isometry3d> reference_;    // last commanded baseMcamera
   Vector6d last_joint_step_ = Vector6d::Zero();   // joint step sent last cycle (0: held)
-  std::optional<Vector6d> last_command_;          // the last joint command that moved the arm
+  // What was commanded last in this run: the next move starts from last_command_ after a
+  // move, from planned_stop_ after a hold (where the controller's trajectory then is).
+  std::optional<Vector6d> last_command_;          // q_command of the last kMove
+  bool last_was_move_ = false;
+  Vector6d planned_stop_ = Vector6d::Zero();      // q_stop of the last kMove
+  double planned_stop_time_ = 0.0;                // [s] when the arm is at rest there
+  int holds_left_ = 0;                            // holds still sent after the run ended
   std::deque<double> branch_radii_;               // last depth/branch_samples estimates [m]
   double branch_radius_ = 0.0;                    // compensated radius [m], 0 = none
 };

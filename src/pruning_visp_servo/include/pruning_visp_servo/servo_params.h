@@ -52,6 +52,7 @@ struct ServoParams {
   double depth_timeout = 2.0;       // safety/depth_timeout: no valid depth -> FAULT [s]
   int max_ik_failures = 3;          // safety/max_ik_failures: consecutive -> FAULT
   double max_joint_step = 0.15;     // safety/max_joint_step: per cycle, any joint [rad]
+  int holds_after_run = 3;          // output/holds_after_run: hold commands after a run ends
 
   // --- Joint motion (joint_motion_limits.h): each cycle's joint step is time-scaled to this.
   JointMotionLimits joint_motion{1.5, 3.0};  // motion/max_joint_velocity [rad/s],
