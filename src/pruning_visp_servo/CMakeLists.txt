@@ -8,7 +8,8 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 find_package(catkin REQUIRED COMPONENTS
-  geometry_msgs kdl_parser pruning_msgs roscpp sensor_msgs std_msgs trajectory_msgs urdf)
+  geometry_msgs kdl_parser pruning_msgs roscpp sensor_msgs std_msgs topic_tools trajectory_msgs
+  urdf)
 find_package(Eigen3 REQUIRED)
 find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
@@ -17,7 +18,7 @@ find_package(VISP REQUIRED COMPONENTS visp_core visp_vs visp_visual_features vis
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_control ${PROJECT_NAME}_ik
-  CATKIN_DEPENDS geometry_msgs kdl_parser pruning_msgs roscpp sensor_msgs std_msgs
+  CATKIN_DEPENDS geometry_msgs kdl_parser pruning_msgs roscpp sensor_msgs std_msgs topic_tools
     trajectory_msgs urdf
   DEPENDS EIGEN3 VISP orocos_kdl urdfdom)
 
@@ -38,6 +39,7 @@ target_link_libraries(${PROJECT_NAME}_ik PUBLIC
 add_library(${PROJECT_NAME}_control
   src/control_law.cpp
   src/joint_motion_limits.cpp
+  src/robot_status.cpp
   src/robust_depth.cpp
   src/servo_controller.cpp
   src/servo_params.cpp
@@ -77,8 +79,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(${PROJECT_NAME}_ik_test ${PROJECT_NAME}_ik gtest_main)
 
   catkin_add_gtest(${PROJECT_NAME}_control_test
-    test/control_law_test.cpp test/joint_motion_limits_test.cpp test/robust_depth_test.cpp
-    test/servo_controller_test.cpp
+    test/control_law_test.cpp test/joint_motion_limits_test.cpp test/robot_status_test.cpp
+    test/robust_depth_test.cpp test/servo_controller_test.cpp
     test/servo_params_test.cpp)
   target_compile_definitions(${PROJECT_NAME}_control_test PRIVATE
     PRUNING_URDF_PATH="${PRUNING_URDF_PATH}")

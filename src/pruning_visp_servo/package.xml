@@ -15,6 +15,7 @@
   <depend>roscpp</depend>
   <depend>sensor_msgs</depend>
   <depend>std_msgs</depend>
+  <depend>topic_tools</depend>
   <depend>trajectory_msgs</depend>
   <depend>urdf</depend>
   <depend>urdfdom</depend>

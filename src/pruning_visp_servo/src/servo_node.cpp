@@ -6,6 +6,7 @@
 #include <trajectory_msgs/JointTrajectory.h>
 
 #include "msg_conversion.h"
+#include "pruning_visp_servo/robot_status.h"
 
 namespace pruning_visp_servo {
 namespace {
@@ -156,6 +157,7 @@ ServoNode::ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmModel> arm,
   speed_scaling_sub_ = nh_.subscribe("speed_scaling_factor", 1, &ServoNode::OnSpeedScaling, this);
   program_sub_ = nh_.subscribe("ur_hardware_interface/robot_program_running", 1,
                                &ServoNode::OnProgramRunning, this);
+  safety_sub_ = nh_.subscribe("ur_hardware_interface/safety_mode", 1, &ServoNode::OnSafetyMode, this);
   start_srv_ = nh_.advertiseService("servo/start", &ServoNode::OnStart, this);
   abort_srv_ = nh_.advertiseService("servo/abort", &ServoNode::OnAbort, this);
   watchdog_ = nh_.createTimer(ros::Duration(0.1), &ServoNode::OnWatchdog, this);
@@ -302,6 +304,21 @@ void ServoNode::OnProgramRunning(const std_msgs::Bool::ConstPtr& msg) {
   }
 }
 
+void ServoNode::OnSafetyMode(const topic_tools::ShapeShifter::ConstPtr& msg) {
+  if (msg->getDataType() != "ur_dashboard_msgs/SafetyMode" || msg->size() != 1) {
+    ROS_WARN_THROTTLE_NAMED(5.0, kLogger, "visp_servo: ur_hardware_interface/safety_mode is a %s of %u bytes, "
+                            "not a ur_dashboard_msgs/SafetyMode: ignored", msg->getDataType().c_str(), msg->size());
+    return;
+  }
+  uint8_t mode = 0;
+  ros::serialization::OStream stream(&mode, 1);
+  msg->write(stream);
+  safety_problem_ = SafetyModeAllowsMotion(mode) ? "" : "safety mode " + SafetyModeName(mode);
+  if (!safety_problem_.empty() && controller_.Fault(safety_problem_ + " (ur_hardware_interface/safety_mode)")) {
+    ROS_ERROR_NAMED(kLogger, "visp_servo: FAULT: %s", controller_.reason().c_str());
+  }
+}
+
 bool ServoNode::OnStart(pruning_msgs::StartServo::Request& request,
                         pruning_msgs::StartServo::Response& response) {
   std::optional<ControlLawType> law;
@@ -322,6 +339,11 @@ bool ServoNode::OnStart(pruning_msgs::StartServo::Request& request,
   if (!program_running_) {
     response.success = false;
     response.message = "the robot program is not running (ur_hardware_interface/robot_program_running): cannot start";
+    return true;
+  }
+  if (!safety_problem_.empty()) {
+    response.success = false;
+    response.message = safety_problem_ + " (ur_hardware_interface/safety_mode): cannot start";
     return true;
   }
   response.success = controller_.Start(request.target_id, law, intrinsics_,

@@ -17,6 +17,7 @@
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
 #include <std_msgs/Float64.h>
+#include <topic_tools/shape_shifter.h>
 
 #include "pruning_visp_servo/servo_controller.h"
 
@@ -46,6 +47,9 @@ class ServoNode {
   void OnJointStates(const sensor_msgs::JointState::ConstPtr& msg);
   void OnSpeedScaling(const std_msgs::Float64::ConstPtr& msg);
   void OnProgramRunning(const std_msgs::Bool::ConstPtr& msg);
+  // ur_dashboard_msgs/SafetyMode, read without that package (not in Debian 12): any type is
+  // accepted on the topic and this one is decoded by name (one uint8).
+  void OnSafetyMode(const topic_tools::ShapeShifter::ConstPtr& msg);
   bool OnStart(pruning_msgs::StartServo::Request& request,
                pruning_msgs::StartServo::Response& response);
   bool OnAbort(pruning_msgs::AbortServo::Request& request,
@@ -66,7 +70,9 @@ class ServoNode {
   ros::WallTimer depth_wait_timer_;
   double speed_scaling_ = 1.0;   // 1 until the driver says otherwise
   bool program_running_ = true;  // true until the driver says otherwise (a robot without it)
-  ros::Subscriber points_sub_, depth_sub_, info_sub_, joints_sub_, speed_scaling_sub_, program_sub_;
+  std::string safety_problem_;   // empty while the safety mode lets the arm move
+  ros::Subscriber points_sub_, depth_sub_, info_sub_, joints_sub_, speed_scaling_sub_, program_sub_,
+      safety_sub_;
   ros::Publisher command_pub_, state_pub_;
   ros::ServiceServer start_srv_, abort_srv_;
   ros::Timer watchdog_;

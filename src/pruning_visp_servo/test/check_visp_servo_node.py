@@ -12,6 +12,7 @@ import sys
 import threading
 import unittest
 
+import genpy.dynamic
 import roslib.packages
 import rospy
 import rostest
@@ -26,6 +27,22 @@ JOINTS = ['shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
 Q0 = [0.0, -1.2, 1.5, -1.9, -1.57, 0.0]
 WIDTH, HEIGHT = 640, 480
 TARGET_ID = 1
+SAFETY_MODE_DEFINITION = '''uint8 NORMAL=1
+uint8 REDUCED=2
+uint8 PROTECTIVE_STOP=3
+uint8 RECOVERY=4
+uint8 SAFEGUARD_STOP=5
+uint8 SYSTEM_EMERGENCY_STOP=6
+uint8 ROBOT_EMERGENCY_STOP=7
+uint8 VIOLATION=8
+uint8 FAULT=9
+uint8 VALIDATE_JOINT_ID=10
+uint8 UNDEFINED_SAFETY_MODE=11
+uint8 AUTOMATIC_MODE_SAFEGUARD_STOP=12
+uint8 SYSTEM_THREE_POSITION_ENABLING_STOP=13
+
+uint8 mode
+'''
 
 
 class VispServoNodeCheck(unittest.TestCase):
@@ -252,6 +269,33 @@ class VispServoNodeCheck(unittest.TestCase):
         state, command = self.send_frame(self.point())
         self.assertIsNone(command, 'after an abort the servo sends nothing')
         self.assertEqual(state.phase_name, 'IDLE')
+
+    def test_1c_a_protective_stop_ends_the_run_as_fault(self):
+        # ur_dashboard_msgs is not in Debian 12: its SafetyMode, built from its definition,
+        # has the type name and md5sum of the driver's.
+        safety_type = genpy.dynamic.generate_dynamic(
+            'ur_dashboard_msgs/SafetyMode', SAFETY_MODE_DEFINITION)['ur_dashboard_msgs/SafetyMode']
+        safety_pub = rospy.Publisher('/ur_hardware_interface/safety_mode', safety_type, queue_size=1,
+                                     latch=True)
+        deadline = rospy.Time.now() + rospy.Duration(10.0)
+        while safety_pub.get_num_connections() == 0 and rospy.Time.now() < deadline:
+            rospy.sleep(0.05)
+        response = self.start(target_id=TARGET_ID, control_law='')
+        self.assertTrue(response.success, response.message)
+        self.assert_moves(self.command_of(point=self.point()), 'a good frame')
+        safety_pub.publish(safety_type(mode=3))  # PROTECTIVE_STOP
+        rospy.sleep(0.2)
+        state, command = self.send_frame(self.point())
+        self.assertEqual(state.phase_name, 'FAULT')
+        self.assertIn('PROTECTIVE_STOP', state.reason)
+        response = self.start(target_id=TARGET_ID, control_law='')
+        self.assertFalse(response.success)
+        self.assertIn('PROTECTIVE_STOP', response.message)
+        safety_pub.publish(safety_type(mode=1))  # NORMAL
+        rospy.sleep(0.2)
+        response = self.start(target_id=TARGET_ID, control_law='')
+        self.assertTrue(response.success, response.message)
+        self.abort(reason='test over')
 
     def test_2_bad_parameter_exits_non_zero_naming_the_key(self):
         binaries = roslib.packages.find_node('pruning_visp_servo', 'visp_servo_node')
