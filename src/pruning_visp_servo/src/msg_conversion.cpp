@@ -111,11 +111,10 @@ std::optional<TargetObservation> FindTarget(const pruning_msgs::TrackedPoints& p
 }
 
 trajectory_msgs::JointTrajectory ToJointTrajectory(const std::vector<std::string>& names,
-                                                   const CycleOutput& output,
-                                                   const ros::Time& now, double period,
+                                                   const CycleOutput& output, double period,
                                                    double speed_scaling) {
   trajectory_msgs::JointTrajectory trajectory;
-  trajectory.header.stamp = now;
+  trajectory.header.stamp = ros::Time(0);  // start on arrival
   trajectory.joint_names = names;
   // Below 0.1 the braking point is timed as at 0.1 (a slower, safe stop) so that it is never
   // so near in time that transport delay makes the controller drop it.

@@ -36,14 +36,14 @@ std::optional<TargetObservation> FindTarget(const pruning_msgs::TrackedPoints& p
                                             uint32_t id);
 
 // The cycle's command as ur_robot_driver's scaled JointTrajectoryController executes it as
-// meant (docs/controller.md): stamped `now` (never the image's stamp, which is in the past on a
-// real robot: the controller would drop the points), times in the controller's clock, which
-// runs at speed_scaling (so time_from_start = speed_scaling x real time, velocities / it).
-// kMove: the point one period ahead with its velocity, then the braking point at rest;
-// kHold: the braking point; kStop: no point (the controller holds where it is). Not for kNone.
+// meant (docs/controller.md): stamped 0, "start on arrival" (never the image's stamp, which is in
+// the past on a real robot: the controller would drop the points; nor the node's clock, which may
+// lag the controller's), times in the controller's clock, which runs at speed_scaling (so
+// time_from_start = speed_scaling x real time, velocities / it). kMove: the point one period
+// ahead with its velocity, then the braking point at rest; kHold: the braking point; kStop: no
+// point (the controller holds where it is). Not for kNone.
 trajectory_msgs::JointTrajectory ToJointTrajectory(const std::vector<std::string>& names,
-                                                   const CycleOutput& output,
-                                                   const ros::Time& now, double period,
+                                                   const CycleOutput& output, double period,
                                                    double speed_scaling);
 
 pruning_msgs::ServoState ToServoState(const CycleOutput& output, const ros::Time& stamp,

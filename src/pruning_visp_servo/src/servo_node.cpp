@@ -223,7 +223,14 @@ void ServoNode::OnDepthWaitTimeout(const ros::WallTimerEvent& /*event*/) {
 void ServoNode::RunCycle(const pruning_msgs::TrackedPoints& msg) {
   CycleInput input;
   input.stamp = msg.header.stamp.toSec();
-  const ros::Time now = ros::Time::now();
+  // The cycle's clock: ros::Time::now(), or the newest joint state's stamp when that is a
+  // little ahead: /clock reaches a node on another connection than the joint states and may
+  // lag them by a frame (on a loaded machine), which must not change what the cycle does.
+  ros::Time now = ros::Time::now();
+  if (have_joints_ && joints_stamp_ > now &&
+      (joints_stamp_ - now).toSec() <= controller_.params().stale_timeout) {
+    now = joints_stamp_;
+  }
   input.now = now.toSec();
   input.speed_scaling = speed_scaling_;
   if (controller_.running()) input.target = FindTarget(msg, controller_.target_id());
@@ -234,7 +241,7 @@ void ServoNode::RunCycle(const pruning_msgs::TrackedPoints& msg) {
   const Phase before = controller_.phase();
   const CycleOutput output = controller_.Step(input);
   if (output.command != CommandKind::kNone) {
-    command_pub_.publish(ToJointTrajectory(arm_->joint_names(), output, now,
+    command_pub_.publish(ToJointTrajectory(arm_->joint_names(), output,
                                            controller_.params().control_period, speed_scaling_));
   }
   PublishState(output, msg.header.stamp);

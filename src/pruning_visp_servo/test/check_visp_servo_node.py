@@ -2,7 +2,7 @@
 """rostest driver for visp_servo_node: publishes synthetic camera, joint and tracker topics
 and checks that every TrackedPoints message gets exactly one ServoState stamped like it and,
 during a run only (plus a few holds after it), one JointTrajectory that a real
-JointTrajectoryController executes as meant: stamped now, points ahead of time with their
+JointTrajectoryController executes as meant: stamped 0, points ahead of time with their
 velocities; that good input moves the arm and bad input only ever holds it, never back to
 the measured joints; and that the driver's speed scaling and robot-program topics count."""
 import math
@@ -144,8 +144,8 @@ class VispServoNodeCheck(unittest.TestCase):
         self.assertEqual(len(commands), 1 if states[0].command_sent else 0,
                          'commands do not match the state\'s command_sent')
         for command in commands:
-            self.assertGreaterEqual(command.header.stamp, now, 'a command must be stamped now, '
-                                    'not with an (old) image stamp')
+            self.assertTrue(command.header.stamp.is_zero(), 'a command must be stamped 0 (start on '
+                            'arrival), not with an (old) image stamp')
         return states[0], (commands[0] if commands else None)
 
     def command_of(self, **kwargs):

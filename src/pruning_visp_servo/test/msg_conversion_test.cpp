@@ -97,18 +97,18 @@ TEST(MsgConversionTest, TargetByIdAndTrajectories) {
   EXPECT_DOUBLE_EQ(target->u, 10.0);
   EXPECT_FALSE(target->fresh);
 
-  // A move: stamped now; the point one period ahead with its velocity, then the braking point.
+  // A move: stamped 0 (start on arrival); the point one period ahead with its velocity, then
+  // the braking point.
   // Under speed scaling 0.5 the controller's clock runs at half speed: times halve, velocities
   // double, and the arm still gets there in the same real time.
-  const ros::Time now(12, 345);
   CycleOutput move;
   move.command = CommandKind::kMove;
   move.q_command << 1, 2, 3, 4, 5, 6;
   move.velocity = Vector6d::Constant(0.3);
   move.q_stop = move.q_command + Vector6d::Constant(0.01);
   move.stop_after = 0.2;
-  trajectory_msgs::JointTrajectory msg = ToJointTrajectory(kNames, move, now, 0.1, 0.5);
-  EXPECT_EQ(msg.header.stamp, now);
+  trajectory_msgs::JointTrajectory msg = ToJointTrajectory(kNames, move, 0.1, 0.5);
+  EXPECT_TRUE(msg.header.stamp.isZero());
   ASSERT_EQ(msg.points.size(), 2u);
   EXPECT_EQ(msg.points[0].positions[5], 6.0);
   EXPECT_DOUBLE_EQ(msg.points[0].velocities[0], 0.6);
@@ -119,13 +119,13 @@ TEST(MsgConversionTest, TargetByIdAndTrajectories) {
   // A hold: only the braking point; a stop: no point (the controller holds where it is).
   CycleOutput hold = move;
   hold.command = CommandKind::kHold;
-  msg = ToJointTrajectory(kNames, hold, now, 0.1, 1.0);
+  msg = ToJointTrajectory(kNames, hold, 0.1, 1.0);
   ASSERT_EQ(msg.points.size(), 1u);
   EXPECT_DOUBLE_EQ(msg.points[0].positions[0], 1.01);
   EXPECT_DOUBLE_EQ(msg.points[0].time_from_start.toSec(), 0.2);
   CycleOutput stop;
   stop.command = CommandKind::kStop;
-  EXPECT_TRUE(ToJointTrajectory(kNames, stop, now, 0.1, 1.0).points.empty());
+  EXPECT_TRUE(ToJointTrajectory(kNames, stop, 0.1, 1.0).points.empty());
 }
 
 }  // namespace

@@ -39,6 +39,7 @@ CAMERA_FRAME = "camera_color_optical_frame"
 TCP_FRAME = "pruner_tcp"
 PHASE_NAMES = {0: "IDLE", 1: "ALIGNING", 2: "APPROACHING", 3: "REACHED", 4: "LOST", 5: "FAULT"}
 ACTIVE_PHASES = (1, 2)
+END_PHASES = (3, 5)  # REACHED, FAULT
 
 
 class BagProblem(Exception):
@@ -149,8 +150,11 @@ def _run_of(path, topics):
     k = topics[CAMERA_INFO][0].K
     active = [s for s in states if s.phase in ACTIVE_PHASES]
     t_start = _stamp(active[0].header) if active else _stamp(states[0].header)
-    terminal = next((s for s in states if _stamp(s.header) >= t_start and s.phase not in ACTIVE_PHASES
-                     and s.phase != 0), states[-1])
+    # The run ends at REACHED or FAULT; LOST is an episode the servo may recover from (the
+    # trial manager ends a trial LOST for longer than its grace: then the last LOST state).
+    after = [s for s in states if _stamp(s.header) >= t_start]
+    terminal = next((s for s in after if s.phase in END_PHASES),
+                    next((s for s in reversed(after) if s.phase != 0), states[-1]))
     return _Run(start=start, states=states, target_id=target_id,
                 target_world=_target(topics, target_id), intrinsics=(k[0], k[4], k[2], k[5]),
                 buffer=_tf_buffer(topics), t_start=t_start, terminal=terminal)
