@@ -16,11 +16,14 @@
   <arg name="control_law" default="ibvs" doc="paper | ibvs"/>
   <arg name="tracker_backend" default="klt" doc="klt | cotracker3 | auto"/>
   <arg name="checkpoint" default="" doc="path of CoTracker3's scaled_online.pth"/>
+  <arg name="camera_calibration" default="" doc="the YAML hand_eye_calibration wrote (the camera's measured mount); empty = the nominal mount"/>
 
   <param name="/use_sim_time" value="false"/>
   <group ns="pruning">
-    <param name="robot_description" textfile="$(find pruning_description)/urdf/ur5e_pruning.urdf"/>
-    <param name="tool_description" command="$(find pruning_description)/scripts/generate_urdf --tool-only"/>
+    <param name="robot_description"
+           command="$(find pruning_description)/scripts/generate_urdf --camera-calibration '$(arg camera_calibration)'"/>
+    <param name="tool_description"
+           command="$(find pruning_description)/scripts/generate_urdf --tool-only --camera-calibration '$(arg camera_calibration)'"/>
     <node pkg="robot_state_publisher" type="robot_state_publisher" name="tool_state_publisher">
       <remap from="robot_description" to="/pruning/tool_description"/>
     </node>

@@ -8,19 +8,20 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 find_package(catkin REQUIRED COMPONENTS
-  geometry_msgs kdl_parser pruning_msgs roscpp sensor_msgs std_msgs topic_tools trajectory_msgs
-  urdf)
+  geometry_msgs kdl_parser pruning_msgs roscpp sensor_msgs std_msgs std_srvs tf2_ros topic_tools
+  trajectory_msgs urdf)
 find_package(Eigen3 REQUIRED)
 find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
-find_package(VISP REQUIRED COMPONENTS visp_core visp_vs visp_visual_features visp_robot)
+find_package(VISP REQUIRED COMPONENTS visp_core visp_vs visp_visual_features visp_robot visp_vision)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES ${PROJECT_NAME}_control ${PROJECT_NAME}_ik
-  CATKIN_DEPENDS geometry_msgs kdl_parser pruning_msgs roscpp sensor_msgs std_msgs topic_tools
-    trajectory_msgs urdf
-  DEPENDS EIGEN3 VISP orocos_kdl urdfdom)
+  LIBRARIES ${PROJECT_NAME}_calibration ${PROJECT_NAME}_control ${PROJECT_NAME}_ik
+  CATKIN_DEPENDS geometry_msgs kdl_parser pruning_msgs roscpp sensor_msgs std_msgs std_srvs tf2_ros
+    topic_tools trajectory_msgs urdf
+  DEPENDS EIGEN3 OpenCV VISP orocos_kdl urdfdom)
 
 include_directories(include)
 include_directories(SYSTEM ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR} ${orocos_kdl_INCLUDE_DIRS}
@@ -46,6 +47,11 @@ add_library(${PROJECT_NAME}_control
   src/servo_state_machine.cpp)
 target_link_libraries(${PROJECT_NAME}_control PUBLIC ${PROJECT_NAME}_ik ${VISP_LIBRARIES})
 
+# ROS-free hand-eye calibration of the flange camera: OpenCV chessboard, ViSP AX = XB.
+add_library(${PROJECT_NAME}_calibration src/hand_eye_calibration.cpp)
+target_include_directories(${PROJECT_NAME}_calibration SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(${PROJECT_NAME}_calibration PUBLIC ${VISP_LIBRARIES} ${OpenCV_LIBRARIES})
+
 # The node: thin glue between ROS topics and the control core (its headers stay in src/:
 # include/ is ROS-free).
 add_executable(visp_servo_node
@@ -55,15 +61,20 @@ add_executable(visp_servo_node
 target_link_libraries(visp_servo_node ${PROJECT_NAME}_control ${catkin_LIBRARIES})
 add_dependencies(visp_servo_node ${catkin_EXPORTED_TARGETS})
 
+# The hand-eye calibration node: glue around the calibration core.
+add_executable(hand_eye_calibration_node src/hand_eye_calibration_node.cpp)
+target_link_libraries(hand_eye_calibration_node ${PROJECT_NAME}_calibration ${catkin_LIBRARIES})
+add_dependencies(hand_eye_calibration_node ${catkin_EXPORTED_TARGETS})
+
 # IK benchmark (the trac_ik protocol); run through scripts/benchmark_ik.
 add_executable(${PROJECT_NAME}_benchmark_ik src/benchmark_ik.cpp)
 target_link_libraries(${PROJECT_NAME}_benchmark_ik ${PROJECT_NAME}_ik)
 
-install(TARGETS ${PROJECT_NAME}_control ${PROJECT_NAME}_ik
+install(TARGETS ${PROJECT_NAME}_calibration ${PROJECT_NAME}_control ${PROJECT_NAME}_ik
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS ${PROJECT_NAME}_benchmark_ik visp_servo_node
+install(TARGETS ${PROJECT_NAME}_benchmark_ik hand_eye_calibration_node visp_servo_node
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
@@ -92,6 +103,15 @@ if(CATKIN_ENABLE_TESTING)
     ${catkin_LIBRARIES} gtest_main)
   target_include_directories(${PROJECT_NAME}_msg_conversion_test PRIVATE src)
   add_dependencies(${PROJECT_NAME}_msg_conversion_test ${catkin_EXPORTED_TARGETS})
+
+  # The calibration against the simulator's renderer and arm model (a rendered chessboard).
+  find_package(pruning_sim REQUIRED)
+  catkin_add_gtest(${PROJECT_NAME}_calibration_test test/hand_eye_calibration_test.cpp)
+  target_compile_definitions(${PROJECT_NAME}_calibration_test PRIVATE
+    PRUNING_URDF_PATH="${PRUNING_URDF_PATH}")
+  target_include_directories(${PROJECT_NAME}_calibration_test SYSTEM PRIVATE ${pruning_sim_INCLUDE_DIRS})
+  target_link_libraries(${PROJECT_NAME}_calibration_test ${PROJECT_NAME}_calibration
+    ${PROJECT_NAME}_ik ${pruning_sim_LIBRARIES} gtest_main)
 
   add_rostest(test/visp_servo_node.test)
 endif()

@@ -10,17 +10,21 @@
   <depend>eigen</depend>
   <depend>geometry_msgs</depend>
   <depend>kdl_parser</depend>
+  <depend>libopencv-dev</depend>
   <depend>orocos_kdl</depend>
   <depend>pruning_msgs</depend>
   <depend>roscpp</depend>
   <depend>sensor_msgs</depend>
   <depend>std_msgs</depend>
+  <depend>std_srvs</depend>
+  <depend>tf2_ros</depend>
   <depend>topic_tools</depend>
   <depend>trajectory_msgs</depend>
   <depend>urdf</depend>
   <depend>urdfdom</depend>
   <depend>visp</depend>
   <exec_depend>pruning_description</exec_depend>
+  <test_depend>pruning_sim</test_depend>
   <test_depend>roslib</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>rospy</test_depend>

@@ -3,6 +3,7 @@ import math
 import os
 import xml.etree.ElementTree as ET
 
+import numpy as np
 import pytest
 import yaml
 
@@ -41,6 +42,33 @@ def test_the_tool_urdf_holds_the_tool_side_of_the_full_one_and_nothing_else():
         twin = full.find("joint[@name='%s']" % name)
         assert twin is not None, name
         assert ET.tostring(twin.find("origin")) == ET.tostring(joint.find("origin")), name
+
+
+def test_a_camera_calibration_moves_the_optical_frame_to_the_measured_pose(tmp_path):
+    measured = {"xyz": [-0.058, 0.0162, 0.0471], "rpy": [0.01, -0.02, -1.5508]}
+    path = tmp_path / "camera_calibration.yaml"
+    path.write_text(yaml.safe_dump({"camera_color_optical_frame_in_tool0": measured}))
+    robot = parse(urdf_builder.build_urdf(camera_calibration=str(path)))
+    # Compose tool0 -> camera_link -> colour -> optical from the generated joints.
+    def pose_of(name):
+        origin = robot.find("joint[@name='%s']" % name).find("origin")
+        xyz = [float(v) for v in origin.get("xyz").split()]
+        rpy = [float(v) for v in origin.get("rpy", "0 0 0").split()]
+        pose = np.eye(4)
+        pose[:3, :3] = urdf_builder.matrix_from_rpy(rpy)
+        pose[:3, 3] = xyz
+        return pose
+    chain = pose_of("tool0-camera_bracket") @ pose_of("camera_bracket-camera_link") @ \
+        pose_of("camera_link-color") @ pose_of("color-color_optical")
+    expected = np.eye(4)
+    expected[:3, :3] = urdf_builder.matrix_from_rpy(measured["rpy"])
+    expected[:3, 3] = measured["xyz"]
+    assert np.allclose(chain, expected, atol=1e-9)
+    # The nominal mount is the default: the committed URDF does not change.
+    assert urdf_builder.build_urdf(camera_calibration=None) == urdf_builder.build_urdf()
+    path.write_text("camera_color_optical_frame_in_tool0: {xyz: [1, 2]}\n")
+    with pytest.raises(ValueError, match="camera_color_optical_frame_in_tool0"):
+        urdf_builder.build_urdf(camera_calibration=str(path))
 
 
 @pytest.mark.parametrize("bad", [0.0, -0.1])

@@ -81,6 +81,14 @@ occluder:                  # a bark-textured branch sweeping across the view bet
   sweep: 0.35              # half-amplitude of its motion along x [m] (>= 0)
   period: 8.0              # of the sweep [s] (> 0)
 
+calibration_board:         # a chessboard for the hand-eye calibration (rendered only, no contacts)
+  enabled: false
+  inner_columns: 7         # inner corners along a row (squares - 1)
+  inner_rows: 5            # inner corners along a column
+  square: 0.03             # [m]
+  xyz: [-0.09, 0.72, 1.26] # its first inner corner in the world [m]: centred 0.42 m ahead of the start view
+  rpy: [-1.5707963, 0.0, 0.0]  # its frame (x along a row, y along a column, z into the board) [rad]
+
 approach:                  # ListPruningPoints' approach_clear: the lines of sight to the point stay
                            # free while the servo centres it (constant depth) and then advances
                            # along the optical axis (spheres swept from the camera to the point)

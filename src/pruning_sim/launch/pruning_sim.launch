@@ -5,6 +5,7 @@
   <arg name="lockstep_timeout" default="1.0" doc="bounded wall wait for the command answering a frame [s]"/>
   <arg name="camera_latency" default="" doc="capture to publish [s]; empty = the config's"/>
   <arg name="speed_scaling" default="" doc="initial speed scaling factor [0, 1]; empty = the config's"/>
+  <arg name="calibration_board" default="false" doc="render the chessboard of the config's calibration_board (hand-eye calibration)"/>
   <arg name="config" default="$(find pruning_sim)/config/pruning_sim.yaml" doc="simulator parameters"/>
   <arg name="description" default="true" doc="also load robot_description and start robot_state_publisher"/>
   <arg name="debug" default="false" doc="run the node under gdb"/>
@@ -24,5 +25,6 @@
     <param name="lockstep_timeout" value="$(arg lockstep_timeout)"/>
     <param if="$(eval str(arg('camera_latency')) != '')" name="camera_latency" value="$(arg camera_latency)"/>
     <param if="$(eval str(arg('speed_scaling')) != '')" name="controller/speed_scaling" value="$(arg speed_scaling)"/>
+    <rosparam if="$(arg calibration_board)" param="calibration_board/enabled">true</rosparam>
   </node>
 </launch>

@@ -1,5 +1,6 @@
 #include "pruning_sim/mesh.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -134,6 +135,25 @@ void AppendSquare(const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, 
                                         (c[1] + h) * appearance.uv_scale, appearance, none, none));
   }
   mesh->indices.insert(mesh->indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+}
+
+void AppendChessboard(int inner_columns, int inner_rows, double square, Mesh* mesh) {
+  if (inner_columns < 1 || inner_rows < 1 || !(square > 0)) {
+    throw std::invalid_argument("AppendChessboard: need >= 1 inner corner each way and square > 0");
+  }
+  Appearance white, black;
+  white.tex_mix = black.tex_mix = 0.0f;
+  black.color = Eigen::Vector3f::Constant(0.03f);
+  const Eigen::Vector3d facing(0.0, 0.0, -1.0);
+  const int columns = inner_columns + 1, rows = inner_rows + 1;
+  const Eigen::Vector3d centre(0.5 * (inner_columns - 1) * square, 0.5 * (inner_rows - 1) * square, 0.002);
+  AppendSquare(centre, facing, (std::max(columns, rows) + 2) * square, white, mesh);
+  for (int i = 0; i < columns; ++i) {
+    for (int j = 0; j < rows; ++j) {
+      if ((i + j) % 2) continue;
+      AppendSquare(Eigen::Vector3d((i - 0.5) * square, (j - 0.5) * square, 0.0), facing, square, black, mesh);
+    }
+  }
 }
 
 void AppendDisk(const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, double radius,

@@ -40,11 +40,17 @@ void GetDouble(const ros::NodeHandle& pnh, const std::string& key, double* value
   else Bad(key, "must be a number");
 }
 
-void GetFloat3(const ros::NodeHandle& pnh, const std::string& key, Eigen::Vector3f* value) {
+void GetVector3(const ros::NodeHandle& pnh, const std::string& key, Eigen::Vector3d* value) {
   if (!pnh.hasParam(key)) return;
   std::vector<double> v;
   if (!pnh.getParam(key, v) || v.size() != 3) Bad(key, "must be a list of 3 numbers");
-  *value = Eigen::Vector3f(static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]));
+  *value = Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
+void GetFloat3(const ros::NodeHandle& pnh, const std::string& key, Eigen::Vector3f* value) {
+  Eigen::Vector3d v = value->cast<double>();
+  GetVector3(pnh, key, &v);
+  *value = v.cast<float>();
 }
 
 }  // namespace
@@ -151,6 +157,13 @@ void LoadConfig(const ros::NodeHandle& pnh, NodeConfig* node, SimConfig* sim) {
   GetDouble(pnh, "occluder/tilt", &oc.tilt);
   GetDouble(pnh, "occluder/sweep", &oc.sweep);
   GetDouble(pnh, "occluder/period", &oc.period);
+  CalibrationBoardParams& board = sim->calibration_board;
+  Get(pnh, "calibration_board/enabled", &board.enabled);
+  Get(pnh, "calibration_board/inner_columns", &board.inner_columns);
+  Get(pnh, "calibration_board/inner_rows", &board.inner_rows);
+  GetDouble(pnh, "calibration_board/square", &board.square);
+  GetVector3(pnh, "calibration_board/xyz", &board.xyz);
+  GetVector3(pnh, "calibration_board/rpy", &board.rpy);
   GetDouble(pnh, "approach/corridor_radius", &sim->approach.corridor_radius);
   GetDouble(pnh, "approach/end_margin", &sim->approach.end_margin);
   Get(pnh, "approach/centring_samples", &sim->approach.centring_samples);

@@ -63,6 +63,10 @@ void ValidateSimConfig(const SimConfig& c) {
   Check(o.diameter > 0, "occluder/diameter", "must be > 0", o.diameter);
   Check(o.sweep >= 0, "occluder/sweep", "must be >= 0", o.sweep);
   Check(o.period > 0, "occluder/period", "must be > 0", o.period);
+  Check(c.calibration_board.inner_columns >= 1 && c.calibration_board.inner_rows >= 1,
+        "calibration_board/inner_columns,inner_rows", "must be >= 1", c.calibration_board.inner_columns);
+  Check(c.calibration_board.square > 0 && c.calibration_board.square < 0.5, "calibration_board/square",
+        "must be in (0, 0.5) m", c.calibration_board.square);
   Check(c.approach.corridor_radius > 0 && c.approach.corridor_radius <= 0.1, "approach/corridor_radius",
         "must be in (0, 0.1]", c.approach.corridor_radius);
   Check(c.approach.centring_samples >= 1 && c.approach.centring_samples <= 100, "approach/centring_samples",
@@ -131,6 +135,17 @@ void Simulator::Reset(uint32_t seed, const Eigen::VectorXd& q, double start_time
     c.p1 = half;
     c.radius = 0.5 * o.diameter;
     occluder_object_ = collision_->AddWorldCylinder(c);
+  }
+  if (config_.calibration_board.enabled) {
+    const CalibrationBoardParams& b = config_.calibration_board;
+    Mesh board;
+    AppendChessboard(b.inner_columns, b.inner_rows, b.square, &board);
+    Eigen::Isometry3d wMo = Eigen::Isometry3d::Identity();
+    wMo.linear() = (Eigen::AngleAxisd(b.rpy.z(), Eigen::Vector3d::UnitZ()) *
+                    Eigen::AngleAxisd(b.rpy.y(), Eigen::Vector3d::UnitY()) *
+                    Eigen::AngleAxisd(b.rpy.x(), Eigen::Vector3d::UnitX())).toRotationMatrix();
+    wMo.translation() = b.xyz;
+    renderer_->SetModelPose(renderer_->AddMesh(board), wMo);
   }
   executor_->Reset(q);
   last_capture_ = CaptureState();

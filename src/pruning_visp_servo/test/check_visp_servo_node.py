@@ -27,22 +27,13 @@ JOINTS = ['shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
 Q0 = [0.0, -1.2, 1.5, -1.9, -1.57, 0.0]
 WIDTH, HEIGHT = 640, 480
 TARGET_ID = 1
-SAFETY_MODE_DEFINITION = '''uint8 NORMAL=1
-uint8 REDUCED=2
-uint8 PROTECTIVE_STOP=3
-uint8 RECOVERY=4
-uint8 SAFEGUARD_STOP=5
-uint8 SYSTEM_EMERGENCY_STOP=6
-uint8 ROBOT_EMERGENCY_STOP=7
-uint8 VIOLATION=8
-uint8 FAULT=9
-uint8 VALIDATE_JOINT_ID=10
-uint8 UNDEFINED_SAFETY_MODE=11
-uint8 AUTOMATIC_MODE_SAFEGUARD_STOP=12
-uint8 SYSTEM_THREE_POSITION_ENABLING_STOP=13
-
-uint8 mode
-'''
+# ur_dashboard_msgs/msg/SafetyMode.msg, constants in order from 1.
+SAFETY_MODES = ['NORMAL', 'REDUCED', 'PROTECTIVE_STOP', 'RECOVERY', 'SAFEGUARD_STOP',
+                'SYSTEM_EMERGENCY_STOP', 'ROBOT_EMERGENCY_STOP', 'VIOLATION', 'FAULT',
+                'VALIDATE_JOINT_ID', 'UNDEFINED_SAFETY_MODE', 'AUTOMATIC_MODE_SAFEGUARD_STOP',
+                'SYSTEM_THREE_POSITION_ENABLING_STOP']
+SAFETY_MODE_DEFINITION = ''.join('uint8 %s=%d\n' % (name, value)
+                                 for value, name in enumerate(SAFETY_MODES, 1)) + '\nuint8 mode\n'
 
 
 class VispServoNodeCheck(unittest.TestCase):

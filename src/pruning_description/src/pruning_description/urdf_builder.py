@@ -175,16 +175,47 @@ def _add_arm(writer, kinematics, limits):
     writer.fixed("flange-tool0", "flange", "tool0", rpy=(HALF_PI, 0, HALF_PI))
 
 
+def matrix_from_rpy(rpy):
+    """R = Rz(yaw) Ry(pitch) Rx(roll), the URDF convention."""
+    r, p, y = rpy
+    rx = np.array([[1, 0, 0], [0, math.cos(r), -math.sin(r)], [0, math.sin(r), math.cos(r)]])
+    ry = np.array([[math.cos(p), 0, math.sin(p)], [0, 1, 0], [-math.sin(p), 0, math.cos(p)]])
+    rz = np.array([[math.cos(y), -math.sin(y), 0], [math.sin(y), math.cos(y), 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def _pose(xyz, rpy):
+    pose = np.eye(4)
+    pose[:3, :3] = matrix_from_rpy(rpy)
+    pose[:3, 3] = xyz
+    return pose
+
+
+# camera_link -> camera_color_optical_frame, fixed by the D435 (realsense2_camera's frames).
+CAMERA_LINK_M_OPTICAL = _pose((0.0, D435_COLOR_OFFSET_Y, 0.0), OPTICAL_RPY)
+
+
+def camera_mount(kinematics):
+    """(xyz, rpy) of camera_link in tool0. Nominal: camera_mount_xyz, looking along tool0 z
+    (Ry(-pi/2), camera up = tool0 -x). A hand-eye calibration (camera_calibration: the pose of
+    camera_color_optical_frame in tool0, written by pruning_visp_servo's hand_eye_calibration)
+    replaces it."""
+    calibration = kinematics.get("camera_calibration")
+    if not calibration:
+        return tuple(kinematics["camera_mount_xyz"]), (0.0, -HALF_PI, 0.0)
+    tool0_m_optical = _pose(calibration["xyz"], calibration["rpy"])
+    tool0_m_camera_link = tool0_m_optical @ np.linalg.inv(CAMERA_LINK_M_OPTICAL)
+    return tuple(float(v) for v in tool0_m_camera_link[:3, 3]), rpy_from_matrix(tool0_m_camera_link[:3, :3])
+
+
 def _add_camera_and_shear(writer, kinematics):
-    # camera_link looks along tool0 z: tool0Rcamera_link = Ry(-pi/2) (camera up = tool0 -x).
-    mount = tuple(kinematics["camera_mount_xyz"])
+    mount, mount_rpy = camera_mount(kinematics)
     writer.link("camera_bracket", [("box", (abs(mount[0]) + 0.02, 0.03, 0.01),
                                     (mount[0] / 2, 0, 0.005), (0, 0, 0))], material="d435_black")
     writer.fixed("tool0-camera_bracket", "tool0", "camera_bracket")
     writer.link("camera_link", [("box", D435_SIZE, (-D435_SIZE[0] / 2, 0, 0), (0, 0, 0))],
                 material="d435_black")
-    writer.fixed("camera_bracket-camera_link", "camera_bracket", "camera_link", mount,
-                 (0, -HALF_PI, 0))
+    writer.fixed("camera_bracket-camera_link", "camera_bracket", "camera_link", mount, mount_rpy)
     writer.link("camera_color_frame")
     writer.fixed("camera_link-color", "camera_link", "camera_color_frame", (0, D435_COLOR_OFFSET_Y, 0))
     writer.link("camera_color_optical_frame")
@@ -203,8 +234,7 @@ def _add_camera_and_shear(writer, kinematics):
                  (0, 0, tcp_distance))
 
     # The shear: a motor body on the tool axis and a blade from its tip to pruner_tcp.
-    # In tool0: the colour optical centre is mount + Ry(-pi/2) (0, 0.015, 0).
-    tcp_in_tool0 = np.array([mount[0], mount[1] + D435_COLOR_OFFSET_Y, mount[2] + tcp_distance])
+    tcp_in_tool0 = (_pose(mount, mount_rpy) @ CAMERA_LINK_M_OPTICAL @ np.array([0.0, 0.0, tcp_distance, 1.0]))[:3]
     body_length = 0.10
     body_tip = np.array([0.0, 0.0, body_length])
     blade = tcp_in_tool0 - body_tip
@@ -236,8 +266,15 @@ def _add_world_and_warthog(writer, kinematics):
     writer.fixed("base_link-warthog", "base_link", "warthog_base_link")
 
 
-def _kinematics(tcp_distance, kinematics_path):
+def _kinematics(tcp_distance, kinematics_path, camera_calibration_path=None):
     kinematics = load_yaml(kinematics_path)
+    if camera_calibration_path:
+        calibration = load_yaml(camera_calibration_path).get("camera_color_optical_frame_in_tool0")
+        if not (isinstance(calibration, dict) and len(calibration.get("xyz", [])) == 3
+                and len(calibration.get("rpy", [])) == 3):
+            raise ValueError("%s: needs camera_color_optical_frame_in_tool0: {xyz: [3 m], rpy: [3 rad]}"
+                             % camera_calibration_path)
+        kinematics["camera_calibration"] = calibration
     if tcp_distance is not None:
         kinematics["tcp_distance"] = tcp_distance
     if not float(kinematics["tcp_distance"]) > 0.0:
@@ -245,19 +282,21 @@ def _kinematics(tcp_distance, kinematics_path):
     return kinematics
 
 
-def build_tool_urdf(tcp_distance=None, kinematics_path=KINEMATICS_YAML):
+def build_tool_urdf(tcp_distance=None, kinematics_path=KINEMATICS_YAML, camera_calibration=None):
     """The tool side alone, rooted at tool0: the camera and the shear (their frames are fixed).
     On a real robot it runs beside the driver's own description, which keeps the arm's factory
     calibration: a robot_state_publisher of this one publishes only the tool-side frames."""
     writer = UrdfWriter("pruning_tool")
     writer.link("tool0")
-    _add_camera_and_shear(writer, _kinematics(tcp_distance, kinematics_path))
+    _add_camera_and_shear(writer, _kinematics(tcp_distance, kinematics_path, camera_calibration))
     return writer.to_string()
 
 
-def build_urdf(tcp_distance=None, kinematics_path=KINEMATICS_YAML, limits_path=JOINT_LIMITS_YAML):
-    """Returns the URDF text; tcp_distance overrides the YAML value when given."""
-    kinematics = _kinematics(tcp_distance, kinematics_path)
+def build_urdf(tcp_distance=None, kinematics_path=KINEMATICS_YAML, limits_path=JOINT_LIMITS_YAML,
+               camera_calibration=None):
+    """Returns the URDF text; tcp_distance overrides the YAML value when given, a camera
+    calibration file (hand_eye_calibration's output) the nominal camera mount."""
+    kinematics = _kinematics(tcp_distance, kinematics_path, camera_calibration)
     limits = load_yaml(limits_path)["joints"]
     missing = [joint for joint in ARM_JOINTS if joint not in limits]
     if missing:

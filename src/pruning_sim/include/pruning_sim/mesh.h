@@ -65,6 +65,11 @@ void AppendSquare(const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, 
 void AppendDisk(const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, double radius,
                 int segments, const Appearance& appearance, Mesh* mesh);
 
+// A chessboard of (inner_columns + 1) x (inner_rows + 1) squares of side `square`, in its own
+// frame: origin at the first inner corner, x along a row of corners, y along a column, z into
+// the board; the black squares in z = 0 facing -z, the white backing 2 mm behind them.
+void AppendChessboard(int inner_columns, int inner_rows, double square, Mesh* mesh);
+
 // Sway displacement of a point (the CPU twin of the vertex shader).
 Eigen::Vector3d SwayOffset(const SwayMode& own, const SwayMode& parent, double amplitude,
                            double frequency, double time);

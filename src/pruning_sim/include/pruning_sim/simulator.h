@@ -38,6 +38,17 @@ struct OccluderParams {
   double period = 8.0;      // of its motion [s]
 };
 
+// A chessboard standing in the world, for the hand-eye calibration (render only: no contacts).
+struct CalibrationBoardParams {
+  bool enabled = false;
+  int inner_columns = 7, inner_rows = 5;
+  double square = 0.03;  // [m]
+  // Pose of the board's frame (mesh.h, AppendChessboard) in the world: position [m] and
+  // roll, pitch, yaw [rad] (URDF convention, R = Rz Ry Rx).
+  Eigen::Vector3d xyz = Eigen::Vector3d(-0.09, 0.72, 1.26);
+  Eigen::Vector3d rpy = Eigen::Vector3d(-M_PI / 2, 0.0, 0.0);
+};
+
 // ProjectPruningPoints' approach_clear: the lines of sight from the camera to the point stay
 // free while the servo centres it (camera moving at constant depth, orientation held) and
 // then advances along the optical axis. A nearer branch there hides the point on the way (a
@@ -68,6 +79,7 @@ struct SimConfig {
   std::vector<std::string> contact_excluded_links = {"world", "warthog_base_link"};
   WindParams wind;
   OccluderParams occluder;
+  CalibrationBoardParams calibration_board;
   ApproachCheckParams approach;
   RendererOptions renderer;  // camera is overwritten with `camera`
 };

@@ -1,0 +1,49 @@
+// Hand-eye calibration of the flange camera (eye-in-hand) with a chessboard: where the camera
+// sits on tool0. ROS-free: OpenCV finds the board, ViSP solves AX = XB
+// (vpHandEyeCalibration). docs/hand_eye_calibration.md says how to use it on a robot.
+#ifndef PRUNING_VISP_SERVO_HAND_EYE_CALIBRATION_H_
+#define PRUNING_VISP_SERVO_HAND_EYE_CALIBRATION_H_
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "pruning_visp_servo/control_law.h"
+
+namespace pruning_visp_servo {
+
+// A chessboard of (inner_columns + 1) x (inner_rows + 1) squares. Its frame o: origin at the
+// first inner corner, x along a row of corners, y along a column, z into the board.
+struct ChessboardSpec {
+  int inner_columns = 7;
+  int inner_rows = 5;
+  double square = 0.03;  // [m]
+};
+
+// cMo, the board in the camera frame (camera_color_optical_frame: x right, y down, z forward),
+// from an rgb8 image; nullopt when the board is not found whole.
+std::optional<Eigen::Isometry3d> DetectChessboard(const std::vector<uint8_t>& rgb,
+                                                  const CameraIntrinsics& intrinsics,
+                                                  const ChessboardSpec& board);
+
+struct HandEyeResult {
+  bool ok = false;
+  std::string message;
+  Eigen::Isometry3d eMc = Eigen::Isometry3d::Identity();  // the camera in the end effector
+  // Spread of the board's pose in the robot base over the views, rMe eMc cMo (the board does
+  // not move, so 0 for perfect data): largest deviation from its mean [m] and [rad].
+  double board_spread_translation = 0.0;
+  double board_spread_rotation = 0.0;
+};
+
+// rMe: the end effector (tool0) in the robot base, cMo: the board in the camera, one pair per
+// view. Needs 3 views or more, rotated about at least two different axes.
+HandEyeResult CalibrateHandEye(const std::vector<Eigen::Isometry3d>& rMe,
+                               const std::vector<Eigen::Isometry3d>& cMo);
+
+}  // namespace pruning_visp_servo
+
+#endif  // PRUNING_VISP_SERVO_HAND_EYE_CALIBRATION_H_

@@ -1,0 +1,105 @@
+#include "pruning_visp_servo/hand_eye_calibration.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <visp3/core/vpHomogeneousMatrix.h>
+#include <visp3/vision/vpHandEyeCalibration.h>
+
+namespace pruning_visp_servo {
+namespace {
+
+vpHomogeneousMatrix ToVisp(const Eigen::Isometry3d& aMb) {
+  vpHomogeneousMatrix m;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) m[i][j] = aMb.linear()(i, j);
+    m[i][3] = aMb.translation()[i];
+  }
+  return m;
+}
+
+Eigen::Isometry3d FromVisp(const vpHomogeneousMatrix& m) {
+  Eigen::Isometry3d aMb = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) aMb.linear()(i, j) = m[i][j];
+    aMb.translation()[i] = m[i][3];
+  }
+  return aMb;
+}
+
+}  // namespace
+
+std::optional<Eigen::Isometry3d> DetectChessboard(const std::vector<uint8_t>& rgb,
+                                                  const CameraIntrinsics& intrinsics,
+                                                  const ChessboardSpec& board) {
+  if (!intrinsics.Valid() || rgb.size() != static_cast<size_t>(intrinsics.width) * intrinsics.height * 3) {
+    return std::nullopt;
+  }
+  const cv::Mat colour(intrinsics.height, intrinsics.width, CV_8UC3, const_cast<uint8_t*>(rgb.data()));
+  cv::Mat gray;
+  cv::cvtColor(colour, gray, cv::COLOR_RGB2GRAY);
+  const cv::Size pattern(board.inner_columns, board.inner_rows);
+  std::vector<cv::Point2f> corners;
+  if (!cv::findChessboardCorners(gray, pattern, corners,
+                                 cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
+    return std::nullopt;
+  }
+  cv::cornerSubPix(gray, corners, cv::Size(5, 5), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-3));
+  std::vector<cv::Point3f> object;
+  for (int row = 0; row < board.inner_rows; ++row) {
+    for (int column = 0; column < board.inner_columns; ++column) {
+      object.emplace_back(static_cast<float>(column * board.square), static_cast<float>(row * board.square), 0.0f);
+    }
+  }
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << intrinsics.fx, 0, intrinsics.cx, 0, intrinsics.fy, intrinsics.cy, 0, 0, 1);
+  cv::Mat rvec, tvec;
+  if (!cv::solvePnP(object, corners, K, cv::Mat(), rvec, tvec, false, cv::SOLVEPNP_ITERATIVE)) return std::nullopt;
+  cv::Mat rotation;
+  cv::Rodrigues(rvec, rotation);
+  Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) cMo.linear()(i, j) = rotation.at<double>(i, j);
+    cMo.translation()[i] = tvec.at<double>(i);
+  }
+  return cMo;
+}
+
+HandEyeResult CalibrateHandEye(const std::vector<Eigen::Isometry3d>& rMe,
+                               const std::vector<Eigen::Isometry3d>& cMo) {
+  HandEyeResult result;
+  if (rMe.size() != cMo.size() || rMe.size() < 3) {
+    result.message = "hand-eye calibration needs 3 views or more (end effector and board poses in pairs)";
+    return result;
+  }
+  std::vector<vpHomogeneousMatrix> visp_rMe, visp_cMo;
+  for (size_t k = 0; k < rMe.size(); ++k) {
+    visp_rMe.push_back(ToVisp(rMe[k]));
+    visp_cMo.push_back(ToVisp(cMo[k]));
+  }
+  vpHomogeneousMatrix eMc;
+  if (vpHandEyeCalibration::calibrate(visp_cMo, visp_rMe, eMc) != 0) {
+    result.message = "vpHandEyeCalibration failed: the views must be rotated about two axes or more";
+    return result;
+  }
+  result.eMc = FromVisp(eMc);
+  // The board is still: its pose in the base from every view must agree.
+  std::vector<Eigen::Isometry3d> rMo;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (size_t k = 0; k < rMe.size(); ++k) {
+    rMo.push_back(rMe[k] * result.eMc * cMo[k]);
+    mean += rMo.back().translation() / static_cast<double>(rMe.size());
+  }
+  for (const Eigen::Isometry3d& pose : rMo) {
+    result.board_spread_translation = std::max(result.board_spread_translation, (pose.translation() - mean).norm());
+    result.board_spread_rotation = std::max(
+        result.board_spread_rotation, Eigen::AngleAxisd(rMo.front().linear().transpose() * pose.linear()).angle());
+  }
+  result.ok = true;
+  result.message = "calibrated from " + std::to_string(rMe.size()) + " views";
+  return result;
+}
+
+}  // namespace pruning_visp_servo

@@ -1,0 +1,215 @@
+// ROS glue of the hand-eye calibration (pruning_visp_servo/hand_eye_calibration.h): jog the
+// arm to a view of the chessboard, call ~capture; after enough views call ~solve, which writes
+// the pose of camera_color_optical_frame in tool0 for pruning_description's URDF generator
+// (generate_urdf --camera-calibration FILE). docs/hand_eye_calibration.md has the procedure.
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <iomanip>
+#include <mutex>
+#include <optional>
+#include <vector>
+
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_ros/transform_listener.h>
+
+#include "pruning_visp_servo/hand_eye_calibration.h"
+
+namespace pruning_visp_servo {
+namespace {
+
+constexpr char kConfigFile[] = "hand_eye_calibration.yaml";
+
+// Everything the node reads from its ~parameters (config/hand_eye_calibration.yaml).
+struct CalibrationConfig {
+  ChessboardSpec board;
+  std::string base_frame = "base_link";
+  std::string tool_frame = "tool0";
+  std::string output;
+  int min_views = 8;
+};
+
+bool LoadConfig(const ros::NodeHandle& pnh, CalibrationConfig* c, std::string* error) {
+  pnh.param("board/inner_columns", c->board.inner_columns, c->board.inner_columns);
+  pnh.param("board/inner_rows", c->board.inner_rows, c->board.inner_rows);
+  pnh.param("board/square", c->board.square, c->board.square);
+  pnh.param("frames/base", c->base_frame, c->base_frame);
+  pnh.param("frames/tool", c->tool_frame, c->tool_frame);
+  pnh.param("output", c->output, c->output);
+  pnh.param("min_views", c->min_views, c->min_views);
+  auto bad = [&](const std::string& key, const std::string& rule) {
+    *error = "~" + key + " (" + kConfigFile + "): " + rule;
+    return false;
+  };
+  if (c->board.inner_columns < 3 || c->board.inner_rows < 3) return bad("board/inner_columns, inner_rows", "must be >= 3");
+  if (c->board.inner_columns == c->board.inner_rows) return bad("board/inner_rows", "must differ from inner_columns (a square board has no orientation)");
+  if (!(c->board.square > 0.0 && c->board.square < 0.5)) return bad("board/square", "must be in (0, 0.5) m");
+  if (c->output.empty() || c->output[0] != '/') return bad("output", "must be an absolute path");
+  if (c->min_views < 3) return bad("min_views", "must be >= 3");
+  return true;
+}
+
+Eigen::Isometry3d ToEigen(const geometry_msgs::Transform& t) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() << t.translation.x, t.translation.y, t.translation.z;
+  pose.linear() = Eigen::Quaterniond(t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z).toRotationMatrix();
+  return pose;
+}
+
+class HandEyeCalibrationNode {
+ public:
+  HandEyeCalibrationNode(ros::NodeHandle nh, ros::NodeHandle pnh, const CalibrationConfig& config)
+      : config_(config), listener_(buffer_) {
+    image_sub_ = nh.subscribe("camera/color/image_raw", 1, &HandEyeCalibrationNode::OnImage, this);
+    info_sub_ = nh.subscribe("camera/color/camera_info", 1, &HandEyeCalibrationNode::OnInfo, this);
+    capture_srv_ = pnh.advertiseService("capture", &HandEyeCalibrationNode::OnCapture, this);
+    solve_srv_ = pnh.advertiseService("solve", &HandEyeCalibrationNode::OnSolve, this);
+    clear_srv_ = pnh.advertiseService("clear", &HandEyeCalibrationNode::OnClear, this);
+  }
+
+ private:
+  void OnImage(const sensor_msgs::Image::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    image_ = msg;
+  }
+  void OnInfo(const sensor_msgs::CameraInfo::ConstPtr& msg) {
+    CameraIntrinsics intrinsics;
+    intrinsics.fx = msg->K[0];
+    intrinsics.fy = msg->K[4];
+    intrinsics.cx = msg->K[2];
+    intrinsics.cy = msg->K[5];
+    intrinsics.width = static_cast<int>(msg->width);
+    intrinsics.height = static_cast<int>(msg->height);
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (intrinsics.Valid()) intrinsics_ = intrinsics;
+  }
+
+  bool OnCapture(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    sensor_msgs::Image::ConstPtr image;
+    std::optional<CameraIntrinsics> intrinsics;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      image = image_;
+      intrinsics = intrinsics_;
+    }
+    res.success = false;
+    if (!image || !intrinsics) {
+      res.message = "no image or camera_info yet";
+      return true;
+    }
+    if ((image->encoding != "rgb8" && image->encoding != "bgr8") ||
+        static_cast<int>(image->width) != intrinsics->width || static_cast<int>(image->height) != intrinsics->height ||
+        image->step < image->width * 3 || image->data.size() < static_cast<size_t>(image->step) * image->height) {
+      res.message = "the image must be rgb8 or bgr8 of the camera_info's size, got " + image->encoding;
+      return true;
+    }
+    std::vector<uint8_t> rgb(static_cast<size_t>(image->width) * image->height * 3);
+    for (uint32_t v = 0; v < image->height; ++v) {
+      for (uint32_t u = 0; u < image->width; ++u) {
+        const uint8_t* p = &image->data[v * image->step + 3 * u];
+        uint8_t* q = &rgb[(v * image->width + u) * 3];
+        const bool bgr = image->encoding == "bgr8";
+        q[0] = p[bgr ? 2 : 0];
+        q[1] = p[1];
+        q[2] = p[bgr ? 0 : 2];
+      }
+    }
+    const std::optional<Eigen::Isometry3d> cMo = DetectChessboard(rgb, *intrinsics, config_.board);
+    if (!cMo) {
+      res.message = "the chessboard is not (wholly) in the image";
+      return true;
+    }
+    geometry_msgs::TransformStamped rMe;
+    try {
+      rMe = buffer_.lookupTransform(config_.base_frame, config_.tool_frame, image->header.stamp, ros::Duration(1.0));
+    } catch (const tf2::TransformException& e) {
+      res.message = std::string("no ") + config_.base_frame + " -> " + config_.tool_frame + " at the image's time: " + e.what();
+      return true;
+    }
+    rMe_.push_back(ToEigen(rMe.transform));
+    cMo_.push_back(*cMo);
+    res.success = true;
+    std::ostringstream os;
+    os << "view " << rMe_.size() << ": board " << std::fixed << std::setprecision(3) << cMo->translation().norm()
+       << " m away; " << std::max(0, config_.min_views - static_cast<int>(rMe_.size())) << " more needed";
+    res.message = os.str();
+    ROS_INFO_STREAM("hand_eye_calibration: " << res.message);
+    return true;
+  }
+
+  bool OnSolve(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    res.success = false;
+    if (static_cast<int>(rMe_.size()) < config_.min_views) {
+      res.message = std::to_string(rMe_.size()) + " views, ~min_views is " + std::to_string(config_.min_views);
+      return true;
+    }
+    const HandEyeResult result = CalibrateHandEye(rMe_, cMo_);
+    if (!result.ok) {
+      res.message = result.message;
+      return true;
+    }
+    const Eigen::Vector3d xyz = result.eMc.translation();
+    const Eigen::Vector3d ypr = result.eMc.linear().eulerAngles(2, 1, 0);  // R = Rz Ry Rx
+    std::ofstream out(config_.output);
+    const std::time_t now = std::time(nullptr);
+    out << std::setprecision(9) << "# Written by pruning_visp_servo's hand_eye_calibration on "
+        << std::put_time(std::gmtime(&now), "%F %T UTC") << " from " << rMe_.size() << " views.\n"
+        << "# The board's pose in " << config_.base_frame << " agreed over the views to "
+        << 1e3 * result.board_spread_translation << " mm and " << result.board_spread_rotation * 180.0 / M_PI
+        << " deg. Use: generate_urdf --camera-calibration THIS_FILE\n"
+        << "camera_color_optical_frame_in_tool0:\n"
+        << "  xyz: [" << xyz.x() << ", " << xyz.y() << ", " << xyz.z() << "]  # [m]\n"
+        << "  rpy: [" << ypr[2] << ", " << ypr[1] << ", " << ypr[0] << "]  # [rad], R = Rz(y) Ry(p) Rx(r)\n";
+    if (!out) {
+      res.message = "cannot write " + config_.output;
+      return true;
+    }
+    res.success = true;
+    std::ostringstream os;
+    os << result.message << ", board spread " << std::setprecision(3) << 1e3 * result.board_spread_translation
+       << " mm: written to " << config_.output;
+    res.message = os.str();
+    ROS_INFO_STREAM("hand_eye_calibration: " << res.message);
+    return true;
+  }
+
+  bool OnClear(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    rMe_.clear();
+    cMo_.clear();
+    res.success = true;
+    res.message = "views cleared";
+    return true;
+  }
+
+  CalibrationConfig config_;
+  tf2_ros::Buffer buffer_;
+  tf2_ros::TransformListener listener_;
+  ros::Subscriber image_sub_, info_sub_;
+  ros::ServiceServer capture_srv_, solve_srv_, clear_srv_;
+  std::mutex mutex_;
+  sensor_msgs::Image::ConstPtr image_;
+  std::optional<CameraIntrinsics> intrinsics_;
+  std::vector<Eigen::Isometry3d> rMe_, cMo_;
+};
+
+}  // namespace
+}  // namespace pruning_visp_servo
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "hand_eye_calibration");
+  ros::NodeHandle nh, pnh("~");
+  pruning_visp_servo::CalibrationConfig config;
+  std::string error;
+  if (!pruning_visp_servo::LoadConfig(pnh, &config, &error)) {
+    ROS_FATAL_STREAM("hand_eye_calibration: " << error);
+    return 1;
+  }
+  pruning_visp_servo::HandEyeCalibrationNode node(nh, pnh, config);
+  ros::AsyncSpinner spinner(2);  // services wait for tf while images keep coming
+  spinner.start();
+  ros::waitForShutdown();
+  return 0;
+}
