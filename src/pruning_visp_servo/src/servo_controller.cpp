@@ -10,6 +10,16 @@ namespace {
 
 constexpr double kMinSpeedScaling = 0.01;  // below: the robot counts as paused (no motion)
 
+// The share s of a rigid motion: s of its translation and of its rotation angle.
+Eigen::Isometry3d ScaleMotion(const Eigen::Isometry3d& motion, double s) {
+  Eigen::AngleAxisd rotation(motion.linear());
+  rotation.angle() *= s;
+  Eigen::Isometry3d scaled = Eigen::Isometry3d::Identity();
+  scaled.linear() = rotation.toRotationMatrix();
+  scaled.translation() = s * motion.translation();
+  return scaled;
+}
+
 std::string Format(const char* format, double a, double b = 0.0) {
   char buffer[160];
   std::snprintf(buffer, sizeof(buffer), format, a, b);
@@ -281,6 +291,11 @@ CycleOutput ServoController::Step(const CycleInput& input) {
     step = ibvs_law_->Compute(target->u, target->v, depth, verdict.advance, dt);
     hold_orientation = params_.ibvs.translation_only;
   }
+  // The scaled controller runs its clock at the speed scaling factor: in one period the arm
+  // covers that share of a step, so the law's step is scaled likewise, in Cartesian space
+  // before the IK, where the integrated reference keeps steps below the IK's tolerance adding up.
+  const double scaling = std::min(1.0, input.speed_scaling);
+  if (scaling < 1.0) step.cMcnext = ScaleMotion(step.cMcnext, scaling);
   Eigen::Isometry3d baseMcamera_next = baseMcamera * step.cMcnext;
   if (hold_orientation) baseMcamera_next.linear() = *held_rotation_;
   Vector6d q_solution;
@@ -293,13 +308,10 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   }
   state_machine_.ReportIkSuccess();
   reference_ = baseMcamera_next;
-  // The scaled controller runs its clock at the speed scaling factor: in one period the arm
-  // covers that share of the step, so the step is scaled likewise (and the law sees it).
-  const double scaling = std::min(1.0, input.speed_scaling);
-  const Vector6d joint_step = scaling * (q_solution - base);
+  const Vector6d joint_step = q_solution - base;
   const double scale = JointStepScale(joint_step, previous_joint_step, dt, params_.joint_motion);
   const Vector6d q_command = base + scale * joint_step;
-  if (scale * scaling < 1.0) reference_ = arm_->Fk(q_command);
+  if (scale < 1.0) reference_ = arm_->Fk(q_command);
   last_joint_step_ = q_command - base;
   // Then the arm brakes as fast as the joint acceleration limit allows (at least over a period).
   const Vector6d velocity = last_joint_step_ / dt;

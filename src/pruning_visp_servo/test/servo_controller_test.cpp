@@ -466,6 +466,23 @@ TEST_F(ServoControllerTest, CommandsChainFromTheLastCommandAndHonourSpeedScaling
   const CycleOutput a2 = full->Step(Frame(bP, q0_, kDt));
   ASSERT_TRUE(a2.moved);
   EXPECT_NEAR((a2.q_command - a.q_command).norm(), (a.q_command - q0_).norm(), 0.5 * (a.q_command - q0_).norm());
+  // A slowed arm still gets there: near the stop, at speed scaling 0.2, steps shrink below the
+  // IK's tolerance (0.1 mm), and the integrated reference must keep them adding up.
+  {
+    ServoParams tight = params;
+    tight.stop_depth_tolerance = 2e-4;
+    auto slow = Started(tight, ControlLawType::kIbvs);
+    Vector6d q = q0_;
+    const Eigen::Vector3d target = TargetAhead(0.02, -0.01, 0.4);
+    CycleOutput out;
+    for (int cycle = 0; cycle < 3000 && out.phase != Phase::kReached; ++cycle) {
+      CycleInput input = Frame(target, q, cycle * kDt);
+      input.speed_scaling = 0.2;
+      out = slow->Step(input);
+      if (out.moved) q = out.q_command;
+    }
+    EXPECT_EQ(out.phase, Phase::kReached) << out.reason;
+  }
   // Paused (speed scaling 0): a hold along the planned stop, no motion.
   CycleInput paused = Frame(bP, q0_, 2 * kDt);
   paused.speed_scaling = 0.0;
