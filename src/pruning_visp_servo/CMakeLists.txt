@@ -62,8 +62,9 @@ target_link_libraries(visp_servo_node ${PROJECT_NAME}_control ${catkin_LIBRARIES
 add_dependencies(visp_servo_node ${catkin_EXPORTED_TARGETS})
 
 # The hand-eye calibration node: glue around the calibration core.
-add_executable(hand_eye_calibration_node src/hand_eye_calibration_node.cpp)
-target_link_libraries(hand_eye_calibration_node ${PROJECT_NAME}_calibration ${catkin_LIBRARIES})
+add_executable(hand_eye_calibration_node src/hand_eye_calibration_node.cpp src/msg_conversion.cpp)
+target_link_libraries(hand_eye_calibration_node ${PROJECT_NAME}_calibration ${PROJECT_NAME}_control
+  ${catkin_LIBRARIES})
 add_dependencies(hand_eye_calibration_node ${catkin_EXPORTED_TARGETS})
 
 # IK benchmark (the trac_ik protocol); run through scripts/benchmark_ik.

@@ -204,6 +204,42 @@ int Main(int argc, char** argv) {
                 static_cast<double>(iterations) / cycle_samples);
   }
   {
+    // Every configuration, singular ones included, with the servo's settings (finite-difference
+    // J, full steps first) and, as the servo does, the closed form where the iteration fails.
+    std::vector<Eigen::Isometry3d> any_targets;
+    std::vector<Vector6d> any_seeds;
+    for (int k = 0; k < cycle_samples; ++k) {
+      Vector6d q;
+      for (int i = 0; i < kNumJoints; ++i) q[i] = angle(rng);
+      Eigen::Isometry3d cMcnext = Eigen::Isometry3d::Identity();
+      cMcnext.translation() << 0.003, -0.002, 0.003;
+      any_targets.push_back(arm->Fk(q) * cMcnext);
+      any_seeds.push_back(q);
+    }
+    PaperIkOptions options;
+    options.predictor_step = true;
+    PaperIkSolver paper(arm, options);
+    int paper_solved = 0, with_fallback = 0, needs_big_jump = 0;
+    std::vector<double> times;
+    for (int k = 0; k < cycle_samples; ++k) {
+      const auto start = Clock::now();
+      IkResult result = paper.Solve(any_targets[k], any_seeds[k]);
+      // Solved = converged on the branch the servo continues (safety/max_joint_step 0.15 rad).
+      paper_solved += result.ok() && (result.q - any_seeds[k]).cwiseAbs().maxCoeff() <= 0.15;
+      if (!result.ok()) result = fast.Solve(any_targets[k], any_seeds[k]);
+      times.push_back(std::chrono::duration<double>(Clock::now() - start).count());
+      const bool small = (result.q - any_seeds[k]).cwiseAbs().maxCoeff() <= 0.15;
+      with_fallback += result.ok() && small;
+      needs_big_jump += result.ok() && !small;  // exact, but only with > 0.15 rad of a joint
+    }
+    std::sort(times.begin(), times.end());
+    std::printf("  every configuration (singular ones too): paper solver %6.2f %%, with the closed-form "
+                "fallback %6.2f %% (%.2f %% exact only beyond 0.15 rad a cycle)  p99 %8.1f us  max %8.1f us\n",
+                100.0 * paper_solved / cycle_samples, 100.0 * with_fallback / cycle_samples,
+                100.0 * needs_big_jump / cycle_samples,
+                1e6 * times[static_cast<size_t>(0.99 * (times.size() - 1))], 1e6 * times.back());
+  }
+  {
     long iterations = 0;
     int solved = 0;
     double total_s = 0.0, total_refine_s = 0.0;

@@ -16,6 +16,7 @@
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "msg_conversion.h"
 #include "pruning_visp_servo/hand_eye_calibration.h"
 
 namespace pruning_visp_servo {
@@ -76,15 +77,14 @@ class HandEyeCalibrationNode {
     image_ = msg;
   }
   void OnInfo(const sensor_msgs::CameraInfo::ConstPtr& msg) {
-    CameraIntrinsics intrinsics;
-    intrinsics.fx = msg->K[0];
-    intrinsics.fy = msg->K[4];
-    intrinsics.cx = msg->K[2];
-    intrinsics.cy = msg->K[5];
-    intrinsics.width = static_cast<int>(msg->width);
-    intrinsics.height = static_cast<int>(msg->height);
+    std::string error;
+    const std::optional<CameraIntrinsics> intrinsics = FromCameraInfo(*msg, &error);
+    if (!intrinsics) {
+      ROS_WARN_THROTTLE(5.0, "hand_eye_calibration: camera_info ignored: %s", error.c_str());
+      return;
+    }
     std::lock_guard<std::mutex> lock(mutex_);
-    if (intrinsics.Valid()) intrinsics_ = intrinsics;
+    intrinsics_ = intrinsics;
   }
 
   bool OnCapture(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {

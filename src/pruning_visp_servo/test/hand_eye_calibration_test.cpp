@@ -17,6 +17,18 @@
 namespace pruning_visp_servo {
 namespace {
 
+// The simulator's camera model as the calibration takes it.
+CameraIntrinsics ServoIntrinsics(const pruning_sim::CameraIntrinsics& camera) {
+  CameraIntrinsics intrinsics;
+  intrinsics.fx = camera.fx;
+  intrinsics.fy = camera.fy;
+  intrinsics.cx = camera.cx;
+  intrinsics.cy = camera.cy;
+  intrinsics.width = camera.width;
+  intrinsics.height = camera.height;
+  return intrinsics;
+}
+
 // rgb8 at 2 width x 2 height -> width x height, each pixel the mean of its 2 x 2 block.
 std::vector<uint8_t> Downsample2x2(const std::vector<uint8_t>& large, int width, int height) {
   std::vector<uint8_t> small(static_cast<size_t>(width) * height * 3);
@@ -59,15 +71,7 @@ TEST(HandEyeCalibrationTest, RecoversTheCameraMountFromRenderedChessboardViews) 
   pruning_sim::AppendChessboard(board.inner_columns, board.inner_rows, board.square, &mesh);
   renderer.SetModelPose(renderer.AddMesh(mesh), wMo);
 
-  CameraIntrinsics intrinsics;
-  intrinsics.fx = d435.fx;
-  intrinsics.fy = d435.fy;
-  intrinsics.cx = d435.cx;
-  intrinsics.cy = d435.cy;
-  intrinsics.width = d435.width;
-  intrinsics.height = d435.height;
-  // Views: the wrist turned about its three axes and the arm moved a little, as a person
-  // would jog it; every one keeps the board in sight.
+  const CameraIntrinsics intrinsics = ServoIntrinsics(d435);
   // 24 views as a person would take them: the camera on a sphere around the board's centre,
   // tilted by up to 20 degrees about two axes and rolled by up to 30 degrees about its optical
   // axis (the rotations the calibration needs), always looking at the board's centre; the arm
@@ -119,12 +123,7 @@ TEST(HandEyeCalibrationTest, RecoversTheCameraMountFromRenderedChessboardViews) 
 
 TEST(HandEyeCalibrationTest, TooFewViewsOrNoBoardAreRefused) {
   EXPECT_FALSE(CalibrateHandEye({Eigen::Isometry3d::Identity()}, {Eigen::Isometry3d::Identity()}).ok);
-  CameraIntrinsics intrinsics;
-  intrinsics.fx = intrinsics.fy = 615;
-  intrinsics.cx = 320;
-  intrinsics.cy = 240;
-  intrinsics.width = 640;
-  intrinsics.height = 480;
+  const CameraIntrinsics intrinsics = ServoIntrinsics(pruning_sim::CameraIntrinsics());
   const std::vector<uint8_t> grey(640 * 480 * 3, 128);
   EXPECT_FALSE(DetectChessboard(grey, intrinsics, ChessboardSpec()).has_value());
   EXPECT_FALSE(DetectChessboard(std::vector<uint8_t>(10), intrinsics, ChessboardSpec()).has_value());
