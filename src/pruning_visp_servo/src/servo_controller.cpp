@@ -244,12 +244,20 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   if (!verdict.may_move) return out;
 
   const double dt = params_.control_period;
-  // Where this command starts: where the controller's trajectory is now. That is the last
-  // command after a move, its planned stop after holds; the measured joints at the start of
-  // a run, or when the arm is far from the command (moved by something else).
+  // Where this command starts: where the controller's trajectory is now, and how fast it
+  // moves there. After a move: its point (reached now), at its velocity. After holds: on the
+  // last move's braking segment (a constant deceleration from that point to rest at the
+  // planned stop), evaluated now. The measured joints at the start of a run, or when the arm
+  // is far from the command (moved by something else).
   Vector6d base = input.q;
+  Vector6d previous_step = previous_joint_step;
   if (last_command_) {
-    const Vector6d& commanded = previous_was_move ? *last_command_ : planned_stop_;
+    Vector6d commanded = *last_command_;
+    if (!previous_was_move) {
+      const double tau = std::clamp(input.now - (planned_stop_time_ - last_braking_), 0.0, last_braking_);
+      commanded += last_velocity_ * (tau - 0.5 * tau * tau / last_braking_);
+      previous_step = last_velocity_ * (1.0 - tau / last_braking_) * dt;
+    }
     if ((commanded - input.q).cwiseAbs().maxCoeff() <= params_.max_joint_step) base = commanded;
   }
   const Eigen::Isometry3d measured = arm_->Fk(base);
@@ -309,7 +317,7 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   state_machine_.ReportIkSuccess();
   reference_ = baseMcamera_next;
   const Vector6d joint_step = q_solution - base;
-  const double scale = JointStepScale(joint_step, previous_joint_step, dt, params_.joint_motion);
+  const double scale = JointStepScale(joint_step, previous_step, dt, params_.joint_motion);
   const Vector6d q_command = base + scale * joint_step;
   if (scale < 1.0) reference_ = arm_->Fk(q_command);
   last_joint_step_ = q_command - base;
@@ -323,6 +331,8 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   last_was_move_ = true;
   planned_stop_ = q_command + 0.5 * braking * velocity;
   planned_stop_time_ = input.now + dt + braking;
+  last_velocity_ = velocity;
+  last_braking_ = braking;
   out.command = CommandKind::kMove;
   out.q_command = q_command;
   out.velocity = velocity;

@@ -492,6 +492,36 @@ TEST_F(ServoControllerTest, CommandsChainFromTheLastCommandAndHonourSpeedScaling
   EXPECT_EQ(held.q_stop, a2.q_stop);
 }
 
+TEST_F(ServoControllerTest, AMoveAfterAHoldStartsWhereTheBrakingArmIs) {
+  // The arm moves fast, one frame is unseen (a hold: it brakes along the last move's path),
+  // then the target is back: the next move starts from the braking arm's position and speed,
+  // so the commanded velocity changes by no more than the acceleration limit allows.
+  ServoParams params;
+  params.paper.gain_lateral = params.paper.gain_vertical = 2e-4;  // fast: up to 1 cm a cycle
+  auto controller = Started(params, ControlLawType::kPaper);
+  const Eigen::Vector3d bP = TargetAhead(0.25, 0.15, 0.5);
+  Vector6d q = q0_;
+  CycleOutput out;
+  for (int k = 0; k < 12; ++k) {
+    out = controller->Step(Frame(bP, q, k * kDt));
+    if (out.moved) q = out.q_command;
+  }
+  ASSERT_TRUE(out.moved);
+  const Vector6d velocity = out.velocity;
+  ASSERT_GT(velocity.cwiseAbs().maxCoeff(), 0.3);
+  CycleInput unseen = Frame(bP, q, 12 * kDt);
+  unseen.target->visible = false;
+  ASSERT_EQ(controller->Step(unseen).command, CommandKind::kHold);
+  const CycleOutput resumed = controller->Step(Frame(bP, q, 13 * kDt));
+  ASSERT_TRUE(resumed.moved) << resumed.reason;
+  // One period into the braking segment the arm still moves at velocity (1 - dt / braking):
+  // the new move may change that by the acceleration limit, no more.
+  const double braking = std::max(kDt, velocity.cwiseAbs().maxCoeff() / params.joint_motion.max_acceleration);
+  const Vector6d braking_velocity = velocity * (1.0 - kDt / braking);
+  EXPECT_LE((resumed.velocity - braking_velocity).cwiseAbs().maxCoeff(),
+            params.joint_motion.max_acceleration * kDt + 1e-6);
+}
+
 TEST_F(ServoControllerTest, InputsStampedInTheFutureAreStale) {
   auto controller = Started(ServoParams(), ControlLawType::kPaper);
   const Eigen::Vector3d bP = TargetAhead(0.1, 0.0, 0.5);

@@ -129,6 +129,8 @@ class ServoController {
   bool last_was_move_ = false;
   Vector6d planned_stop_ = Vector6d::Zero();      // q_stop of the last kMove
   double planned_stop_time_ = 0.0;                // [s] when the arm is at rest there
+  Vector6d last_velocity_ = Vector6d::Zero();     // velocity of the last kMove [rad/s]
+  double last_braking_ = 1.0;                     // its braking duration [s] (> 0)
   int holds_left_ = 0;                            // holds still sent after the run ended
   std::deque<double> branch_radii_;               // last depth/branch_samples estimates [m]
   double branch_radius_ = 0.0;                    // compensated radius [m], 0 = none
