@@ -11,7 +11,11 @@
   <arg name="debug" default="false" doc="run the node under gdb"/>
 
   <param name="/use_sim_time" value="true"/>
-  <include if="$(arg description)" file="$(find pruning_description)/launch/load_description.launch"/>
+  <!-- robot_state_publisher throttles /tf by the clock: at its default 50 Hz a lagging /clock
+       made it skip some of the 30 Hz frames' transforms; one /tf per joint state is wanted. -->
+  <include if="$(arg description)" file="$(find pruning_description)/launch/load_description.launch">
+    <arg name="publish_frequency" value="10000.0"/>
+  </include>
   <param unless="$(arg description)" name="robot_description"
          textfile="$(find pruning_description)/urdf/ur5e_pruning.urdf"/>
 

@@ -187,26 +187,32 @@ def analyse_bag(path, trial_index=0):
 
     tracked = {}
     tracker_errors = []
-    initial_true = None
+    # The camera's pose at an image's (capture) stamp comes from the joint states published
+    # camera_latency later: the tracker is scored only on frames whose joint states the bag
+    # holds from the run on (whether the last ones before the trial's pause made it into the
+    # bag is a matter of timing, and the figures must not be).
+    latency = max((s.camera_latency for s in topics[SIM_STATUS]), default=0.0)
+    scored_from = t_start + latency + 2.0 / 30.0
+    initial_true = (start.initial_u, start.initial_v) if start is not None else None
     for message in sorted(topics[TRACKED_POINTS], key=lambda m: _stamp(m.header)):
         stamp = _stamp(message.header)
         point = _target_point(message, target_id)
-        camera_point = _position_in(buffer, CAMERA_FRAME, target_world, stamp)
-        truth = metrics.project(camera_point, fx, fy, cx, cy) if camera_point is not None else None
+        truth = None
+        if stamp >= scored_from or initial_true is None:
+            camera_point = _position_in(buffer, CAMERA_FRAME, target_world, stamp)
+            truth = metrics.project(camera_point, fx, fy, cx, cy) if camera_point is not None else None
         if initial_true is None and truth is not None:
             initial_true = truth
         if point is None:
             continue
         tracked[stamp] = (point.u, point.v, point.visible)
-        if truth is not None and point.visible and stamp <= t_end:
+        if truth is not None and point.visible and scored_from <= stamp <= t_end:
             tracker_errors.append(math.hypot(point.u - truth[0], point.v - truth[1]))
         if stamp <= t_end:
             trial.final_pixel_error_tracked = metrics.pixel_error(point.u, point.v, cx, cy)
     if tracker_errors:
         trial.mean_tracker_error = float(np.mean(tracker_errors))
-    if initial_true is None and start is not None:
-        initial_true = (start.initial_u, start.initial_v)
-    if initial_true is not None:
+    if initial_true is not None:  # the simulator's projection when the target was chosen
         trial.initial_u, trial.initial_v = initial_true
         trial.initial_offset_px = metrics.pixel_error(initial_true[0], initial_true[1], cx, cy)
     camera_point = _position_in(buffer, CAMERA_FRAME, target_world, t_end)
