@@ -237,13 +237,13 @@ void SimNode::Capture() {
   pending_.push_back(std::move(frame));
 }
 
-void SimNode::Publish(const PendingFrame& frame) {
+void SimNode::Publish(PendingFrame&& frame) {
   const ros::Time now = Stamp(sim_->time());
   rosgraph_msgs::Clock clock;
   clock.clock = now;
   clock_pub_.publish(clock);
   last_frame_stamp_ = frame.color.header.stamp;
-  published_capture_ = frame.capture;
+  published_capture_ = std::move(frame.capture);  // 1.2 MB of depth: moved, not copied
   // The driver's joint states are fresh (500 Hz): the arm as it is now, not at the capture.
   joint_pub_.publish(ToJointState(ArmModel::JointNames(), sim_->controller().position(),
                                   sim_->controller().velocity(), now));
@@ -443,11 +443,12 @@ void SimNode::Run() {
       continue;
     }
     sim_->AdvanceTo(event_time);
-    const PendingFrame frame = std::move(pending_.front());
+    PendingFrame frame = std::move(pending_.front());
     pending_.pop_front();
-    Publish(frame);
+    const uint64_t published = frame.frame;
+    Publish(std::move(frame));
     ++published_since_reset_;
-    if (lockstep) WaitForAnswer(frame.frame);
+    if (lockstep) WaitForAnswer(published);
     else queue->callAvailable(ros::WallDuration(0.0));
     if (pause_after_ > 0 && published_since_reset_ >= pause_after_ && !world_changed_) paused_ = true;
   }

@@ -139,7 +139,9 @@ class _Run:
     terminal: object          # the state that ended the run (or the last one)
 
 
-def _run_of(path, topics):
+def _run_of(path, topics, with_tf=True):
+    """The run a trial bag holds; with_tf=False skips building the tf buffer (figures that do
+    not look up poses)."""
     if not topics[SERVO_STATE]:
         raise BagProblem("%s holds no %s message: not a trial bag, or cut short" % (path, SERVO_STATE))
     if not topics[CAMERA_INFO]:
@@ -157,7 +159,7 @@ def _run_of(path, topics):
                     next((s for s in reversed(after) if s.phase != 0), states[-1]))
     return _Run(start=start, states=states, target_id=target_id,
                 target_world=_target(topics, target_id), intrinsics=(k[0], k[4], k[2], k[5]),
-                buffer=_tf_buffer(topics), t_start=t_start, terminal=terminal)
+                buffer=_tf_buffer(topics) if with_tf else None, t_start=t_start, terminal=terminal)
 
 
 def analyse_bag(path, trial_index=0):
@@ -293,7 +295,7 @@ def controller_figures(path):
     topics = _read_messages(path)
     if not topics[SIM_STATUS]:
         raise BagProblem("%s holds no %s message" % (path, SIM_STATUS))
-    run = _run_of(path, topics)
+    run = _run_of(path, topics, with_tf=False)
     t_end = _stamp(run.terminal.header)
     # The frames after the run's first cycle, up to the stop: the ticks between two of them
     # are the ones the servo's commands drive.

@@ -56,7 +56,7 @@ class SimNode {
   };
   static ros::Time Stamp(double t) { return ros::Time(t); }
   void Capture();
-  void Publish(const PendingFrame& frame);
+  void Publish(PendingFrame&& frame);
   void PublishPruningPoints();
   // Waits (lockstep) until the answer to the frame just published came, the world changed or
   // the bounded wait ran out.
