@@ -1,16 +1,17 @@
-"""The same campaign command gives the same per-trial results, run after run, also with the
-machine loaded (docs/controller.md, "Determinism"): a 2-trial campaign is run twice, the
-second time beside two CPU hogs. What the servo and the tracker did (outcome, cycles, times,
-the tracked pixel, the stop depth, the target chosen) must be byte-identical. The figures
-computed from /tf at a frame (the EE error, the true pixel error, the tracker's error) may
-differ by measurement noise: robot_state_publisher (its joint_states queue holds one message)
-drops a few transforms on a loaded machine, and the analysis then interpolates over the gap
-(measured: 0.024 mm of EE error on one trial)."""
+"""The same campaign command gives byte-identical per-trial results, run after run, also with
+the machine loaded (docs/evaluation.md, "Identical reruns"): a 3-trial campaign is run twice,
+the second time beside two CPU hogs, and the two trials.csv must be the same bytes. Every
+figure comes from the simulator's per-frame ground truth (no /tf lookup), the lockstep makes
+the motion independent of timing, and each trial starts at its own simulated time.
+A campaign interrupted (Ctrl-C) in the middle of a trial records nothing of that trial and,
+started again, resumes to the same report."""
 import csv
-import math
+import io
 import os
+import signal
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -19,34 +20,60 @@ ENV = dict(os.environ, PATH="/usr/bin:/bin:" + os.environ.get("PATH", ""),
            ROS_MASTER_URI="http://127.0.0.1:11399", ROS_IP="127.0.0.1")
 needs_sourced_workspace = pytest.mark.skipif(not os.environ.get("ROS_PACKAGE_PATH"),
                                              reason="source devel/setup.bash first (run_tests.sh does)")
-IDENTICAL = ("trial", "seed", "target_id", "control_law", "tracker_backend", "outcome", "reason",
-             "initial_u", "initial_v", "initial_offset_px", "final_pixel_error_tracked",
-             "final_depth", "duration_s", "cycles")
-FROM_TF = {"e_pos_mm": 0.1, "final_pixel_error_true": 0.5, "mean_tracker_error": 0.5}  # tolerances
+
+
+def campaign_command(run_dir):
+    return ["roslaunch", "-p", "11399", os.path.join(WORKSPACE, "launch", "campaign.launch"),
+            "run_dir:=%s" % run_dir, "trials:=3"]
 
 
 def run_campaign(run_dir):
-    result = subprocess.run(
-        ["roslaunch", "-p", "11399", os.path.join(WORKSPACE, "launch", "campaign.launch"),
-         "run_dir:=%s" % run_dir, "trials:=2"],
-        env=ENV, capture_output=True, text=True, timeout=400)
+    result = subprocess.run(campaign_command(run_dir), env=ENV, capture_output=True, text=True, timeout=400)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     with open(os.path.join(run_dir, "report", "trials.csv")) as stream:
-        return list(csv.DictReader(stream))
+        return stream.read()
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """trials.csv of the 3-trial campaign run once on an idle machine."""
+    return run_campaign(str(tmp_path_factory.mktemp("reference")))
 
 
 @needs_sourced_workspace
-def test_a_campaign_rerun_under_load_gives_identical_trials(tmp_path):
-    first = run_campaign(str(tmp_path / "first"))
+def test_a_campaign_rerun_under_load_gives_identical_trials(reference, tmp_path):
     hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
     try:
         second = run_campaign(str(tmp_path / "second"))
     finally:
         for hog in hogs:
             hog.kill()
-    assert len(first) == 2 and all(row["outcome"] == "REACHED" for row in first), first
-    assert len(second) == len(first)
-    for a, b in zip(first, second):
-        assert {key: a[key] for key in IDENTICAL} == {key: b[key] for key in IDENTICAL}
-        for key, tolerance in FROM_TF.items():
-            assert math.isclose(float(a[key]), float(b[key]), abs_tol=tolerance), (key, a[key], b[key])
+    rows = list(csv.DictReader(io.StringIO(reference)))
+    assert len(rows) == 3 and all(row["outcome"] == "REACHED" for row in rows), reference
+    assert second == reference
+
+
+@needs_sourced_workspace
+def test_a_campaign_interrupted_mid_trial_reruns_that_trial_on_resume(reference, tmp_path):
+    run_dir = tmp_path / "interrupted"
+    trials, bags = run_dir / "trials", run_dir / "bags"
+    # Its own session, so that the SIGINT goes to the whole group, as Ctrl-C in a terminal does.
+    launch = subprocess.Popen(campaign_command(str(run_dir)), env=ENV, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.time() + 300
+        while time.time() < deadline and not ((trials / "trial_000.json").exists()
+                                               and (bags / "trial_001.bag.active").exists()):
+            time.sleep(0.05)
+        assert (bags / "trial_001.bag.active").exists(), "trial 1 never started recording"
+        time.sleep(1.0)  # in the middle of trial 1
+        os.killpg(launch.pid, signal.SIGINT)
+        launch.wait(timeout=60)
+    finally:
+        if launch.poll() is None:
+            os.killpg(launch.pid, signal.SIGKILL)
+    assert (trials / "trial_000.json").exists()
+    assert not (trials / "trial_001.json").exists(), "the interrupted trial was recorded as a result"
+    assert not (bags / "trial_001.bag").exists() and not (bags / "trial_001.bag.active").exists()
+    assert not (run_dir / "report" / "trials.csv").exists()
+    assert run_campaign(str(run_dir)) == reference

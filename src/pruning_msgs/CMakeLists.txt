@@ -6,6 +6,7 @@ find_package(catkin REQUIRED COMPONENTS geometry_msgs message_generation std_msg
 add_message_files(FILES
   Contact.msg
   Contacts.msg
+  GroundTruth.msg
   PruningPoint.msg
   PruningPoints.msg
   ServoState.msg

@@ -2,8 +2,9 @@
 # run_dir is set by launch/campaign.launch (results/<run>).
 trials: 40                 # number of trials in the campaign
 only_trials: []            # run only these trial indices (e.g. [17, 30] to rerun two); [] = all
-base_seed: 1000            # trial i resets the simulator with seed base_seed + i
-seed_attempts: 5           # worlds tried per trial (seed + 1000 k) until one has an eligible target
+base_seed: 1000            # trial i resets the simulator with world seed base_seed + i ...
+seed_attempts: 5           # ... or, without an eligible target there, with that world's own fallback seeds
+                           # 2^31 + 16 (base_seed + i) + k, k = 1..seed_attempts-1 (at most 16 in all)
 control_law: ""            # paper | ibvs, sent with /servo/start; "" = the servo's configured law
 tracker_backend: klt       # recorded in the results only (the tracker node's own parameter decides)
 trial_timeout: 30.0        # [s, simulated] a run not ended by then is a TIMEOUT (a good run: 7-13 s)
@@ -14,7 +15,9 @@ trial_epoch: 1000.0        # [s, simulated] trial i's run starts at trial_epoch 
                            # forward): every trial runs on the same numbers whenever it runs, so reruns
                            # are bit-identical; 0 = no jump (longer than any trial, selection included)
 lost_grace: 2.0            # [s, simulated] LOST for longer than this ends the trial as LOST
-hold_after_reached: 0.5    # [s, simulated] recording continues this long after REACHED
+rest_speed: 0.002          # [rad/s] after REACHED the arm is at rest when every |joint velocity| is
+rest_frames: 5             # below rest_speed for rest_frames frames in a row: E_pos is taken there
+rest_timeout: 3.0          # [s, simulated] not at rest this long after REACHED: the trial is a TIMEOUT
 preview_every: 3           # keep every Nth colour frame in the bag ...
 preview_scale: 0.5         # ... downscaled by this factor (0, 1] ...
 jpeg_quality: 80           # ... as JPEG of this quality [1, 100]

@@ -30,7 +30,7 @@ def test_summary_matches_hand_computed_values():
 def test_table1_markdown_sets_columns_side_by_side():
     summary = metrics.summarize([trial(0, 1.0, 2.0)])
     text = metrics.table1_markdown({"ours": summary, "paper": metrics.PAPER_TABLE1})
-    assert "| Mean EE error | 1.00 mm | 4.28 mm |" in text
+    assert "| Mean EE error (at rest) | 1.00 mm | 4.28 mm |" in text
     assert "| Success rate (< 5 mm) | 100.00 % | 77.77 % |" in text
 
 
@@ -105,3 +105,18 @@ def test_a_failed_write_keeps_the_previous_file(tmp_path):
     with pytest.raises(RuntimeError):
         write_atomically(path, "%s" % Unwritable())
     assert json.load(open(path)) == {"ok": 1}
+
+
+def test_the_rest_frame_is_the_last_of_enough_quiet_frames_in_a_row():
+    speeds = [0.4, 0.1, 0.001, 0.001, 0.003, 0.001, 0.0005, 0.0, 0.0]
+    assert metrics.rest_index(speeds, rest_speed=0.002, rest_frames=3) == 7
+    assert metrics.rest_index(speeds, rest_speed=0.002, rest_frames=1) == 2
+    assert metrics.rest_index(speeds, rest_speed=0.002, rest_frames=5) is None
+    assert metrics.rest_index([], rest_speed=0.002, rest_frames=1) is None
+
+
+def test_only_the_shear_on_the_target_branch_is_an_allowed_contact():
+    contacts = [("shear_link", "tree_1/branch_4", 0.002), ("shear_link", "tree_1/leader", 0.001),
+                ("camera_link", "tree_1/branch_4", 0.001), ("wrist_1_link", "wire_2", 0.0)]
+    allowed, forbidden = metrics.classify_contacts(contacts, "tree_1/branch_4", {"shear_link"})
+    assert allowed == contacts[:1] and forbidden == contacts[1:]

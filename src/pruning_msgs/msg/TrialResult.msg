@@ -5,7 +5,7 @@ uint32 seed
 uint32 target_id
 string control_law
 string tracker_backend
-string outcome                  # REACHED | LOST | FAULT | TIMEOUT | ERROR
+string outcome                  # REACHED | COLLISION | LOST | FAULT | TIMEOUT | ERROR
 string reason
 geometry_msgs/Point target_position   # world [m]
 geometry_msgs/Point tcp_position      # pruner_tcp at the end, world [m]
@@ -18,3 +18,7 @@ float64 mean_tracker_error           # mean |tracked - true projection| over the
 float64 duration                # simulated seconds from start to stop [s]
 uint32 cycles                   # control cycles
 float64 wall_time               # wall-clock seconds [s]
+# The protocol's rules, in the trial's start message so that the analysis reads them from the bag:
+float64 rest_speed              # the arm is at rest when every |joint velocity| is below this [rad/s] ...
+uint32 rest_frames              # ... for this many frames in a row; E_pos is taken at the last of them
+string[] shear_links            # robot links allowed to touch the target's branch (any other contact: COLLISION)

@@ -95,6 +95,11 @@ approach:                  # ListPruningPoints' approach_clear: the lines of sig
   corridor_radius: 0.01    # radius of the swept sphere [m]
   end_margin: 0.03         # each sweep stops this far before the point (its own branch) [m]
   centring_samples: 8      # camera positions checked along the centring move, + 1
+  # arm_clear: the arm carrying the camera along that approach (IK at every sample) touches
+  # nothing but the target's branch, and that only with the shear (docs/evaluation.md)
+  stop_depth: 0.20         # the approach ends with the point this far ahead of the camera (the servo's stop) [m]
+  advance_samples: 8       # arm poses checked along the advance, + the centring ones
+  shear_links: [shear_link]  # the robot links that may touch the target's branch
 
 renderer:
   egl_device: auto         # auto: NVIDIA EGL device if any, else Mesa surfaceless (llvmpipe); device | surfaceless

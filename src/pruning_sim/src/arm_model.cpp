@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/Dense>
+
 #include <kdl/frames.hpp>
 #include <kdl/jntarray.hpp>
 #include <kdl/tree.hpp>
@@ -107,6 +109,46 @@ Eigen::Isometry3d ArmModel::LinkPose(const std::string& link, const Eigen::Vecto
     throw std::invalid_argument("ArmModel: no link named " + link);
   }
   return ToEigen(frame);
+}
+
+bool ArmModel::SolvePose(const std::string& link, const Eigen::Isometry3d& rMl, const Eigen::VectorXd& q_seed,
+                         Eigen::VectorXd* q) const {
+  constexpr int kMaxIterations = 300;
+  constexpr double kPositionTolerance = 1e-4, kAngleTolerance = 1e-3, kDamping = 1e-4, kDelta = 1e-6;
+  constexpr double kMaxStep = 0.2;  // [rad] per iteration: far goals are approached, not overshot
+  const int n = static_cast<int>(JointNames().size());
+  auto pose_error = [&](const Eigen::VectorXd& joints) {
+    const Eigen::Isometry3d current = LinkPose(link, joints);
+    Eigen::Matrix<double, 6, 1> e;
+    e.head<3>() = rMl.translation() - current.translation();
+    const Eigen::AngleAxisd rotation(rMl.linear() * current.linear().transpose());
+    e.tail<3>() = rotation.angle() * rotation.axis();
+    return e;
+  };
+  Eigen::VectorXd joints = q_seed;
+  for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
+    const Eigen::Matrix<double, 6, 1> e = pose_error(joints);
+    if (e.head<3>().norm() < kPositionTolerance && e.tail<3>().norm() < kAngleTolerance) {
+      *q = joints;
+      return true;
+    }
+    // Numerical Jacobian of the error (the tree's FK is all this model has; six joints).
+    Eigen::Matrix<double, 6, Eigen::Dynamic> jacobian(6, n);
+    for (int j = 0; j < n; ++j) {
+      Eigen::VectorXd moved = joints;
+      moved[j] += kDelta;
+      jacobian.col(j) = (e - pose_error(moved)) / kDelta;
+    }
+    const Eigen::MatrixXd normal = jacobian.transpose() * jacobian + kDamping * Eigen::MatrixXd::Identity(n, n);
+    Eigen::VectorXd step = normal.ldlt().solve(jacobian.transpose() * e);
+    const double largest = step.cwiseAbs().maxCoeff();
+    if (largest > kMaxStep) step *= kMaxStep / largest;
+    joints += step;
+    for (int j = 0; j < n; ++j) {
+      joints[j] = std::min(std::max(joints[j], urdf_limits_[j].min_position), urdf_limits_[j].max_position);
+    }
+  }
+  return false;
 }
 
 std::vector<CollisionPart> ArmModel::CollisionParts(const std::vector<std::string>& exclude) const {

@@ -77,6 +77,7 @@ pruning_msgs::PruningPoint ToPruningPoint(const PruningPointGt& p) {
   pruning_msgs::PruningPoint msg;
   msg.id = p.id;
   msg.tree_id = p.tree_id;
+  msg.branch_name = p.branch_name;
   msg.branch_id = p.branch_id;
   msg.position = ToPoint(p.position);
   msg.axis.x = p.axis.x();
@@ -84,7 +85,7 @@ pruning_msgs::PruningPoint ToPruningPoint(const PruningPointGt& p) {
   msg.axis.z = p.axis.z();
   msg.diameter = p.diameter;
   msg.u = msg.v = msg.depth = std::nan("");
-  msg.in_view = msg.visible = msg.approach_clear = false;
+  msg.in_view = msg.visible = msg.approach_clear = msg.arm_clear = false;
   return msg;
 }
 
@@ -97,6 +98,29 @@ pruning_msgs::PruningPoint ToPruningPoint(const PruningPointView& view) {
   msg.in_view = view.in_view;
   msg.visible = view.visible;
   msg.approach_clear = view.approach_clear;
+  msg.arm_clear = view.arm_clear;
+  return msg;
+}
+
+geometry_msgs::Pose ToPose(const Eigen::Isometry3d& pose) {
+  geometry_msgs::Pose msg;
+  msg.position = ToPoint(pose.translation());
+  const Eigen::Quaterniond q(pose.linear());
+  msg.orientation.x = q.x();
+  msg.orientation.y = q.y();
+  msg.orientation.z = q.z();
+  msg.orientation.w = q.w();
+  return msg;
+}
+
+pruning_msgs::GroundTruth ToGroundTruth(const CaptureState& capture, uint64_t frame, const ros::Time& stamp) {
+  pruning_msgs::GroundTruth msg;
+  msg.header.stamp = stamp;
+  msg.header.frame_id = "world";
+  msg.frame = frame;
+  msg.camera_pose = ToPose(capture.wMc);
+  msg.tcp_pose = ToPose(capture.wMt);
+  msg.max_joint_speed = capture.max_joint_speed;
   return msg;
 }
 

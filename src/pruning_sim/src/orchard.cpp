@@ -213,6 +213,7 @@ Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
       cut.id = next_point_id++;
       cut.tree_id = lateral.tree_id;
       cut.branch_id = lateral.id;
+      cut.branch_name = orchard.BranchName(lateral);
       double r_cut = 0.0;
       PointAt(lateral, leader_r + params.stub_length, &cut.axis_point, &cut.axis, &r_cut,
               &cut.sway);

@@ -167,6 +167,9 @@ void LoadConfig(const ros::NodeHandle& pnh, NodeConfig* node, SimConfig* sim) {
   GetDouble(pnh, "approach/corridor_radius", &sim->approach.corridor_radius);
   GetDouble(pnh, "approach/end_margin", &sim->approach.end_margin);
   Get(pnh, "approach/centring_samples", &sim->approach.centring_samples);
+  GetDouble(pnh, "approach/stop_depth", &sim->approach.stop_depth);
+  Get(pnh, "approach/advance_samples", &sim->approach.advance_samples);
+  Get(pnh, "approach/shear_links", &sim->approach.shear_links);
 
   Get(pnh, "renderer/egl_device", &sim->renderer.egl_device);
   GetDouble(pnh, "renderer/near_clip", &sim->renderer.near_clip);
@@ -184,15 +187,20 @@ void LoadConfig(const ros::NodeHandle& pnh, NodeConfig* node, SimConfig* sim) {
 SimNode::SimNode(ros::NodeHandle nh, const NodeConfig& node_config, const SimConfig& sim_config,
                  const std::string& urdf_xml)
     : nh_(nh), config_(node_config), sim_(new Simulator(sim_config, urdf_xml)) {
+  // The topics a trial's bag records keep a long queue: a recorder that falls behind on a
+  // loaded machine (the lockstep waits for the servo, not for it) gets every message late
+  // rather than some never (docs/evaluation.md, "Nothing dropped").
+  constexpr uint32_t kRecordedQueue = 1000;
   clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
-  joint_pub_ = nh_.advertise<sensor_msgs::JointState>("/joint_states", 10);
+  joint_pub_ = nh_.advertise<sensor_msgs::JointState>("/joint_states", kRecordedQueue);
   color_pub_ = nh_.advertise<sensor_msgs::Image>("/camera/color/image_raw", 2);
-  color_info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("/camera/color/camera_info", 2);
+  color_info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("/camera/color/camera_info", kRecordedQueue);
   depth_pub_ = nh_.advertise<sensor_msgs::Image>("/camera/aligned_depth_to_color/image_raw", 2);
   depth_info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("/camera/aligned_depth_to_color/camera_info", 2);
   points_pub_ = nh_.advertise<pruning_msgs::PruningPoints>("/sim/pruning_points", 1, true);
-  contacts_pub_ = nh_.advertise<pruning_msgs::Contacts>("/sim/contacts", 10);
-  status_pub_ = nh_.advertise<pruning_msgs::SimStatus>("/sim/status", 10);
+  contacts_pub_ = nh_.advertise<pruning_msgs::Contacts>("/sim/contacts", kRecordedQueue);
+  status_pub_ = nh_.advertise<pruning_msgs::SimStatus>("/sim/status", kRecordedQueue);
+  ground_truth_pub_ = nh_.advertise<pruning_msgs::GroundTruth>("/sim/ground_truth", kRecordedQueue);
   // As ur_robot_driver: the speed scaling state controller publishes in the root namespace,
   // the hardware interface whether the robot program runs (latched).
   speed_scaling_pub_ = nh_.advertise<std_msgs::Float64>("/speed_scaling_factor", 10);
@@ -243,6 +251,7 @@ void SimNode::Publish(PendingFrame&& frame) {
   clock.clock = now;
   clock_pub_.publish(clock);
   last_frame_stamp_ = frame.color.header.stamp;
+  ground_truth_pub_.publish(ToGroundTruth(frame.capture, frame.frame, frame.color.header.stamp));
   published_capture_ = std::move(frame.capture);  // 1.2 MB of depth: moved, not copied
   // The driver's joint states are fresh (500 Hz): the arm as it is now, not at the capture.
   joint_pub_.publish(ToJointState(ArmModel::JointNames(), sim_->controller().position(),

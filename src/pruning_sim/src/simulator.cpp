@@ -1,5 +1,6 @@
 #include "pruning_sim/simulator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -73,6 +74,10 @@ void ValidateSimConfig(const SimConfig& c) {
         "must be in [1, 100]", c.approach.centring_samples);
   Check(c.approach.end_margin > c.approach.corridor_radius && c.approach.end_margin <= 0.5,
         "approach/end_margin", "must be > approach/corridor_radius and <= 0.5", c.approach.end_margin);
+  Check(c.approach.stop_depth > 0.0 && c.approach.stop_depth <= 1.0, "approach/stop_depth", "must be in (0, 1]",
+        c.approach.stop_depth);
+  Check(c.approach.advance_samples >= 1 && c.approach.advance_samples <= 100, "approach/advance_samples",
+        "must be in [1, 100]", c.approach.advance_samples);
   Check(c.renderer.near_clip > 0 && c.renderer.far_clip > c.renderer.near_clip, "renderer/near_clip,far_clip",
         "need 0 < near_clip < far_clip", c.renderer.near_clip);
   Check(c.renderer.near_clip < c.depth.min_z, "renderer/near_clip", "must be < camera/depth/min_z", c.renderer.near_clip);
@@ -202,6 +207,8 @@ void Simulator::AdvanceTo(double t) {
 
 void Simulator::Render(RenderOutput* out, std::vector<uint16_t>* depth_counts) {
   last_capture_.wMc = CameraPose();
+  last_capture_.wMt = LinkPose("pruner_tcp");
+  last_capture_.max_joint_speed = executor_->velocity().cwiseAbs().maxCoeff();
   last_capture_.trial_time = trial_time();
   renderer_->Render(last_capture_.wMc, out);
   last_capture_.depth = out->depth;
@@ -243,10 +250,43 @@ std::vector<PruningPointView> Simulator::ProjectPruningPoints(const CaptureState
         view.approach_clear = collision_->SweepClear(
             camera, view.position - config_.approach.end_margin * towards, config_.approach.corridor_radius);
       }
+      view.arm_clear = view.approach_clear && ArmApproachClear(capture.wMc, view);
     }
     out.push_back(view);
   }
   return out;
+}
+
+bool Simulator::ArmApproachClear(const Eigen::Isometry3d& wMc0, const PruningPointView& view) const {
+  const ApproachCheckParams& a = config_.approach;
+  const std::string& target_branch = view.point.branch_name;
+  // The camera poses of the approach ProjectPruningPoints assumes: orientation held, centring
+  // at constant depth (c0 -> c1), then advancing along the optical axis to stop_depth (c2).
+  const Eigen::Vector3d axis = wMc0.linear().col(2);
+  const Eigen::Vector3d c0 = wMc0.translation();
+  const Eigen::Vector3d c1 = view.position - view.depth * axis;
+  const Eigen::Vector3d c2 = view.position - a.stop_depth * axis;
+  std::vector<Eigen::Vector3d> cameras;
+  for (int k = 0; k <= a.centring_samples; ++k) cameras.push_back(c0 + (c1 - c0) * (double(k) / a.centring_samples));
+  for (int k = 1; k <= a.advance_samples; ++k) cameras.push_back(c1 + (c2 - c1) * (double(k) / a.advance_samples));
+  Eigen::VectorXd q = executor_->position();
+  bool clear = true;
+  for (const Eigen::Vector3d& camera : cameras) {
+    Eigen::Isometry3d wMc = wMc0;
+    wMc.translation() = camera;
+    if (!arm_->SolvePose("camera_color_optical_frame", wMc, q, &q)) {
+      clear = false;  // the arm cannot carry the camera there: not an approach to choose
+      break;
+    }
+    collision_->UpdateRobot(arm_->LinkPoses(q));
+    for (const ContactInfo& c : collision_->Query()) {
+      const bool shear = std::find(a.shear_links.begin(), a.shear_links.end(), c.robot_link) != a.shear_links.end();
+      if (!(shear && c.world_object == target_branch)) clear = false;
+    }
+    if (!clear) break;
+  }
+  collision_->UpdateRobot(arm_->LinkPoses(executor_->position()));  // the arm as it is
+  return clear;
 }
 
 Eigen::Isometry3d Simulator::CameraPose() const { return LinkPose("camera_color_optical_frame"); }

@@ -27,6 +27,21 @@ TEST(ArmModelTest, StartPoseLooksAtTheRow) {
 }
 
 
+TEST(ArmModelTest, SolvePoseFindsTheJointsOfAReachablePoseAndRefusesAnUnreachableOne) {
+  const ArmModel arm(Urdf());
+  Eigen::VectorXd goal_q = DefaultStartPose();
+  goal_q << goal_q[0] + 0.2, goal_q[1] - 0.15, goal_q[2] + 0.1, goal_q[3] - 0.1, goal_q[4] + 0.1, goal_q[5];
+  const Eigen::Isometry3d goal = arm.LinkPose("camera_color_optical_frame", goal_q);
+  Eigen::VectorXd q;
+  ASSERT_TRUE(arm.SolvePose("camera_color_optical_frame", goal, DefaultStartPose(), &q));
+  const Eigen::Isometry3d reached = arm.LinkPose("camera_color_optical_frame", q);
+  EXPECT_LT((reached.translation() - goal.translation()).norm(), 1e-4);
+  EXPECT_LT(Eigen::AngleAxisd(reached.linear() * goal.linear().transpose()).angle(), 1e-3);
+  Eigen::Isometry3d far = goal;
+  far.translation() += Eigen::Vector3d(0.0, 3.0, 0.0);  // 3 m beyond: out of the UR5e's reach
+  EXPECT_FALSE(arm.SolvePose("camera_color_optical_frame", far, DefaultStartPose(), &q));
+}
+
 TEST(ContactTest, ShearTouchingABranchIsReported) {
   const ArmModel arm(Urdf());
   const Eigen::VectorXd q = DefaultStartPose();

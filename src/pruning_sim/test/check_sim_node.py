@@ -8,7 +8,7 @@ import unittest
 
 import rospy
 import rostest
-from pruning_msgs.msg import Contacts, PruningPoints, ServoState, SimStatus
+from pruning_msgs.msg import Contacts, GroundTruth, PruningPoints, ServoState, SimStatus
 from pruning_msgs.srv import ListPruningPoints, ResetSim
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, JointState
@@ -26,6 +26,7 @@ TOPICS = {
     '/joint_states': JointState,
     '/sim/contacts': Contacts,
     '/sim/status': SimStatus,
+    '/sim/ground_truth': GroundTruth,  # stamped with the frame's capture time, like the images
 }
 
 
@@ -155,6 +156,17 @@ class SimNodeCheck(unittest.TestCase):
             info = self.by_topic['/camera/color/camera_info'][stamps[-1]]
             js = self.at('/joint_states', stamps[-1] + latency_ns)
             status = self.by_topic['/sim/status'][stamps[-1]]
+            truths = [self.by_topic['/sim/ground_truth'][stamp] for stamp in stamps]
+        # Ground truth: one per frame, pruner_tcp 0.20 m ahead of the camera, the arm moving
+        # while it follows the command (and the frame numbers those of the status).
+        self.assertEqual([t.frame for t in truths],
+                         [self.by_topic['/sim/status'][stamp].frame for stamp in stamps])
+        for truth in truths:
+            c, t, q = truth.camera_pose.position, truth.tcp_pose.position, truth.camera_pose.orientation
+            forward = (2 * (q.x * q.z + q.y * q.w), 2 * (q.y * q.z - q.x * q.w), 1 - 2 * (q.x * q.x + q.y * q.y))
+            for axis in range(3):
+                self.assertAlmostEqual((t.x, t.y, t.z)[axis], (c.x, c.y, c.z)[axis] + 0.20 * forward[axis], places=6)
+        self.assertGreater(max(t.max_joint_speed for t in truths), 0.01)
         self.assertEqual((color.width, color.height, color.encoding), (640, 480, 'rgb8'))
         self.assertEqual((depth.width, depth.height, depth.encoding), (640, 480, '16UC1'))
         self.assertEqual(color.header.frame_id, 'camera_color_optical_frame')

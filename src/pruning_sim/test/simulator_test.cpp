@@ -157,29 +157,27 @@ TEST(SimulatorTest, ANearerBranchInFrontBlocksTheApproach) {
   EXPECT_LT(clear_blocked, clear_still);
 }
 
-// Damped least-squares IK on pruner_tcp position, orientation held (test helper only).
-Eigen::VectorXd TcpIk(const ArmModel& arm, Eigen::VectorXd q, const Eigen::Vector3d& target) {
-  const Eigen::Matrix3d r_goal = arm.LinkPose("pruner_tcp", q).linear();
-  for (int it = 0; it < 500; ++it) {
-    const Eigen::Isometry3d t = arm.LinkPose("pruner_tcp", q);
-    Eigen::VectorXd e(6);
-    e.head<3>() = target - t.translation();
-    const Eigen::AngleAxisd aa(r_goal * t.linear().transpose());
-    e.tail<3>() = aa.angle() * aa.axis();
-    if (e.norm() < 1e-8) break;
-    Eigen::MatrixXd j(6, 6);
-    for (int k = 0; k < 6; ++k) {
-      Eigen::VectorXd dq = q;
-      dq[k] += 1e-6;
-      const Eigen::Isometry3d t2 = arm.LinkPose("pruner_tcp", dq);
-      j.block<3, 1>(0, k) = (t2.translation() - t.translation()) / 1e-6;
-      const Eigen::AngleAxisd d(t2.linear() * t.linear().transpose());
-      j.block<3, 1>(3, k) = d.angle() * d.axis() / 1e-6;
-    }
-    const Eigen::MatrixXd jjt = j * j.transpose() + 1e-4 * Eigen::MatrixXd::Identity(6, 6);
-    q += 0.5 * j.transpose() * jjt.ldlt().solve(e);
+TEST(SimulatorTest, TheArmCheckAllowsOnlyTheShearOnTheTargetBranch) {
+  int approach_clear = 0, arm_clear = 0;
+  for (const PruningPointView& v : FirstFrameViews(SimConfig())) {
+    approach_clear += v.approach_clear;
+    arm_clear += v.arm_clear;
+    if (v.arm_clear) EXPECT_TRUE(v.approach_clear);
   }
-  return q;
+  EXPECT_GE(arm_clear, 3);
+  // Advancing until the camera is 1 cm from the point drives the camera into its branch.
+  SimConfig too_close;
+  too_close.approach.stop_depth = 0.01;
+  int clear_too_close = 0;
+  for (const PruningPointView& v : FirstFrameViews(too_close)) clear_too_close += v.arm_clear;
+  EXPECT_EQ(clear_too_close, 0);
+  // With no link allowed on the target's branch, approaches that end with the shear on it fail.
+  SimConfig no_shear;
+  no_shear.approach.shear_links.clear();
+  no_shear.approach.stop_depth = 0.17;  // the shear 3 cm into the branch
+  int clear_no_shear = 0;
+  for (const PruningPointView& v : FirstFrameViews(no_shear)) clear_no_shear += v.arm_clear;
+  EXPECT_LT(clear_no_shear, arm_clear);
 }
 
 TEST(SimulatorTest, ShearDrivenIntoABranchReportsTheContact) {
@@ -196,11 +194,14 @@ TEST(SimulatorTest, ShearDrivenIntoABranchReportsTheContact) {
   ASSERT_NE(best, nullptr);
   // Put the shear's cutting point 2 cm beyond the branch axis (through the branch).
   const Eigen::Vector3d goal = best->position + Eigen::Vector3d(0, 0.02, 0);
-  const Eigen::VectorXd q = TcpIk(sim.arm(), sim.controller().position(), goal);
+  Eigen::Isometry3d wMt = sim.arm().LinkPose("pruner_tcp", sim.controller().position());
+  wMt.translation() = goal;  // orientation held
+  Eigen::VectorXd q;
+  ASSERT_TRUE(sim.arm().SolvePose("pruner_tcp", wMt, sim.controller().position(), &q));
   ASSERT_LT((sim.arm().LinkPose("pruner_tcp", q).translation() - goal).norm(), 1e-4);
   sim.SetJointTarget(q);
-  const std::string branch = "tree_" + std::to_string(best->point.tree_id) + "/branch_" +
-                             std::to_string(best->point.branch_id);
+  const std::string& branch = best->point.branch_name;
+  EXPECT_EQ(branch, "tree_" + std::to_string(best->point.tree_id) + "/branch_" + std::to_string(best->point.branch_id));
   bool touched = false;
   for (int k = 0; k < 300 && !touched; ++k) {
     sim.Step();

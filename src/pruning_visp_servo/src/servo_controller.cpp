@@ -107,7 +107,8 @@ void ServoController::Hold(double now, CycleOutput* out) const {
 }
 
 bool ServoController::SolveIk(const Eigen::Isometry3d& baseMcamera, const Vector6d& q,
-                              Vector6d* q_command, int* iterations, std::string* reason) {
+                              Vector6d* q_command, int* iterations, std::string* reason, bool* too_far) {
+  *too_far = false;
   IkResult result = params_.ik_solver == IkSolverType::kFast ? fast_ik_->Solve(baseMcamera, q)
                                                               : paper_ik_.Solve(baseMcamera, q);
   if (!result.ok() && params_.ik_solver == IkSolverType::kPaper && fast_ik_ &&
@@ -132,6 +133,7 @@ bool ServoController::SolveIk(const Eigen::Isometry3d& baseMcamera, const Vector
   }
   const double jump = (result.q - q).cwiseAbs().maxCoeff();
   if (jump > params_.max_joint_step) {
+    *too_far = true;
     *reason = Format("IK solution jumps %.3f rad > safety/max_joint_step %.3f rad", jump,
                      params_.max_joint_step);
     return false;
@@ -304,11 +306,27 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   // before the IK, where the integrated reference keeps steps below the IK's tolerance adding up.
   const double scaling = std::min(1.0, input.speed_scaling);
   if (scaling < 1.0) step.cMcnext = ScaleMotion(step.cMcnext, scaling);
-  Eigen::Isometry3d baseMcamera_next = baseMcamera * step.cMcnext;
-  if (hold_orientation) baseMcamera_next.linear() = *held_rotation_;
+  // Near a singularity a small Cartesian step needs a large joint step: the step is halved (up
+  // to kStepHalvings times) before the IK counts as failed, so that the arm slows down there
+  // instead of stopping (docs/controller.md).
+  constexpr int kStepHalvings = 3;
+  double shortened = 1.0;
+  Eigen::Isometry3d baseMcamera_next;
   Vector6d q_solution;
   std::string ik_reason;
-  if (!SolveIk(baseMcamera_next, base, &q_solution, &out.ik_iterations, &ik_reason)) {
+  bool solved = false, too_far = true;
+  for (int halving = 0; halving <= kStepHalvings && !solved && too_far; ++halving) {
+    if (halving > 0) {
+      step.cMcnext = ScaleMotion(step.cMcnext, 0.5);
+      shortened *= 0.5;
+    }
+    baseMcamera_next = baseMcamera * step.cMcnext;
+    if (hold_orientation) baseMcamera_next.linear() = *held_rotation_;
+    int iterations = 0;
+    solved = SolveIk(baseMcamera_next, base, &q_solution, &iterations, &ik_reason, &too_far);
+    out.ik_iterations += iterations;
+  }
+  if (!solved) {
     state_machine_.ReportIkFailure(input.now, ik_reason);
     out.phase = state_machine_.phase();
     out.reason = state_machine_.reason();
@@ -339,7 +357,7 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   out.q_stop = planned_stop_;
   out.stop_after = dt + braking;
   out.moved = true;
-  out.twist = scale * scaling * step.twist;
+  out.twist = scale * scaling * shortened * step.twist;
   return out;
 }
 

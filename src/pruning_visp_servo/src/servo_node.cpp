@@ -144,9 +144,12 @@ bool LoadServoParams(const ros::NodeHandle& private_nh, ServoParams* p,
 ServoNode::ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmModel> arm,
                      const ServoParams& params)
     : nh_(nh), arm_(arm), controller_(arm, params) {
+  // A publisher's queue is per subscriber: these let a slow recorder (a rosbag, the trial
+  // manager) fall behind by seconds without losing a message, and cost the controller's own
+  // connection nothing while it keeps up.
   command_pub_ = nh_.advertise<trajectory_msgs::JointTrajectory>(
-      "scaled_pos_joint_traj_controller/command", 10);
-  state_pub_ = nh_.advertise<pruning_msgs::ServoState>("servo/state", 10);
+      "scaled_pos_joint_traj_controller/command", 100);
+  state_pub_ = nh_.advertise<pruning_msgs::ServoState>("servo/state", 1000);
   info_sub_ = nh_.subscribe("camera/color/camera_info", 1, &ServoNode::OnCameraInfo, this);
   depth_sub_ = nh_.subscribe("camera/aligned_depth_to_color/image_raw", 5, &ServoNode::OnDepth,
                              this);

@@ -2,6 +2,7 @@
 // carrying the camera, a static 3D target, synthetic depth. Signs, state machine, stop.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include <gtest/gtest.h>
@@ -414,6 +415,32 @@ TEST_F(ServoControllerTest, IkFailureHoldsThenFaults) {
   }
   EXPECT_EQ(out.phase, Phase::kFault);
   EXPECT_NE(out.reason.find("IK"), std::string::npos);
+}
+
+TEST_F(ServoControllerTest, NearASingularityTheStepIsShortenedBeforeTheIkFails) {
+  const Eigen::Vector3d bP = TargetAhead(0.1, 0.0, 0.5);
+  // With a tiny joint-step limit every shortened step is refused too; the reason gives the
+  // jump of the shortest (1/8) step, so the full step needs about eight times that.
+  ServoParams tiny;
+  tiny.max_joint_step = 1e-4;  // the smallest the parameter check allows
+  const CycleOutput refused = Started(tiny, ControlLawType::kPaper)->Step(Frame(bP, q0_, 0.0));
+  ASSERT_FALSE(refused.moved);
+  double eighth_jump = 0.0;
+  ASSERT_EQ(std::sscanf(refused.reason.c_str(), "IK failed (holding): IK solution jumps %lf", &eighth_jump), 1)
+      << refused.reason;
+  const double full_jump = 8.0 * eighth_jump;
+  // A limit between half and the whole of the full step's jump: the servo moves, shortened.
+  ServoParams limited;
+  limited.max_joint_step = 0.7 * full_jump;
+  const CycleOutput shortened = Started(limited, ControlLawType::kPaper)->Step(Frame(bP, q0_, 0.0));
+  EXPECT_TRUE(shortened.moved) << shortened.reason;
+  const CycleOutput full = Started(ServoParams(), ControlLawType::kPaper)->Step(Frame(bP, q0_, 0.0));
+  EXPECT_LT(shortened.twist.norm(), full.twist.norm());
+  // Below an eighth of it, no shortening is enough: no command, the IK failure is reported.
+  limited.max_joint_step = 0.1 * full_jump;
+  const CycleOutput failed = Started(limited, ControlLawType::kPaper)->Step(Frame(bP, q0_, 0.0));
+  EXPECT_FALSE(failed.moved);
+  EXPECT_NE(failed.reason.find("jumps"), std::string::npos);
 }
 
 TEST_F(ServoControllerTest, IdleAndAbortHold) {

@@ -1,18 +1,20 @@
 """Reads one trial's rosbag and recomputes its figures from the raw topics (no roscore).
 
-Ground truth comes only from what the bag holds: the target's 3D point (/sim/pruning_points),
-the pruner_tcp and camera poses (/tf, /tf_static, looked up offline in a tf2 buffer), the
-camera intrinsics (/camera/color/camera_info), the tracked points and the servo states.
-The trial manager's own verdict (/eval/trial_result) is used only for the outcome and reason.
+Ground truth comes only from what the bag holds: the target's 3D point and branch
+(/sim/pruning_points), the simulator's per-frame ground truth of the camera and pruner_tcp
+poses and the arm's joint speed (/sim/ground_truth, stamped with each frame's capture time),
+the contacts (/sim/contacts), the camera intrinsics (/camera/color/camera_info), the
+tracked points and the servo states. The trial manager's own verdict (/eval/trial_result)
+gives the outcome unless the bag shows a collision. A bag that misses a message of the run
+on a topic the figures come from is refused (BagProblem naming the gaps): docs/evaluation.md.
 """
 import dataclasses
 import math
-import warnings
+import os
 
 import numpy as np
 import rosbag
 import rospy
-import tf2_py as tf2
 
 from pruning_eval import metrics
 
@@ -28,11 +30,12 @@ JOINT_STATES = "/joint_states"
 JOINT_COMMAND = "/scaled_pos_joint_traj_controller/command"
 CONTACTS = "/sim/contacts"
 SIM_STATUS = "/sim/status"
+GROUND_TRUTH = "/sim/ground_truth"
 TF = "/tf"
 TF_STATIC = "/tf_static"
 RECORDED_TOPICS = (TRIAL_START, TRIAL_RESULT, CAMERA_PREVIEW, CAMERA_INFO, TRACKED_POINTS,
                    SERVO_STATE, PRUNING_POINTS, JOINT_STATES, JOINT_COMMAND, CONTACTS,
-                   SIM_STATUS, TF, TF_STATIC)
+                   SIM_STATUS, GROUND_TRUTH, TF, TF_STATIC)
 
 WORLD_FRAME = "world"
 CAMERA_FRAME = "camera_color_optical_frame"
@@ -54,6 +57,9 @@ class TrialSeries:
     depth: np.ndarray
     previews: list            # [(stamp_sec, jpeg bytes)]
     tracked: dict             # stamp_sec -> (u, v, visible)
+    # Joint states of the run without their /tf: robot_state_publisher's (its input queue is
+    # short) and timing-dependent, so not a trial figure; nothing in the analysis reads /tf.
+    tf_gaps: int = 0
 
 
 def _stamp(header_or_time):
@@ -61,61 +67,78 @@ def _stamp(header_or_time):
     return stamp.to_sec()
 
 
+def _cannot_read(path, error):
+    return BagProblem("cannot read %s: %s: %s" % (path, type(error).__name__, error))
+
+
 def _read_messages(path):
+    """The recorded topics' messages of a bag; any failure to open or read it is a BagProblem."""
+    # Exception, not a list of classes: a truncated or corrupt bag fails in rosbag, genpy or
+    # the decompressors in many ways besides rosbag's own exceptions (genpy's
+    # DeserializationError, a KeyError for an unknown connection id, struct.error,
+    # IndexError, UnicodeDecodeError, MemoryError for a corrupt length, zlib/bz2/lz4
+    # errors, ...), and every one of them means the same: this bag cannot be read.
     try:
         bag = rosbag.Bag(path)
-    except (rosbag.ROSBagException, OSError, ValueError) as error:
-        raise BagProblem("cannot open %s: %s" % (path, error)) from error
+    except Exception as error:
+        raise _cannot_read(path, error) from error
     topics = {topic: [] for topic in RECORDED_TOPICS}
     try:
-        for topic, message, _ in bag.read_messages(topics=list(RECORDED_TOPICS)):
+        for topic, message, _, connection in bag.read_messages(topics=list(RECORDED_TOPICS),
+                                                               return_connection_header=True):
+            # A corrupt message definition in a connection record still gives a class (rosbag
+            # falls back to an empty one), whose messages lack the fields: its md5sum is not
+            # the one the record holds.
+            md5sum = connection.get("md5sum", b"*")
+            md5sum = md5sum.decode("ascii", "replace") if isinstance(md5sum, bytes) else md5sum
+            if md5sum != "*" and md5sum != message._md5sum:
+                # rosbag keeps the class it built under that md5sum for every later bag of the
+                # process: forgotten, or the good bags read after this one would get it too.
+                cache = getattr(rosbag.bag, "_message_types", None)
+                if isinstance(cache, dict) and cache.get(md5sum) is type(message):
+                    del cache[md5sum]
+                raise BagProblem("cannot read %s: the message definition of %s does not match its "
+                                 "md5sum %s: a corrupt connection record" % (path, topic, md5sum))
             topics[topic].append(message)
-    except (rosbag.ROSBagException, OSError, ValueError, EOFError) as error:
-        raise BagProblem("cannot read %s: %s" % (path, error)) from error
+    except BagProblem:
+        raise
+    except Exception as error:  # as above
+        raise _cannot_read(path, error) from error
     finally:
         bag.close()
     return topics
 
 
-def _tf_buffer(topics):
-    # BufferCore, not tf2_ros.Buffer: the latter registers with a ROS master.
-    buffer = tf2.BufferCore(rospy.Duration(1e6))
-    with warnings.catch_warnings():
-        # Messages read from a bag have the bag's own generated classes, which tf2 warns
-        # about although their fields are exactly geometry_msgs' fields.
-        warnings.filterwarnings("ignore", message=".* should be of type ")
-        for message in topics[TF_STATIC]:
-            for transform in message.transforms:
-                buffer.set_transform_static(transform, "bag")
-        for message in topics[TF]:
-            for transform in message.transforms:
-                buffer.set_transform(transform, "bag")
-    return buffer
+def _ns(header_or_time):
+    """A stamp as integer nanoseconds: the key that pairs a frame's messages."""
+    return getattr(header_or_time, "stamp", header_or_time).to_nsec()
 
 
-def _position_in(buffer, frame, point_world, stamp):
-    """point_world expressed in frame at stamp, or None when tf cannot tell."""
-    try:
-        transform = buffer.lookup_transform_core(frame, WORLD_FRAME, rospy.Time.from_sec(stamp))
-    except tf2.TransformException:
-        return None
-    t, q = transform.transform.translation, transform.transform.rotation
+def _in_frame(pose, point_world):
+    """point_world expressed in the frame whose world pose is `pose` (geometry_msgs/Pose)."""
+    q, t = pose.orientation, pose.position
     x, y, z, w = q.x, q.y, q.z, q.w
     rotation = np.array([
         [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-    return rotation @ np.asarray(point_world) + np.array([t.x, t.y, t.z])
+    return rotation.T @ (np.asarray(point_world) - np.array([t.x, t.y, t.z]))
+
+
+def _position(pose):
+    return np.array([pose.position.x, pose.position.y, pose.position.z])
 
 
 def _target(topics, target_id):
+    """The target's recorded PruningPoint (position, branch), or its position from the trial
+    start message alone (no branch)."""
     for message in reversed(topics[PRUNING_POINTS]):
         for point in message.points:
             if point.id == target_id:
-                return np.array([point.position.x, point.position.y, point.position.z])
+                return np.array([point.position.x, point.position.y, point.position.z]), point.branch_name
     if topics[TRIAL_START]:
         p = topics[TRIAL_START][0].target_position
-        return np.array([p.x, p.y, p.z])
+        return np.array([p.x, p.y, p.z]), ""
     raise BagProblem("no ground-truth position for target %d" % target_id)
 
 
@@ -133,15 +156,15 @@ class _Run:
     states: list              # servo states by stamp
     target_id: int
     target_world: np.ndarray  # the target's ground truth [m, world]
+    target_branch: str        # its branch's name in /sim/contacts
     intrinsics: tuple         # (fx, fy, cx, cy)
-    buffer: object            # tf2 BufferCore of the bag's /tf and /tf_static
+    truth: dict               # capture stamp [ns] -> /sim/ground_truth of that frame
     t_start: float            # first ALIGNING / APPROACHING state
     terminal: object          # the state that ended the run (or the last one)
 
 
-def _run_of(path, topics, with_tf=True):
-    """The run a trial bag holds; with_tf=False skips building the tf buffer (figures that do
-    not look up poses)."""
+def _run_of(path, topics):
+    """The run a trial bag holds."""
     if not topics[SERVO_STATE]:
         raise BagProblem("%s holds no %s message: not a trial bag, or cut short" % (path, SERVO_STATE))
     if not topics[CAMERA_INFO]:
@@ -157,9 +180,97 @@ def _run_of(path, topics, with_tf=True):
     after = [s for s in states if _stamp(s.header) >= t_start]
     terminal = next((s for s in after if s.phase in END_PHASES),
                     next((s for s in reversed(after) if s.phase != 0), states[-1]))
-    return _Run(start=start, states=states, target_id=target_id,
-                target_world=_target(topics, target_id), intrinsics=(k[0], k[4], k[2], k[5]),
-                buffer=_tf_buffer(topics) if with_tf else None, t_start=t_start, terminal=terminal)
+    target_world, target_branch = _target(topics, target_id)
+    return _Run(start=start, states=states, target_id=target_id, target_world=target_world,
+                target_branch=target_branch, intrinsics=(k[0], k[4], k[2], k[5]),
+                truth={_ns(m.header): m for m in topics[GROUND_TRUTH]}, t_start=t_start,
+                terminal=terminal)
+
+
+def _rest_frame(run):
+    """The ground truth of the frame at which the arm has come to rest after the stop (the
+    trial start's rule), or None when the bag ends before."""
+    rule = run.start
+    if rule is None or rule.rest_frames < 1:
+        raise BagProblem("the trial start message holds no rest rule (recorded by an older trial manager)")
+    t_stop = _ns(run.terminal.header)
+    after = [run.truth[stamp] for stamp in sorted(run.truth) if stamp >= t_stop]
+    index = metrics.rest_index([m.max_joint_speed for m in after], rule.rest_speed, rule.rest_frames)
+    return None if index is None else after[index]
+
+
+def _missing(expected, present, tolerance_ns=1000):
+    """The stamps [ns] of `expected` with no stamp of `present` within tolerance_ns."""
+    present = np.array(sorted(present), dtype=np.int64)
+    missing = []
+    for stamp in expected:
+        i = np.searchsorted(present, stamp)
+        near = [present[j] for j in (i - 1, i) if 0 <= j < len(present)]
+        if not any(abs(int(p) - stamp) <= tolerance_ns for p in near):
+            missing.append(stamp)
+    return missing
+
+
+def _check_counts(path, topics, run, t_end):
+    """Refuses a bag that misses a message of the run on a topic the figures come from (one
+    servo state per cycle; per frame one status, ground truth, tracked points in lockstep,
+    joint states and contacts at its publish time); returns the number of joint states of
+    the run without their /tf, which robot_state_publisher may drop (nothing here reads /tf)."""
+    t_start, t_stop = _ns(rospy.Time.from_sec(run.t_start)), _ns(run.terminal.header)
+    gaps = []
+    cycles = [s.cycles for s in run.states if t_start <= _ns(s.header) <= t_stop]
+    skipped = [(a, b) for a, b in zip(cycles, cycles[1:]) if b != a + 1]
+    if skipped:
+        gaps.append("%s: cycles %s" % (SERVO_STATE, ", ".join("%d->%d" % pair for pair in skipped[:5])))
+    status = sorted((m for m in topics[SIM_STATUS] if t_start <= _ns(m.header) <= t_end),
+                    key=lambda m: m.frame)
+    if not status:
+        raise BagProblem("%s: no %s message during the run" % (path, SIM_STATUS))
+    frames = [m.frame for m in status]
+    if frames != list(range(frames[0], frames[0] + len(frames))):
+        gaps.append("%s: %d of frames %d-%d" % (SIM_STATUS, frames[-1] - frames[0] + 1 - len(frames),
+                                                 frames[0], frames[-1]))
+    captures = [_ns(m.header) for m in status]
+    absent = [stamp for stamp in captures if stamp not in run.truth]
+    if absent:
+        gaps.append("%s: %d frames" % (GROUND_TRUTH, len(absent)))
+    if status[0].mode == "lockstep":  # one tracked-points message per image (the lockstep's chain)
+        tracked = [_ns(m.header) for m in topics[TRACKED_POINTS]]
+        lost = _missing([stamp for stamp in captures if stamp <= t_stop], tracked)
+        if lost:
+            gaps.append("%s: %d frames" % (TRACKED_POINTS, len(lost)))
+    latency_ns = int(round(status[-1].camera_latency * 1e9))
+    published = [stamp + latency_ns for stamp in captures]  # joint states and contacts go out then
+    joint_stamps = [_ns(m.header) for m in topics[JOINT_STATES]]
+    for topic, stamps in ((JOINT_STATES, joint_stamps), (CONTACTS, [_ns(m.header) for m in topics[CONTACTS]])):
+        lost = _missing(published, stamps)
+        if lost:
+            gaps.append("%s: %d frames" % (topic, len(lost)))
+    if gaps:
+        raise BagProblem("%s has gaps in the run (messages lost in recording): %s" % (path, "; ".join(gaps)))
+    tf_stamps = [_ns(t.header) for m in topics[TF] for t in m.transforms[:1]]
+    return len(_missing(published, tf_stamps))
+
+
+def _contacts(topics, run, t_end):
+    """(frames with an allowed shear contact, deepest allowed [m], forbidden contacts as
+    {"link>object": deepest [m]}) during the run, from t_start to t_end [ns]."""
+    shear_links = set(run.start.shear_links) if run.start is not None else set()
+    t_start = _ns(rospy.Time.from_sec(run.t_start))
+    shear_frames, deepest, forbidden = 0, 0.0, {}
+    for message in topics[CONTACTS]:
+        if not t_start <= _ns(message.header) <= t_end:
+            continue
+        allowed, bad = metrics.classify_contacts(
+            [(c.robot_link, c.world_object, c.penetration) for c in message.contacts],
+            run.target_branch, shear_links)
+        if allowed:
+            shear_frames += 1
+            deepest = max([deepest] + [penetration for _, _, penetration in allowed])
+        for link, world_object, penetration in bad:
+            key = "%s>%s" % (link, world_object)
+            forbidden[key] = max(forbidden.get(key, 0.0), penetration)
+    return shear_frames, deepest, forbidden
 
 
 def analyse_bag(path, trial_index=0):
@@ -169,56 +280,65 @@ def analyse_bag(path, trial_index=0):
     start, states, target_id, target_world = run.start, run.states, run.target_id, run.target_world
     verdict = topics[TRIAL_RESULT][-1] if topics[TRIAL_RESULT] else None
     fx, fy, cx, cy = run.intrinsics
-    buffer = run.buffer
     t_start, terminal = run.t_start, run.terminal
-    t_end = _stamp(terminal.header)
+    t_stop = _stamp(terminal.header)
+    stop_truth = run.truth.get(_ns(terminal.header))
+    if stop_truth is None:
+        raise BagProblem("%s: no %s for the stop frame at %.3f s" % (path, GROUND_TRUTH, t_stop))
+    rest_truth = _rest_frame(run)
+    # The run: from its first cycle until the arm rests (or the bag's last frame).
+    t_end = _ns(rest_truth.header) if rest_truth is not None else max(run.truth)
+    tf_gaps = _check_counts(path, topics, run, t_end)
 
-    trial = metrics.TrialMetrics(trial=start.trial_index if start else trial_index, bag=path)
+    trial = metrics.TrialMetrics(trial=start.trial_index if start else trial_index, bag=os.path.basename(path))
     if start:
         trial.seed, trial.control_law, trial.tracker_backend = start.seed, start.control_law, start.tracker_backend
     trial.target_id = target_id
     trial.outcome = verdict.outcome if verdict else PHASE_NAMES.get(terminal.phase, "UNKNOWN")
     trial.reason = verdict.reason if verdict else terminal.reason
-    trial.cycles = sum(1 for s in states if t_start <= _stamp(s.header) <= t_end)
-    trial.duration_s = t_end - t_start
+    trial.cycles = sum(1 for s in states if t_start <= _stamp(s.header) <= t_stop)
+    trial.duration_s = t_stop - t_start
     trial.final_depth = terminal.depth
 
-    tcp = _position_in(buffer, TCP_FRAME, target_world, t_end)
-    if tcp is not None:
-        trial.e_pos_mm = 1000.0 * float(np.linalg.norm(tcp))  # the target in the TCP frame
+    trial.e_pos_stop_mm = 1000.0 * float(np.linalg.norm(_position(stop_truth.tcp_pose) - target_world))
+    if rest_truth is not None:
+        trial.e_pos_mm = 1000.0 * float(np.linalg.norm(_position(rest_truth.tcp_pose) - target_world))
+        trial.rest_drift_mm = 1000.0 * float(np.linalg.norm(
+            _position(rest_truth.tcp_pose) - _position(stop_truth.tcp_pose)))
+        trial.time_to_rest_s = _stamp(rest_truth.header) - t_stop
+
+    trial.shear_contacts, deepest, forbidden = _contacts(topics, run, t_end)
+    trial.shear_penetration_mm = 1000.0 * deepest
+    if forbidden:
+        trial.collisions = " ".join(sorted(forbidden))
+        trial.outcome = "COLLISION"
+        trial.reason = "touched %s (deepest %.1f mm)" % (", ".join(sorted(forbidden)), 1000.0 * max(forbidden.values()))
+
+    def true_pixel(stamp_ns):
+        truth = run.truth.get(stamp_ns)
+        return None if truth is None else metrics.project(_in_frame(truth.camera_pose, target_world), fx, fy, cx, cy)
 
     tracked = {}
     tracker_errors = []
-    # The camera's pose at an image's (capture) stamp comes from the joint states published
-    # camera_latency later: the tracker is scored only on frames whose joint states the bag
-    # holds from the run on (whether the last ones before the trial's pause made it into the
-    # bag is a matter of timing, and the figures must not be).
-    latency = max((s.camera_latency for s in topics[SIM_STATUS]), default=0.0)
-    scored_from = t_start + latency + 2.0 / 30.0
-    initial_true = (start.initial_u, start.initial_v) if start is not None else None
+    # Scored from the run's first frame on: the frames before it were published before the
+    # trial's pause, and whether they made it into the bag is a matter of timing.
     for message in sorted(topics[TRACKED_POINTS], key=lambda m: _stamp(m.header)):
         stamp = _stamp(message.header)
         point = _target_point(message, target_id)
-        truth = None
-        if stamp >= scored_from or initial_true is None:
-            camera_point = _position_in(buffer, CAMERA_FRAME, target_world, stamp)
-            truth = metrics.project(camera_point, fx, fy, cx, cy) if camera_point is not None else None
-        if initial_true is None and truth is not None:
-            initial_true = truth
         if point is None:
             continue
         tracked[stamp] = (point.u, point.v, point.visible)
-        if truth is not None and point.visible and scored_from <= stamp <= t_end:
+        truth = true_pixel(_ns(message.header)) if t_start <= stamp <= t_stop else None
+        if truth is not None and point.visible:
             tracker_errors.append(math.hypot(point.u - truth[0], point.v - truth[1]))
-        if stamp <= t_end:
+        if stamp <= t_stop:
             trial.final_pixel_error_tracked = metrics.pixel_error(point.u, point.v, cx, cy)
     if tracker_errors:
         trial.mean_tracker_error = float(np.mean(tracker_errors))
-    if initial_true is not None:  # the simulator's projection when the target was chosen
-        trial.initial_u, trial.initial_v = initial_true
-        trial.initial_offset_px = metrics.pixel_error(initial_true[0], initial_true[1], cx, cy)
-    camera_point = _position_in(buffer, CAMERA_FRAME, target_world, t_end)
-    truth = metrics.project(camera_point, fx, fy, cx, cy) if camera_point is not None else None
+    if start is not None:  # the simulator's projection when the target was chosen
+        trial.initial_u, trial.initial_v = start.initial_u, start.initial_v
+        trial.initial_offset_px = metrics.pixel_error(start.initial_u, start.initial_v, cx, cy)
+    truth = true_pixel(_ns(terminal.header))
     if truth is not None:
         trial.final_pixel_error_true = metrics.pixel_error(truth[0], truth[1], cx, cy)
 
@@ -227,7 +347,7 @@ def analyse_bag(path, trial_index=0):
         pixel_error=np.array([s.pixel_error for s in states]),
         depth=np.array([s.depth for s in states]),
         previews=[(_stamp(m.header), bytes(m.data)) for m in topics[CAMERA_PREVIEW]],
-        tracked=tracked)
+        tracked=tracked, tf_gaps=tf_gaps)
     return trial, series
 
 
@@ -259,8 +379,8 @@ def camera_sequence(path):
     frames = []
     for message in sorted(topics[CAMERA_PREVIEW], key=lambda m: _stamp(m.header)):
         stamp = _stamp(message.header)
-        camera_point = _position_in(run.buffer, CAMERA_FRAME, run.target_world, stamp)
-        truth = metrics.project(camera_point, *intrinsics) if camera_point is not None else None
+        pose = run.truth.get(_ns(message.header))
+        truth = metrics.project(_in_frame(pose.camera_pose, run.target_world), *intrinsics) if pose else None
         frames.append((stamp, bytes(message.data), truth))
     step = 1
     if len(frames) > 1 and len(tracked_stamps) > 1:
@@ -295,7 +415,7 @@ def controller_figures(path):
     topics = _read_messages(path)
     if not topics[SIM_STATUS]:
         raise BagProblem("%s holds no %s message" % (path, SIM_STATUS))
-    run = _run_of(path, topics, with_tf=False)
+    run = _run_of(path, topics)
     t_end = _stamp(run.terminal.header)
     # The frames after the run's first cycle, up to the stop: the ticks between two of them
     # are the ones the servo's commands drive.

@@ -9,6 +9,12 @@ import math
 from pruning_eval.target_selection import SelectionRules
 
 CONTROL_LAWS = ("", "paper", "ibvs")
+# World seeds (docs/evaluation.md, "Seeds"): trial i of base seed B uses world B + i; when that
+# world has no eligible target it falls back to worlds of its own, FALLBACK_SEEDS +
+# MAX_SEED_ATTEMPTS * (B + i) + k, which no primary seed and no other world's fallback uses.
+FALLBACK_SEEDS = 2 ** 31
+MAX_SEED_ATTEMPTS = 16
+MAX_PRIMARY_SEED = (2 ** 32 - FALLBACK_SEEDS) // MAX_SEED_ATTEMPTS - 1  # fallbacks stay in uint32
 
 
 class ConfigError(ValueError):
@@ -29,7 +35,9 @@ class CampaignConfig:
     settle_frames: int = 3
     trial_epoch: float = 1000.0
     lost_grace: float = 2.0
-    hold_after_reached: float = 0.5
+    rest_speed: float = 0.002
+    rest_frames: int = 5
+    rest_timeout: float = 3.0
     preview_every: int = 3
     preview_scale: float = 0.5
     jpeg_quality: int = 80
@@ -106,7 +114,7 @@ def load_campaign_config(params, source="trial_manager.yaml"):
         trials=trials,
         only_trials=_trial_indices(params.get("only_trials", []), trials),
         base_seed=_number(params, "base_seed", 1000, int, 0),
-        seed_attempts=_number(params, "seed_attempts", 5, int, 1),
+        seed_attempts=_number(params, "seed_attempts", 5, int, 1, MAX_SEED_ATTEMPTS),
         control_law=control_law,
         tracker_backend=str(params.get("tracker_backend", "klt")),
         trial_timeout=_number(params, "trial_timeout", 40.0, float, 0.0, strict_low=True),
@@ -114,7 +122,9 @@ def load_campaign_config(params, source="trial_manager.yaml"):
         settle_frames=_number(params, "settle_frames", 3, int, 1),
         trial_epoch=_number(params, "trial_epoch", 1000.0, float, 0.0),
         lost_grace=_number(params, "lost_grace", 2.0, float, 0.0),
-        hold_after_reached=_number(params, "hold_after_reached", 0.5, float, 0.0),
+        rest_speed=_number(params, "rest_speed", 0.002, float, 0.0, 0.1, strict_low=True),
+        rest_frames=_number(params, "rest_frames", 5, int, 1, 300),
+        rest_timeout=_number(params, "rest_timeout", 3.0, float, 0.0, strict_low=True),
         preview_every=_number(params, "preview_every", 3, int, 1),
         preview_scale=_number(params, "preview_scale", 0.5, float, 0.0, 1.0, strict_low=True),
         jpeg_quality=_number(params, "jpeg_quality", 80, int, 1, 100),
@@ -126,9 +136,19 @@ def load_campaign_config(params, source="trial_manager.yaml"):
         good_enough_px=_number(params, "good_enough_px", 60.0, float, 0.0),
         start_pose_jitter=_jitter(params.get("start_pose_jitter", {})),
         selection=rules)
+    if config.base_seed + config.trials - 1 > MAX_PRIMARY_SEED:
+        raise ConfigError("base_seed: base_seed + trials - 1 must be <= %d, got %d"
+                          % (MAX_PRIMARY_SEED, config.base_seed + config.trials - 1))
     if config.min_reach >= config.max_reach:
         raise ConfigError("min_reach (%g) must be < max_reach (%g)" % (config.min_reach, config.max_reach))
     return config
+
+
+def world_seeds(base_seed, trial_index, attempts):
+    """The world seeds trial trial_index may use, in the order it tries them: its own seed
+    base_seed + trial_index, then that seed's own fallbacks (see FALLBACK_SEEDS)."""
+    primary = base_seed + trial_index
+    return [primary] + [FALLBACK_SEEDS + MAX_SEED_ATTEMPTS * primary + k for k in range(1, attempts)]
 
 
 def is_reachable(config, position):

@@ -1,8 +1,10 @@
 """Per-trial figures and the paper's Table 1, from plain numbers (no ROS).
 
 Conventions: pixel errors are |image centre - point| in pixels; E_pos is the Euclidean
-distance between pruner_tcp and the target pruning point, in millimetres in reports.
-A trial that did not reach its target counts as a failure at every tolerance.
+distance between pruner_tcp and the target pruning point, in millimetres in reports, taken
+when the arm has come to rest after the stop (where the cut happens; docs/evaluation.md).
+A trial that did not reach its target, or touched anything but the target branch with the
+shear, counts as a failure at every tolerance.
 """
 import dataclasses
 import math
@@ -20,7 +22,8 @@ PAPER_TABLE1 = {
     "success_10mm": 100.0,
 }
 
-SUCCESS_TOLERANCES_MM = (5.0, 10.0)
+SUCCESS_TOLERANCES_MM = (5.0, 10.0)  # the paper's
+REPORTED_TOLERANCES_MM = (2.0,) + SUCCESS_TOLERANCES_MM  # and the tighter one this stack aims at
 
 
 @dataclasses.dataclass
@@ -34,7 +37,10 @@ class TrialMetrics:
     tracker_backend: str = ""
     outcome: str = "UNKNOWN"
     reason: str = ""
-    e_pos_mm: float = math.nan
+    e_pos_mm: float = math.nan         # at rest after the stop: the headline
+    e_pos_stop_mm: float = math.nan    # at the stop frame (REACHED)
+    rest_drift_mm: float = math.nan    # how far pruner_tcp moved from the stop frame to rest
+    time_to_rest_s: float = math.nan   # from the stop frame to the rest frame
     initial_u: float = math.nan
     initial_v: float = math.nan
     initial_offset_px: float = math.nan
@@ -44,10 +50,35 @@ class TrialMetrics:
     final_depth: float = math.nan
     duration_s: float = math.nan
     cycles: int = 0
+    shear_contacts: int = 0                  # frames in which the shear touched the target's branch
+    shear_penetration_mm: float = 0.0        # the deepest of those contacts
+    collisions: str = ""                     # "link>object" of every forbidden contact ("" = none)
 
     @property
     def reached(self):
         return self.outcome == "REACHED"
+
+
+def rest_index(speeds, rest_speed, rest_frames):
+    """Index of the frame at which the arm has been at rest for rest_frames frames in a row
+    (every |joint velocity| below rest_speed), scanning speeds (one per frame, from the stop
+    on); None when it never is."""
+    run = 0
+    for index, speed in enumerate(speeds):
+        run = run + 1 if speed < rest_speed else 0
+        if run >= rest_frames:
+            return index
+    return None
+
+
+def classify_contacts(contacts, target_branch, shear_links):
+    """(allowed, forbidden) of (robot link, world object, penetration) contacts: only a shear
+    link touching the target's own branch is allowed (the cut)."""
+    allowed, forbidden = [], []
+    for contact in contacts:
+        link, world_object, _ = contact
+        (allowed if link in shear_links and world_object == target_branch else forbidden).append(contact)
+    return allowed, forbidden
 
 
 def pixel_error(u, v, cx, cy):
@@ -70,6 +101,11 @@ def _mean_std(values):
     return float(values.mean()), float(values.std(ddof=1)) if values.size > 1 else 0.0
 
 
+def _finite_or_nan(values):
+    finite = [v for v in values if math.isfinite(v)]
+    return finite or [math.nan]
+
+
 def summarize(trials):
     """The paper's Table 1 figures over a list of TrialMetrics.
 
@@ -80,6 +116,7 @@ def summarize(trials):
     mean_px, std_px = _mean_std(t.final_pixel_error_tracked for t in reached)
     mean_px_true, std_px_true = _mean_std(t.final_pixel_error_true for t in reached)
     mean_ee, std_ee = _mean_std(t.e_pos_mm for t in reached)
+    mean_ee_stop, std_ee_stop = _mean_std(t.e_pos_stop_mm for t in reached)
     summary = {
         "total_trials": len(trials),
         "reached": len(reached),
@@ -90,11 +127,17 @@ def summarize(trials):
         "mean_ee_error_mm": mean_ee,
         "std_ee_error_mm": std_ee,
         "max_ee_error_mm": max((t.e_pos_mm for t in reached), default=math.nan),
+        "mean_ee_error_stop_mm": mean_ee_stop,
+        "std_ee_error_stop_mm": std_ee_stop,
+        "mean_rest_drift_mm": _mean_std(t.rest_drift_mm for t in reached)[0],
+        "max_rest_drift_mm": max(_finite_or_nan(t.rest_drift_mm for t in reached)),
+        "collisions": sum(1 for t in trials if t.collisions),
+        "trials_with_shear_contact": sum(1 for t in trials if t.shear_contacts),
         "mean_tracker_error": _mean_std(t.mean_tracker_error for t in trials)[0],
         "mean_duration_s": _mean_std(t.duration_s for t in reached)[0],
         "outcomes": {},
     }
-    for tolerance in SUCCESS_TOLERANCES_MM:
+    for tolerance in REPORTED_TOLERANCES_MM:
         hits = sum(1 for t in reached if t.e_pos_mm < tolerance)
         summary["success_%dmm" % tolerance] = 100.0 * hits / len(trials) if trials else math.nan
     for trial in trials:
@@ -116,9 +159,13 @@ def table1_markdown(columns):
             ("Mean pixel error (tracked)", "mean_pixel_error", " px"),
             ("Std pixel error (tracked)", "std_pixel_error", " px"),
             ("Mean pixel error (true)", "mean_pixel_error_true", " px"),
-            ("Mean EE error", "mean_ee_error_mm", " mm"),
-            ("Std EE error", "std_ee_error_mm", " mm"),
-            ("Max EE error", "max_ee_error_mm", " mm"),
+            ("Mean EE error (at rest)", "mean_ee_error_mm", " mm"),
+            ("Std EE error (at rest)", "std_ee_error_mm", " mm"),
+            ("Max EE error (at rest)", "max_ee_error_mm", " mm"),
+            ("Mean EE error (stop frame)", "mean_ee_error_stop_mm", " mm"),
+            ("Mean drift stop -> rest", "mean_rest_drift_mm", " mm"),
+            ("Collisions", "collisions", ""),
+            ("Success rate (< 2 mm)", "success_2mm", " %"),
             ("Success rate (< 5 mm)", "success_5mm", " %"),
             ("Success rate (< 10 mm)", "success_10mm", " %")]
     titles = list(columns)

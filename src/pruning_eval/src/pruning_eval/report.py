@@ -37,7 +37,11 @@ def analyse_bags(bag_paths, progress=True):
         try:
             analysed.append(bag_reader.analyse_bag(path, trial_index=index))
         except bag_reader.BagProblem as problem:
-            problems.append(str(problem))
+            text = str(problem)
+            problems.append(text if path in text else "%s: %s" % (path, text))
+        except Exception as error:
+            # A bug in the analysis of one odd bag must not lose the report of the others.
+            problems.append("%s: analysis failed: %s: %s" % (path, type(error).__name__, error))
     return analysed, problems
 
 
@@ -164,6 +168,7 @@ def write_report(run_path, out_dir=None, progress=True, title="Campaign"):
     summary = metrics.summarize(trials)
     summary["bags_found"] = len(bags)
     summary["bags_skipped"] = problems
+    summary["tf_gaps"] = sum(series.tf_gaps for _, series in analysed)
     write_csv(trials, os.path.join(out_dir, "trials.csv"))
     write_atomically(os.path.join(out_dir, "summary.json"),
                      json.dumps(_json_safe(summary), indent=2, sort_keys=True) + "\n")
@@ -184,9 +189,15 @@ def write_report(run_path, out_dir=None, progress=True, title="Campaign"):
              "%d bags found, %d analysed, %d skipped." % (len(bags), len(trials), len(problems)), "",
              "## Table 1 (paper's metrics)", "",
              metrics.table1_markdown({title: summary, "Paper (Gazebo)": metrics.PAPER_TABLE1}),
-             "Pixel errors are final |image centre - point| at the stop; EE error is "
-             "|pruner_tcp - target| from ground truth. Means over trials that reached their "
-             "target; success rates over all trials.", ""]
+             "Pixel errors are final |image centre - point| at the stop frame; EE error is "
+             "|pruner_tcp - target| from the simulator's ground truth, taken when the arm has "
+             "come to rest after the stop (the stop frame's value and the drift between them "
+             "beside it). A contact of the arm, camera or shear with anything but the target's "
+             "branch fails a trial (COLLISION). Means over trials that reached their target; "
+             "success rates over all trials.", "",
+             "The shear touched the target's branch in %d trials; %d joint states of the runs "
+             "have no /tf from robot_state_publisher (the figures do not use /tf)."
+             % (summary["trials_with_shear_contact"], summary["tf_gaps"]), ""]
     if summary["outcomes"]:
         lines += ["Outcomes: " + ", ".join("%s %d" % item for item in sorted(summary["outcomes"].items())), ""]
     if problems:

@@ -45,6 +45,11 @@ class ArmModel {
   // Poses of all links in the root frame for joint positions q (JointNames() order).
   std::map<std::string, Eigen::Isometry3d> LinkPoses(const Eigen::VectorXd& q) const;
   Eigen::Isometry3d LinkPose(const std::string& link, const Eigen::VectorXd& q) const;
+  // Joint positions that put `link` at the pose rMl (root frame), by damped least squares
+  // from q_seed within the URDF position limits; false when they do not come within 0.1 mm
+  // and 1 mrad. For the simulator's own planning checks (the servo has its own IK).
+  bool SolvePose(const std::string& link, const Eigen::Isometry3d& rMl, const Eigen::VectorXd& q_seed,
+                 Eigen::VectorXd* q) const;
   // Collision parts of all links, except those in `exclude`.
   std::vector<CollisionPart> CollisionParts(const std::vector<std::string>& exclude) const;
 

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <pruning_msgs/Contacts.h>
+#include <pruning_msgs/GroundTruth.h>
 #include <pruning_msgs/PruningPoint.h>
 #include <ros/time.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -33,6 +34,8 @@ sensor_msgs::JointState ToJointState(const std::vector<std::string>& names, cons
 pruning_msgs::PruningPoint ToPruningPoint(const PruningPointGt& point);
 pruning_msgs::PruningPoint ToPruningPoint(const PruningPointView& view);
 pruning_msgs::Contacts ToContacts(const std::vector<ContactInfo>& contacts, const ros::Time& stamp);
+// The ground truth of the frame `frame` captured at `stamp`.
+pruning_msgs::GroundTruth ToGroundTruth(const CaptureState& capture, uint64_t frame, const ros::Time& stamp);
 
 // A JointTrajectory in the executor's joint order. Like ros_control's JointTrajectoryController
 // (allow_partial_joints_goal false) it needs every joint of `names`, by name in any order; false

@@ -71,6 +71,7 @@ struct PruningPointGt {
   uint32_t id = 0;
   uint32_t tree_id = 0;
   uint32_t branch_id = 0;
+  std::string branch_name;   // the branch's collision object name (Orchard::BranchName), e.g. tree_1/branch_4
   // The cut point on the branch surface that faces the robot's side of the row, world [m],
   // at rest (no wind): the point the camera sees there and whose depth stops the servo, so
   // "centred at the stop depth" puts pruner_tcp on it (SPEC §4).

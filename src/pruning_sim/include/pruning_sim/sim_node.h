@@ -78,7 +78,7 @@ class SimNode {
   NodeConfig config_;
   std::unique_ptr<Simulator> sim_;
   ros::Publisher clock_pub_, joint_pub_, color_pub_, color_info_pub_, depth_pub_, depth_info_pub_,
-      points_pub_, contacts_pub_, status_pub_, speed_scaling_pub_, program_running_pub_;
+      points_pub_, contacts_pub_, status_pub_, ground_truth_pub_, speed_scaling_pub_, program_running_pub_;
   ros::Subscriber command_sub_, answer_sub_, speed_scaling_sub_, program_running_sub_;
   ros::ServiceServer reset_srv_, list_srv_, resume_srv_;
   RenderOutput render_;

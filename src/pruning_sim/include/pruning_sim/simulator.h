@@ -57,6 +57,10 @@ struct ApproachCheckParams {
   double corridor_radius = 0.01;  // radius of the sphere swept along each line of sight [m]
   double end_margin = 0.03;       // the lines of sight end this far before the point [m]
   int centring_samples = 8;       // lines of sight checked along the centring move (+ 1)
+  double stop_depth = 0.20;       // the servo stops with the point this far ahead of the camera [m]
+  int advance_samples = 8;        // arm poses checked along the advance (+ 1), after the centring ones
+  // The shear's links: the only robot parts allowed to touch the target's own branch.
+  std::vector<std::string> shear_links = {"shear_link"};
 };
 
 // The default start pose of config/pruning_sim.yaml: camera_color_optical_frame at world
@@ -96,12 +100,17 @@ struct PruningPointView {
   bool in_view = false;
   bool visible = false;
   bool approach_clear = false;  // in view and the approach corridor is free (ApproachCheckParams)
+  // approach_clear, and the arm that carries the camera along that approach (by IK) touches
+  // nothing but the target's branch, and that only with the shear.
+  bool arm_clear = false;
 };
 
 // What a camera frame saw, kept to answer questions about that frame later (with camera
 // latency, frames are published after the arm has moved on).
 struct CaptureState {
   Eigen::Isometry3d wMc = Eigen::Isometry3d::Identity();  // camera_color_optical_frame
+  Eigen::Isometry3d wMt = Eigen::Isometry3d::Identity();  // pruner_tcp
+  double max_joint_speed = 0.0;  // largest |joint velocity| of the arm [rad/s]
   std::vector<float> depth;  // clean depth [m]
   double trial_time = 0.0;   // since the last Reset [s]
 };
@@ -154,6 +163,10 @@ class Simulator {
  private:
   void UpdateDynamic();
   Eigen::Isometry3d OccluderPose() const;
+  // Whether the arm, carrying the camera from wMc0 along the approach to `view` (centring at
+  // constant depth, then advancing to stop_depth), touches nothing but the target branch
+  // with the shear. Moves the collision scene's robot and puts it back.
+  bool ArmApproachClear(const Eigen::Isometry3d& wMc0, const PruningPointView& view) const;
 
   SimConfig config_;
   std::unique_ptr<ArmModel> arm_;

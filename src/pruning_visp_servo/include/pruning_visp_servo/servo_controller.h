@@ -106,9 +106,10 @@ class ServoController {
   void UpdateBranchRadius(const DepthImage& image, double u, double v, double depth);
   // Fills out's command with a hold: braking to the last planned stop, or kStop.
   void Hold(double now, CycleOutput* out) const;
-  // Joint positions for the camera pose baseMcamera from q; false (with reason) on failure.
+  // Joint positions for the camera pose baseMcamera from q; false (with reason) on failure,
+  // *too_far when the solution was found but lies more than safety/max_joint_step away.
   bool SolveIk(const Eigen::Isometry3d& baseMcamera, const Vector6d& q, Vector6d* q_command,
-               int* iterations, std::string* reason);
+               int* iterations, std::string* reason, bool* too_far);
 
   std::shared_ptr<const ArmModel> arm_;
   ServoParams params_;
