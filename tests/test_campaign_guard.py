@@ -152,7 +152,9 @@ def test_the_master_and_nodes_die_with_the_campaign_script(workspace, how):
     port = free_port()
     run_dir = workspace / "results" / "guard_run"
     log = open(str(workspace / "run_campaign.out"), "w")
-    campaign = subprocess.Popen([str(workspace / "run_campaign.sh"), "guard_run", "trials:=1"],
+    # Three trials: the campaign cannot end by itself between the test seeing a trial run and
+    # the signal arriving, however loaded the machine.
+    campaign = subprocess.Popen([str(workspace / "run_campaign.sh"), "guard_run", "trials:=3"],
                                 env=env_for(port), stdout=log, stderr=subprocess.STDOUT,
                                 start_new_session=True)
 
@@ -189,7 +191,9 @@ def test_the_master_and_nodes_die_with_the_campaign_script(workspace, how):
         assert "shutting down processing monitor" in campaign_log  # roslaunch's orderly shutdown
         if in_trial:  # the trial manager saw it: the trial cut short is not recorded
             assert "interrupted; not recorded" in campaign_log, campaign_log[-3000:]
-            assert not list(run_dir.glob("bags/*.bag"))
+            recorded = sorted(path.stem for path in run_dir.glob("trials/trial_*.json"))
+            assert sorted(path.stem for path in run_dir.glob("bags/*.bag")) == recorded
+            assert not list(run_dir.glob("bags/*.active"))
     finally:
         if campaign.poll() is None:
             os.killpg(campaign.pid, signal.SIGKILL)

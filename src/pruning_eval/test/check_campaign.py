@@ -68,6 +68,7 @@ class CampaignCheck(unittest.TestCase):
     def check_full_trial(self):
         result = wait_for(lambda: load_trial(self.run_dir, 0), RESULT_WAIT, "trial_000.json")
         self.assertEqual(result["outcome"], "REACHED", "trial 0: %s" % result)
+        self.assertNotIn("analysis_problem", result)  # e.g. a bag with gaps: refused
         self.assertLess(result["e_pos_mm"], rospy.get_param("~max_e_pos_mm", 10.0), result)
         trials = rospy.get_param("~trials", 1)
         report = os.path.join(self.run_dir, "report", "report.md")
@@ -93,6 +94,7 @@ class CampaignCheck(unittest.TestCase):
         slow.publish(Float64(1.0))
         result = wait_for(lambda: load_trial(self.run_dir, 0), RESULT_WAIT, "trial_000.json")
         self.assertEqual(result["outcome"], "REACHED", "trial 0: %s" % result)
+        self.assertNotIn("analysis_problem", result)  # e.g. a bag with gaps: refused
         self.assertLess(result["e_pos_mm"], rospy.get_param("~max_e_pos_mm", 2.0), result)
         self.assertIn(0.5, scaling_seen, "the speed scaling never reached 0.5")
         latency = rospy.get_param("~camera_latency")
