@@ -13,6 +13,7 @@
   <arg name="checkpoint" default="" doc="path of CoTracker3's scaled_online.pth"/>
   <arg name="mode" default="lockstep" doc="lockstep | realtime"/>
   <arg name="camera_latency" default="" doc="simulator: camera capture to publish [s]; empty = pruning_sim.yaml's (0.066, a D435)"/>
+  <arg name="trial_timeout" default="30.0" doc="[s, simulated] a run not ended by then is a TIMEOUT (slow profiles need more)"/>
   <arg name="speed_scaling" default="" doc="simulator: initial speed scaling factor [0, 1]; empty = pruning_sim.yaml's (1.0)"/>
 
   <include file="$(dirname)/pruning.launch">
@@ -35,6 +36,7 @@
     <arg name="base_seed" value="$(arg base_seed)"/>
     <arg name="control_law" value="$(arg control_law)"/>
     <arg name="tracker_backend" value="$(arg tracker_backend)"/>
+    <arg name="trial_timeout" value="$(arg trial_timeout)"/>
     <arg name="required" value="true"/>
   </include>
 </launch>

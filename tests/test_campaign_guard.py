@@ -154,9 +154,12 @@ def test_the_master_and_nodes_die_with_the_campaign_script(workspace, how):
     log = open(str(workspace / "run_campaign.out"), "w")
     # Three trials: the campaign cannot end by itself between the test seeing a trial run and
     # the signal arriving, however loaded the machine.
+    # SIGINT as a terminal leaves it: a test run started in the background (nohup, CI) passes
+    # SIGINT on ignored, and bash cannot trap a signal ignored when it starts.
     campaign = subprocess.Popen([str(workspace / "run_campaign.sh"), "guard_run", "trials:=3"],
                                 env=env_for(port), stdout=log, stderr=subprocess.STDOUT,
-                                start_new_session=True)
+                                start_new_session=True,
+                                preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
     def trial_running():
         return any(name.endswith(".bag.active") for _, _, names in os.walk(str(run_dir)) for name in names)

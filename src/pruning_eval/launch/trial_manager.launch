@@ -6,6 +6,7 @@
   <arg name="base_seed" default="1000" doc="trial i uses world seed base_seed + i"/>
   <arg name="control_law" default="" doc="paper | ibvs, sent with /servo/start; empty = the servo's own"/>
   <arg name="tracker_backend" default="klt" doc="recorded in the results (the tracker node decides)"/>
+  <arg name="trial_timeout" default="30.0" doc="[s, simulated] a run not ended by then is a TIMEOUT"/>
   <arg name="analyse_at_end" default="true" doc="write the report when the last trial is done"/>
   <arg name="required" default="false" doc="end the whole launch when the trial manager ends"/>
 
@@ -18,6 +19,7 @@
     <param name="base_seed" value="$(arg base_seed)"/>
     <param name="control_law" value="$(arg control_law)"/>
     <param name="tracker_backend" value="$(arg tracker_backend)"/>
+    <param name="trial_timeout" value="$(arg trial_timeout)"/>
     <param name="analyse_at_end" value="$(arg analyse_at_end)"/>
   </node>
 </launch>

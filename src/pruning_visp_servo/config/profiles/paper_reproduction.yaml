@@ -1,22 +1,25 @@
 # Profile "paper_reproduction": loaded over visp_servo.yaml (only these keys change) with
 #   servo_profile:=paper_reproduction   (visp_servo.launch, pruning.launch, campaign.launch)
-# Use it with control_law:=paper. It sets what the paper leaves unpublished (its gains, its
-# forward step, how its stop lands) to values that reproduce the paper's setup rather than
-# the best this stack can do. Two of its published numbers fix the two free values; the rest
-# of its table is then measured, not fitted (README, Results):
-# - no align phase: the paper's law advances from the first cycle;
-# - the paper's stop: motion ceases once the depth check finds the target within 0.20 m, so
-#   the camera passes the stop depth by up to one forward step. The paper's EE error (4.28 mm)
-#   exceeds what its pixel error alone gives at 0.20 m (9.79 px = 3.2 mm); a forward step
-#   s = 5 mm, passed by s/2 on average, accounts for the rest;
-# - "conservative" gains: the final *tracked* pixel error (9.79 px) is the law's own residual
-#   (a tracker's error cannot show in it). With a constant forward step the error at the
-#   stop is about u0 * (Z_stop / Z_0)^(K f / s - 1); K f / s = 3.7 (K = 3.0e-5 m/px at
-#   s = 5 mm, f = 615 px) leaves ~10 px for this campaign's targets (u0 50-350 px, Z_0
-#   0.5-0.62 m).
+# Use it with control_law:=paper (and trial_timeout:=45: its approach takes 15-25 s). It sets
+# what the paper leaves unpublished (its gains, its forward step) to values that reproduce the
+# paper's setup rather than the best this stack can do, derived as in
+# paper_reproduction_stop_frame.yaml but for an error taken where the paper's cut happens, with
+# the arm at rest (docs/evaluation.md):
+# - no align phase, and the paper's stop: motion ceases once the depth check finds the target
+#   within 0.20 m (the camera passes the stop depth);
+# - the paper's EE error (4.28 mm) is its lateral part, what its pixel error gives at 0.20 m
+#   (9.79 px = 3.2 mm), and the distance the arm travels past the stop depth:
+#   sqrt(4.28^2 - 3.2^2) = 2.9 mm. After the stop frame the arm goes on for c forward steps (the
+#   camera latency, the command's period, the braking, the crossing); measured on derivation
+#   seeds 3000-3009, which no README figure uses: c = 6.04 at a 5 mm step, 3.34 at 0.65 mm and
+#   3.34 at 0.8 mm (below 1 mm the braking no longer grows with the speed), so
+#   s = 2.9 mm / 3.34 = 0.86 mm, rounded down to 0.8 mm per cycle. On those seeds it gave
+#   3.97 +- 1.11 mm at rest and 8.5 px tracked;
+# - "conservative" gains: the final tracked pixel error is the law's own residual, about
+#   u0 * (Z_stop / Z_0)^(K f / s - 1); K f / s = 3.7 as before gives K = 4.8e-6 m/px at s = 0.8 mm.
 align_before_approach: false
 paper:
-  gain_lateral: 3.0e-5
-  gain_vertical: 3.0e-5
-  forward_step: 0.005
+  gain_lateral: 4.8e-6
+  gain_vertical: 4.8e-6
+  forward_step: 0.0008
   land_on_stop_depth: false
