@@ -8,7 +8,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 find_package(catkin REQUIRED COMPONENTS
-  geometry_msgs kdl_parser pruning_msgs roscpp sensor_msgs std_msgs std_srvs tf2_ros topic_tools
+  geometry_msgs kdl_parser pruning_msgs roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2_ros topic_tools
   trajectory_msgs urdf)
 find_package(Eigen3 REQUIRED)
 find_package(orocos_kdl REQUIRED)
@@ -19,7 +19,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_calibration ${PROJECT_NAME}_control ${PROJECT_NAME}_ik
-  CATKIN_DEPENDS geometry_msgs kdl_parser pruning_msgs roscpp sensor_msgs std_msgs std_srvs tf2_ros
+  CATKIN_DEPENDS geometry_msgs kdl_parser pruning_msgs roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2_ros
     topic_tools trajectory_msgs urdf
   DEPENDS EIGEN3 OpenCV VISP orocos_kdl urdfdom)
 

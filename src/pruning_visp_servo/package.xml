@@ -14,6 +14,7 @@
   <depend>orocos_kdl</depend>
   <depend>pruning_msgs</depend>
   <depend>roscpp</depend>
+  <depend>rosgraph_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>std_msgs</depend>
   <depend>std_srvs</depend>

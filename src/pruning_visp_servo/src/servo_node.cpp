@@ -1,5 +1,6 @@
 #include "servo_node.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -154,6 +155,10 @@ ServoNode::ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmModel> arm,
   depth_sub_ = nh_.subscribe("camera/aligned_depth_to_color/image_raw", 5, &ServoNode::OnDepth,
                              this);
   joints_sub_ = nh_.subscribe("joint_states", 10, &ServoNode::OnJointStates, this);
+  // Under simulated time, /clock also on this node's own queue: roscpp updates ros::Time on a
+  // thread of its own, which a loaded machine can starve while this queue delivers the joint
+  // states and tracked points of later frames (docs/controller.md, "Inputs").
+  if (ros::Time::isSimTime()) clock_sub_ = nh_.subscribe("/clock", 10, &ServoNode::OnClock, this);
   points_sub_ = nh_.subscribe("tracker/points", 10, &ServoNode::OnTrackedPoints, this);
   // ur_robot_driver: the speed scaling state controller (root namespace) and the hardware
   // interface's flag for the External Control program.
@@ -226,10 +231,11 @@ void ServoNode::OnDepthWaitTimeout(const ros::WallTimerEvent& /*event*/) {
 void ServoNode::RunCycle(const pruning_msgs::TrackedPoints& msg) {
   CycleInput input;
   input.stamp = msg.header.stamp.toSec();
-  // The cycle's clock: ros::Time::now(), or the newest joint state's stamp when that is a
-  // little ahead: /clock reaches a node on another connection than the joint states and may
-  // lag them by a frame (on a loaded machine), which must not change what the cycle does.
-  ros::Time now = ros::Time::now();
+  // The cycle's clock: the newest of ros::Time::now() and the /clock this queue delivered (the
+  // simulator publishes a frame's /clock before its images, so it is current here), or the
+  // newest joint state's stamp when that is a little ahead: /clock reaches a node on another
+  // connection than the joint states and may lag them, which must not change what the cycle does.
+  ros::Time now = std::max(ros::Time::now(), latest_clock_);
   if (have_joints_ && joints_stamp_ > now &&
       (joints_stamp_ - now).toSec() <= controller_.params().stale_timeout) {
     now = joints_stamp_;
@@ -283,6 +289,10 @@ void ServoNode::OnCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg) {
     return;
   }
   intrinsics_ = intrinsics;
+}
+
+void ServoNode::OnClock(const rosgraph_msgs::Clock::ConstPtr& msg) {
+  latest_clock_ = std::max(latest_clock_, msg->clock);
 }
 
 void ServoNode::OnJointStates(const sensor_msgs::JointState::ConstPtr& msg) {

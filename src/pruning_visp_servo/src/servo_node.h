@@ -12,6 +12,7 @@
 #include <pruning_msgs/StartServo.h>
 #include <pruning_msgs/TrackedPoints.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
@@ -45,6 +46,7 @@ class ServoNode {
   void OnDepth(const sensor_msgs::Image::ConstPtr& msg);
   void OnCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg);
   void OnJointStates(const sensor_msgs::JointState::ConstPtr& msg);
+  void OnClock(const rosgraph_msgs::Clock::ConstPtr& msg);
   void OnSpeedScaling(const std_msgs::Float64::ConstPtr& msg);
   void OnProgramRunning(const std_msgs::Bool::ConstPtr& msg);
   // ur_dashboard_msgs/SafetyMode, read without that package (not in Debian 12): any type is
@@ -65,6 +67,7 @@ class ServoNode {
   bool have_joints_ = false;
   Vector6d q_ = Vector6d::Zero();
   ros::Time joints_stamp_;
+  ros::Time latest_clock_;  // the newest /clock this node's own queue delivered (simulated time)
   std::deque<DepthImage> depth_buffer_;  // newest at the back
   std::deque<pruning_msgs::TrackedPoints::ConstPtr> pending_;  // waiting for their depth
   ros::WallTimer depth_wait_timer_;
@@ -72,7 +75,7 @@ class ServoNode {
   bool program_running_ = true;  // true until the driver says otherwise (a robot without it)
   std::string safety_problem_;   // empty while the safety mode lets the arm move
   ros::Subscriber points_sub_, depth_sub_, info_sub_, joints_sub_, speed_scaling_sub_, program_sub_,
-      safety_sub_;
+      safety_sub_, clock_sub_;
   ros::Publisher command_pub_, state_pub_;
   ros::ServiceServer start_srv_, abort_srv_;
   ros::Timer watchdog_;
