@@ -220,6 +220,7 @@ std::vector<PruningPointView> Simulator::ProjectPruningPoints(const CaptureState
   const Eigen::Isometry3d cMw = capture.wMc.inverse();
   const CameraIntrinsics& cam = config_.camera;
   std::vector<PruningPointView> out;
+  bool moved_robot = false;
   for (const PruningPointGt& p : orchard_.pruning_points) {
     PruningPointView view;
     view.point = p;
@@ -251,9 +252,12 @@ std::vector<PruningPointView> Simulator::ProjectPruningPoints(const CaptureState
             camera, view.position - config_.approach.end_margin * towards, config_.approach.corridor_radius);
       }
       view.arm_clear = view.approach_clear && ArmApproachClear(capture.wMc, view);
+      moved_robot = moved_robot || view.approach_clear;
     }
     out.push_back(view);
   }
+  // The arm checks moved the collision scene's robot: back to the arm as it is, once.
+  if (moved_robot) collision_->UpdateRobot(arm_->LinkPoses(executor_->position()));
   return out;
 }
 
@@ -285,7 +289,6 @@ bool Simulator::ArmApproachClear(const Eigen::Isometry3d& wMc0, const PruningPoi
     }
     if (!clear) break;
   }
-  collision_->UpdateRobot(arm_->LinkPoses(executor_->position()));  // the arm as it is
   return clear;
 }
 

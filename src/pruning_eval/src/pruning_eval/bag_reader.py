@@ -83,9 +83,13 @@ def _read_messages(path):
     except Exception as error:
         raise _cannot_read(path, error) from error
     topics = {topic: [] for topic in RECORDED_TOPICS}
+    checked = set()  # (topic, message class): the definition matched once, it matches for all
     try:
         for topic, message, _, connection in bag.read_messages(topics=list(RECORDED_TOPICS),
                                                                return_connection_header=True):
+            if (topic, type(message)) in checked:
+                topics[topic].append(message)
+                continue
             # A corrupt message definition in a connection record still gives a class (rosbag
             # falls back to an empty one), whose messages lack the fields: its md5sum is not
             # the one the record holds.
@@ -99,6 +103,7 @@ def _read_messages(path):
                     del cache[md5sum]
                 raise BagProblem("cannot read %s: the message definition of %s does not match its "
                                  "md5sum %s: a corrupt connection record" % (path, topic, md5sum))
+            checked.add((topic, type(message)))
             topics[topic].append(message)
     except BagProblem:
         raise

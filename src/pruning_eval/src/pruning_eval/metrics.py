@@ -101,11 +101,6 @@ def _mean_std(values):
     return float(values.mean()), float(values.std(ddof=1)) if values.size > 1 else 0.0
 
 
-def _finite_or_nan(values):
-    finite = [v for v in values if math.isfinite(v)]
-    return finite or [math.nan]
-
-
 def summarize(trials):
     """The paper's Table 1 figures over a list of TrialMetrics.
 
@@ -130,7 +125,8 @@ def summarize(trials):
         "mean_ee_error_stop_mm": mean_ee_stop,
         "std_ee_error_stop_mm": std_ee_stop,
         "mean_rest_drift_mm": _mean_std(t.rest_drift_mm for t in reached)[0],
-        "max_rest_drift_mm": max(_finite_or_nan(t.rest_drift_mm for t in reached)),
+        "max_rest_drift_mm": max((t.rest_drift_mm for t in reached if math.isfinite(t.rest_drift_mm)),
+                                 default=math.nan),
         "collisions": sum(1 for t in trials if t.collisions),
         "trials_with_shear_contact": sum(1 for t in trials if t.shear_contacts),
         "mean_tracker_error": _mean_std(t.mean_tracker_error for t in trials)[0],

@@ -165,7 +165,7 @@ class Simulator {
   Eigen::Isometry3d OccluderPose() const;
   // Whether the arm, carrying the camera from wMc0 along the approach to `view` (centring at
   // constant depth, then advancing to stop_depth), touches nothing but the target branch
-  // with the shear. Moves the collision scene's robot and puts it back.
+  // with the shear. Leaves the collision scene's robot at the last pose it checked.
   bool ArmApproachClear(const Eigen::Isometry3d& wMc0, const PruningPointView& view) const;
 
   SimConfig config_;
