@@ -41,6 +41,12 @@ klt:
   # Of several matches above ncc_reacquire the nearest to the prediction wins: each one's NCC
   # is lowered by this per search radius of distance (bark repeats along a branch) [0, 1].
   search_distance_penalty: 0.1
+  # Largest change of image motion from one frame to the next [px, > 0]: an LK result farther
+  # than this from the constant-velocity prediction is a jump (along the branch, to repeating
+  # bark) and the point counts as lost (searched again from the prediction). The servo's image
+  # motion changes by < 1.3 px per frame at 30 fps (measured on development seeds); 5 px leaves
+  # room for a faster arm or a hand-held camera.
+  max_motion_change_px: 5.0
   # Smoothing of the velocity used to predict a lost point, in [0, 1) (0 = last motion only).
   velocity_smoothing: 0.5
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from point_tracking.interface import QueryError
-from point_tracking.klt import KltTracker
+from point_tracking.klt import KltOptions, KltTracker
 from point_tracking.synthetic import MovingPlaneSequence
 
 NUM_FRAMES = 72
@@ -149,3 +149,43 @@ def test_stays_locked_through_an_approach_zoom():
     assert all(visible for _, _, visible, _, _, _ in rows), "lost during the zoom"
     mean_error = np.mean([e for _, e, _, _, _, _ in rows])
     assert mean_error < 1.0, "mean error through the zoom %.2f px" % mean_error
+
+
+@pytest.mark.parametrize("x0, y0", [(352.0, 223.0), (300.0, 260.0), (340.0, 250.0)])
+def test_no_drift_through_an_approach_zoom(x0, y0):
+    """The error at the end of a 2.7x zoom is what the servo's final error is made of: the
+    zoomed first frame anchors the point without the drift that renewed key frames add up
+    (1.2-3.2 px at the end with scale_anchor false on these points, 0.05-0.18 px with it)."""
+    frames_count = 100
+    seq = MovingPlaneSequence(num_frames=frames_count, seed=5, occluder=False,
+                              motion_amplitude=(15.0, 10.0), rotation_deg=1.0,
+                              scale_amplitude=0.0, zoom_per_frame=0.010)
+    frames = [seq.frame(k) for k in range(frames_count)]
+    final = {}
+    for scale_anchor in (True, False):
+        tracker = KltTracker(KltOptions(scale_anchor=scale_anchor))
+        rows = errors(seq, run(tracker, frames, {1: (x0, y0)}), 1, x0, y0)
+        assert all(visible for _, _, visible, _, _, _ in rows)
+        final[scale_anchor] = rows[-1][1]
+    assert final[True] < 0.4, "final error after the zoom %.2f px" % final[True]
+    assert final[True] < final[False], final
+
+
+def test_a_jump_beyond_the_motion_gate_is_not_followed():
+    """An image displaced 12 px at once (more than max_motion_change_px): LK would follow it
+    (on an orchard, onto another piece of the same bark); the gate reports the point invisible
+    in that frame and the search re-acquires it at its place in the next."""
+    frames_count, jump_frame, jump_px = 60, 30, 12
+    seq = MovingPlaneSequence(num_frames=frames_count, seed=3, occluder=False)
+    frames = [f if k < jump_frame else np.roll(f, jump_px, axis=1)
+              for k, f in enumerate(seq.frame(k) for k in range(frames_count))]
+    truth = seq.track(320.0, 240.0)
+    gated = run(KltTracker(KltOptions(max_motion_change_px=5.0)), frames, {1: (320.0, 240.0)})
+    ungated = run(KltTracker(KltOptions(max_motion_change_px=1e3)), frames, {1: (320.0, 240.0)})
+    assert ungated[jump_frame][1].visible, "the test's jump must be one that LK follows"
+    assert not gated[jump_frame][1].visible
+    for k in range(jump_frame + 1, frames_count):
+        point = gated[k][1]
+        assert point.visible, "not re-acquired after the jump (frame %d)" % k
+        error = math.hypot(point.u - truth[k][0] - jump_px, point.v - truth[k][1])
+        assert error < 0.5, "frame %d: %.2f px from the truth" % (k, error)

@@ -128,6 +128,8 @@ def parse_config(params, source="tracker.yaml"):
           "must be in [klt/ncc_visible, 1]", k.ncc_reacquire)
     check(k.ncc_visible <= k.ncc_refresh <= 1.0, "klt/ncc_refresh",
           "must be in [klt/ncc_visible, 1]", k.ncc_refresh)
+    check(k.max_motion_change_px > 0, "klt/max_motion_change_px", "must be > 0",
+          k.max_motion_change_px)
     check(k.search_radius_px > 0, "klt/search_radius_px", "must be > 0", k.search_radius_px)
     check(k.search_growth_px >= 0, "klt/search_growth_px", "must be >= 0", k.search_growth_px)
     check(0 <= k.search_distance_penalty <= 1, "klt/search_distance_penalty",

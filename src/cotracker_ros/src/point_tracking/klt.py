@@ -3,14 +3,20 @@
 Per frame and query:
 1. frame-to-frame pyramidal LK (cv2.calcOpticalFlowPyrLK) from the previous frame;
 2. forward-backward check: track the result back to the previous frame, error e_fb [px];
-3. drift correction: LK from the query's own frame (its key frame) with the frame-to-frame
-   result as the initial guess, accepted when it moves the estimate by < `anchor_max_jump_px`;
+3. drift correction: LK from the query's first frame, zoomed about the query point by the
+   point's tracked scale (the best of three scales around the last one, by NCC), to this frame,
+   with the frame-to-frame result as the initial guess, accepted when it moves the estimate by
+   < `anchor_max_jump_px`. Why the first frame: an approaching camera zooms by 2-3x; anchoring
+   to a renewed key frame instead inherits the estimate's error at each renewal, and those
+   errors add up (5.8 px of drift at 0.2 m in one trial, against 0.5 px with the zoomed first
+   frame, docs/tracker.md). With `scale_anchor: false`, the LK from the key frame (below);
 4. appearance check: normalised cross-correlation (NCC) between the query's template (a square
    patch of its key frame) and the patch at the estimate;
 5. key-frame renewal: when that NCC drops below `ncc_refresh` while the point is tracked well,
-   the current frame becomes the key frame (an approaching camera zooms by 2-3x, which no
-   fixed template survives).
-The point is visible when LK converged, e_fb < fb_threshold_px (or the key-frame LK confirms
+   the current frame becomes the key frame and template source (no fixed template survives the
+   zoom).
+The point is visible when LK converged, moved less than `max_motion_change_px` from the
+constant-velocity prediction, e_fb < fb_threshold_px (or the key-frame LK confirms
 the estimate) and the centre-weighted NCC >= ncc_visible;
 confidence = max(NCC, 0) * exp(-e_fb / fb_threshold_px). Once lost, every frame searches the
 template (cv2.matchTemplate, normalised) in a region around the constant-velocity prediction
@@ -30,6 +36,8 @@ from point_tracking.interface import PointTracker
 
 # Frame-to-frame NCC of the point's patch above which a change of appearance counts as slow.
 SLOW_CHANGE_NCC = 0.95
+# Range of the tracked scale: from moving away to half the size to approaching 8x.
+MIN_SCALE, MAX_SCALE = 0.5, 8.0
 
 
 @dataclass
@@ -51,15 +59,18 @@ class KltOptions:
     search_growth_px: float = 4.0
     max_search_radius_px: float = 150.0
     velocity_smoothing: float = 0.5
+    max_motion_change_px: float = 5.0
+    scale_anchor: bool = True
+    scale_step: float = 0.02
 
 
 class _Query:
     """State of one query: key frame, template and the current estimate."""
 
     __slots__ = ("key_gray", "key_origin", "key_pt", "template", "pos", "vel", "visible",
-                 "conf", "lost", "last_patch")
+                 "conf", "lost", "last_patch", "first_gray", "first_pt", "scale")
 
-    def __init__(self, key_gray, key_origin, key_pt, template):
+    def __init__(self, key_gray, key_origin, key_pt, template, first_gray, first_pt):
         self.key_gray = key_gray  # crop of the key frame around the query
         self.key_origin = key_origin  # [x, y] of the crop's top-left pixel in the key frame
         self.key_pt = key_pt
@@ -70,6 +81,9 @@ class _Query:
         self.conf = 1.0
         self.lost = 0
         self.last_patch = template  # the patch at the previous estimate
+        self.first_gray = first_gray  # crop of the query's own frame around it (never renewed)
+        self.first_pt = first_pt  # the query in that crop's pixels
+        self.scale = 1.0  # image scale now relative to the query's frame (zoom)
 
 
 def _ncc(a, b, weights=None):
@@ -131,11 +145,40 @@ class KltTracker(PointTracker):
         return gray[y0:y0 + 2 * half + 1, x0:x0 + 2 * half + 1], np.array([x0, y0], np.float64)
 
     def _anchor(self, q, gray, guess):
-        """LK from the query's key-frame crop to a crop of this frame around the guess."""
+        """Drift correction: LK from the query's reference view to a crop of this frame around
+        the guess. The reference is the first frame zoomed by the tracked scale (scale_anchor),
+        else the key frame. Returns (estimate, converged)."""
         crop, origin = self._crop(gray, guess, self._anchor_half)
-        ref, ok = self._lk(q.key_gray, crop, q.key_pt - q.key_origin, guess=guess - origin,
-                           max_level=1)
-        return ref[0] + origin, bool(ok[0])
+        if not self.opt.scale_anchor:
+            ref, ok = self._lk(q.key_gray, crop, q.key_pt - q.key_origin, guess=guess - origin,
+                               max_level=1)
+            return ref[0] + origin, bool(ok[0])
+        half = self._anchor_half
+        side = 2 * half + 1
+        if crop.shape != (side, side):  # the image is smaller than the crop
+            return guess, False
+        centre = np.array([half, half], np.float64)
+        best = None  # (NCC, estimate, scale)
+        for factor in (1.0 / (1.0 + self.opt.scale_step), 1.0, 1.0 + self.opt.scale_step):
+            scale = min(max(q.scale * factor, MIN_SCALE), MAX_SCALE)
+            # The first frame's crop seen at this scale, the query at the centre: pixel x of
+            # the zoomed view is first_pt + (x - centre) / scale of the first frame.
+            to_first = np.array([[1.0 / scale, 0.0, q.first_pt[0] - half / scale],
+                                 [0.0, 1.0 / scale, q.first_pt[1] - half / scale]])
+            zoomed = cv2.warpAffine(q.first_gray, to_first, (side, side),
+                                    flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
+                                    borderMode=cv2.BORDER_REPLICATE)
+            ref, ok = self._lk(zoomed, crop, centre, guess=guess - origin, max_level=1)
+            if not ok[0]:
+                continue
+            estimate = ref[0] + origin
+            score = _ncc(self._patch(zoomed, centre), self._patch(gray, estimate), self._weights)
+            if best is None or score > best[0]:
+                best = (score, estimate, scale)
+        if best is None:
+            return guess, False
+        q.scale = best[2]
+        return best[1], True
 
     def _patch(self, gray, pt):
         size = self.opt.template_size
@@ -162,6 +205,11 @@ class KltTracker(PointTracker):
             for i, q in enumerate(tracked):
                 est = fwd[i]
                 ok = ok_f[i] and ok_b[i] and np.all(np.isfinite(est))
+                # Motion gate: LK along a branch is ill-conditioned (the aperture problem) and
+                # bark repeats, so a result far from the constant-velocity prediction is a jump to
+                # another piece of bark, which the key-frame LK can even confirm; the image
+                # motion a servoing arm causes changes far less than this from frame to frame.
+                ok = ok and np.linalg.norm(est - pts[i] - vel[i]) <= self.opt.max_motion_change_px
                 anchored = False  # the key-frame LK agrees with the frame-to-frame LK
                 if ok:
                     ref, ok_r = self._anchor(q, gray, est)
@@ -278,7 +326,10 @@ class KltTracker(PointTracker):
         frames = [(i, g) for i, g in self._grays if i >= frame_index]
         key_gray = frames[0][1]
         key_pt = np.array([x, y], np.float64)
-        q = _Query(None, None, key_pt, None)
+        # The first frame's crop covers the zoomed view down to MIN_SCALE.
+        first_gray, first_origin = self._crop(key_gray, key_pt,
+                                              int(math.ceil(self._anchor_half / MIN_SCALE)) + 1)
+        q = _Query(None, None, key_pt, None, first_gray.copy(), key_pt - first_origin)
         self._renew_key_frame(q, key_gray, key_pt)
         # Catch up through the frames held after the key frame.
         prev_gray = key_gray
