@@ -168,7 +168,10 @@ class KltTracker(PointTracker):
             zoomed = cv2.warpAffine(q.first_gray, to_first, (side, side),
                                     flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
                                     borderMode=cv2.BORDER_REPLICATE)
-            ref, ok = self._lk(zoomed, crop, centre, guess=guess - origin, max_level=1)
+            # Full resolution only: the guess is within a pixel or two, and a coarser level's
+            # wider window takes in the background behind a thin branch, which differs from
+            # the first frame's as the camera moves (the horizon passing behind it).
+            ref, ok = self._lk(zoomed, crop, centre, guess=guess - origin, max_level=0)
             if not ok[0]:
                 continue
             estimate = ref[0] + origin
