@@ -39,6 +39,7 @@ target_link_libraries(${PROJECT_NAME}_ik PUBLIC
 # ROS-free control core: laws (paper, ViSP IBVS), robust depth, run state machine, controller.
 add_library(${PROJECT_NAME}_control
   src/control_law.cpp
+  src/control_law_registry.cpp
   src/joint_motion_limits.cpp
   src/robot_status.cpp
   src/robust_depth.cpp

@@ -16,21 +16,6 @@
 
 namespace pruning_visp_servo {
 
-std::string ToString(ControlLawType law) {
-  return law == ControlLawType::kPaper ? "paper" : "ibvs";
-}
-
-bool ParseControlLaw(const std::string& name, ControlLawType* law) {
-  if (name == "paper") {
-    *law = ControlLawType::kPaper;
-  } else if (name == "ibvs") {
-    *law = ControlLawType::kIbvs;
-  } else {
-    return false;
-  }
-  return true;
-}
-
 bool ParseInteractionMatrixType(const std::string& name, InteractionMatrixType* type) {
   if (name == "current") {
     *type = InteractionMatrixType::kCurrent;
@@ -56,7 +41,20 @@ Eigen::Isometry3d IntegrateTwist(const Vector6d& twist, double dt) {
   return pose;
 }
 
-CameraStep PaperLaw::Compute(double error_u, double error_v, double forward_step,
+LawOutput PaperLaw::Compute(const LawInput& input) {
+  double forward = 0.0;
+  if (input.advance && input.depth_valid) {
+    forward = params_.forward_step;
+    if (params_.land_on_stop_depth) {
+      forward = std::min(forward, std::max(0.0, input.depth - input.stop_depth));
+    }
+  }
+  LawOutput out;
+  out.step = StepFor(input.error_u, input.error_v, forward, input.dt);
+  return out;
+}
+
+CameraStep PaperLaw::StepFor(double error_u, double error_v, double forward_step,
                              double dt) const {
   const double limit = params_.max_lateral_step;
   // Optical x (right): a target right of the centre (e_u < 0) moves the camera right (+x).
@@ -89,8 +87,12 @@ void IbvsLaw::SetDesiredDepth(double desired_depth) {
 }
 
 IbvsLaw::IbvsLaw(const IbvsParams& params, const CameraIntrinsics& intrinsics,
-                 double desired_depth)
-    : task_(new Task()), params_(params), intrinsics_(intrinsics), desired_depth_(desired_depth) {
+                 double desired_depth, double depth_memory)
+    : task_(new Task()),
+      params_(params),
+      intrinsics_(intrinsics),
+      desired_depth_(desired_depth),
+      depth_memory_(depth_memory) {
   if (!intrinsics.Valid()) throw std::invalid_argument("IbvsLaw: invalid camera intrinsics");
   task_->camera.initPersProjWithoutDistortion(intrinsics.fx, intrinsics.fy, intrinsics.cx,
                                               intrinsics.cy);
@@ -124,9 +126,28 @@ IbvsLaw::~IbvsLaw() {
   task_->align.kill();
 }
 
-CameraStep IbvsLaw::Compute(double u, double v, double depth, bool advance, double dt) {
+LawOutput IbvsLaw::Compute(const LawInput& input) {
+  LawOutput out;
+  double depth = input.depth;
+  if (!input.depth_valid) {
+    // A depth hole for a few frames (the shear, a leaf edge): the last one for a while.
+    if (input.last_valid_depth > 0.0 && input.last_valid_depth_age <= depth_memory_) {
+      depth = input.last_valid_depth;
+    } else {
+      out.hold = true;
+      out.hold_reason = "ibvs: no valid depth at the target yet (holding)";
+      return out;
+    }
+  }
+  SetDesiredDepth(input.stop_depth);
+  out.step = StepFor(input.u, input.v, depth, input.advance, input.dt);
+  out.hold_orientation = params_.translation_only;
+  return out;
+}
+
+CameraStep IbvsLaw::StepFor(double u, double v, double depth, bool advance, double dt) {
   if (!(depth > 0.0) || !std::isfinite(u) || !std::isfinite(v) || !(dt > 0.0)) {
-    throw std::invalid_argument("IbvsLaw::Compute: needs finite u, v and depth, dt > 0");
+    throw std::invalid_argument("IbvsLaw::StepFor: needs finite u, v and depth, dt > 0");
   }
   // Pixel -> normalised coordinates (vpImagePoint takes row, column).
   vpFeatureBuilder::create(task_->point, task_->camera, vpImagePoint(v, u));

@@ -143,14 +143,14 @@ trajectory_msgs::JointTrajectory ToJointTrajectory(const std::vector<std::string
 }
 
 pruning_msgs::ServoState ToServoState(const CycleOutput& output, const ros::Time& stamp,
-                                      uint32_t target_id, ControlLawType law,
+                                      uint32_t target_id, const std::string& law,
                                       const std::vector<std::string>& names) {
   pruning_msgs::ServoState state;
   state.header.stamp = stamp;
   state.phase = static_cast<uint8_t>(output.phase);
   state.phase_name = ToString(output.phase);
   state.target_id = target_id;
-  state.control_law = ToString(law);
+  state.control_law = law;
   state.error_u = output.error_u;
   state.error_v = output.error_v;
   state.pixel_error = output.pixel_error;

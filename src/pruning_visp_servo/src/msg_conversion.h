@@ -47,7 +47,7 @@ trajectory_msgs::JointTrajectory ToJointTrajectory(const std::vector<std::string
                                                    double speed_scaling);
 
 pruning_msgs::ServoState ToServoState(const CycleOutput& output, const ros::Time& stamp,
-                                      uint32_t target_id, ControlLawType law,
+                                      uint32_t target_id, const std::string& law,
                                       const std::vector<std::string>& names);
 
 }  // namespace pruning_visp_servo

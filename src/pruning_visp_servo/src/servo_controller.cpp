@@ -39,8 +39,7 @@ ServoController::ServoController(std::shared_ptr<const ArmModel> arm, const Serv
       params_(params),
       state_machine_(params),
       paper_ik_(arm_, IkOptions(params)),
-      paper_law_(params.paper),
-      law_(params.control_law) {
+      law_name_(params.control_law) {
   const std::vector<std::string> errors = ValidateServoParams(params_);
   if (!errors.empty()) throw std::invalid_argument("ServoController: " + errors.front());
   if (arm_->root_link() != params_.base_frame || arm_->tip_link() != params_.camera_frame) {
@@ -62,20 +61,27 @@ ServoController::ServoController(std::shared_ptr<const ArmModel> arm, const Serv
   }
 }
 
-bool ServoController::Start(uint32_t target_id, std::optional<ControlLawType> law,
+bool ServoController::Start(uint32_t target_id, const std::optional<std::string>& law,
                             const std::optional<CameraIntrinsics>& intrinsics, double now,
                             std::string* message) {
+  const std::string name = law ? *law : params_.control_law;
+  if (!IsControlLaw(name)) {
+    *message = "unknown control_law '" + name + "' (" + ControlLawNameList() + ")";
+    return false;
+  }
   if (!intrinsics || !intrinsics->Valid()) {
     *message = "no valid camera_info received yet: cannot start";
     return false;
   }
-  intrinsics_ = *intrinsics;
-  law_ = law ? *law : params_.control_law;
-  target_id_ = target_id;
-  ibvs_law_.reset();
-  if (law_ == ControlLawType::kIbvs) {
-    ibvs_law_ = std::make_unique<IbvsLaw>(params_.ibvs, intrinsics_, params_.stop_depth);
+  try {
+    law_ = MakeControlLaw(name, params_, *intrinsics);
+  } catch (const std::invalid_argument& error) {
+    *message = "control law '" + name + "' refused to start: " + error.what();
+    return false;
   }
+  intrinsics_ = *intrinsics;
+  law_name_ = name;
+  target_id_ = target_id;
   held_rotation_.reset();
   reference_.reset();
   last_joint_step_.setZero();
@@ -84,9 +90,8 @@ bool ServoController::Start(uint32_t target_id, std::optional<ControlLawType> la
   holds_left_ = params_.holds_after_run;
   branch_radii_.clear();
   branch_radius_ = 0.0;
-  state_machine_.Start(now, law_);
-  *message = "run started on target " + std::to_string(target_id) + " with law " +
-             ToString(law_);
+  state_machine_.Start(now, law_->stop_rule());
+  *message = "run started on target " + std::to_string(target_id) + " with law " + law_name_;
   return true;
 }
 
@@ -158,34 +163,13 @@ void ServoController::UpdateBranchRadius(const DepthImage& image, double u, doub
       sorted.size() % 2 ? sorted[middle] : 0.5 * (sorted[middle - 1] + sorted[middle]);
 }
 
-CycleOutput ServoController::Step(const CycleInput& input) {
-  CycleOutput out;
-  // The joint step of the last cycle, for the acceleration limit; zero unless this cycle moves.
-  const Vector6d previous_joint_step = last_joint_step_;
-  last_joint_step_.setZero();
-  const bool previous_was_move = last_was_move_;
-  last_was_move_ = false;  // unless this cycle moves
-  const bool have_joints = input.have_joints && input.q.allFinite();
-  out.phase = state_machine_.phase();
-  out.reason = state_machine_.reason();
-  out.cycles = state_machine_.cycles();
-  if (!state_machine_.running()) {
-    // After a run a few holds (the arm ends the motion it was given), then nothing: other
-    // controllers, MoveIt or the pendant may drive the arm.
-    if (holds_left_ > 0) {
-      --holds_left_;
-      Hold(input.now, &out);
-    }
-    return out;
-  }
-  // Until this cycle moves, it holds: braking along the last command's path, never back to
-  // the measured joints (they lag a moving arm, or are stale).
-  Hold(input.now, &out);
-
+CycleObservation ServoController::Observe(const CycleInput& input, CycleOutput* out,
+                                          const TargetObservation** target) {
   CycleObservation o;
   o.now = input.now;
-  // Stale or unusable inputs: hold (docs/controller.md, "Inputs"). Stamps too far in the future are as bad
-  // as old ones: a clock that jumped, or a replayed bag.
+  // Stale or unusable inputs: hold (docs/controller.md, "Inputs"). Stamps too far in the future
+  // are as bad as old ones: a clock that jumped, or a replayed bag.
+  const bool have_joints = input.have_joints && input.q.allFinite();
   if (!have_joints) {
     o.inputs_stale = true;
     o.stale_reason = "no joint states";
@@ -207,133 +191,91 @@ CycleOutput ServoController::Step(const CycleInput& input) {
     o.stale_reason = "the tracker repeated its last estimate (not fresh)";
   }
   // Is the target seen?
-  const TargetObservation* target = input.target ? &*input.target : nullptr;
-  if (!target) {
+  *target = input.target ? &*input.target : nullptr;
+  const TargetObservation* seen = *target;
+  if (!seen) {
     o.unseen_reason = "target id " + std::to_string(target_id_) + " not in the tracked points";
-  } else if (!target->visible) {
+  } else if (!seen->visible) {
     o.unseen_reason = "the tracker reports the target invisible";
-  } else if (!(target->confidence >= params_.min_confidence)) {
+  } else if (!(seen->confidence >= params_.min_confidence)) {
     o.unseen_reason = Format("tracker confidence %.2f < safety/min_confidence %.2f",
-                             target->confidence, params_.min_confidence);
-  } else if (!std::isfinite(target->u) || !std::isfinite(target->v) || target->u < 0.0 ||
-             target->v < 0.0 || target->u >= intrinsics_.width ||
-             target->v >= intrinsics_.height) {
+                             seen->confidence, params_.min_confidence);
+  } else if (!std::isfinite(seen->u) || !std::isfinite(seen->v) || seen->u < 0.0 ||
+             seen->v < 0.0 || seen->u >= intrinsics_.width || seen->v >= intrinsics_.height) {
     o.unseen_reason = "tracked pixel is NaN or outside the image";
   } else {
     o.target_seen = true;
-    out.error_u = intrinsics_.cx - target->u;
-    out.error_v = intrinsics_.cy - target->v;
-    out.pixel_error = std::hypot(out.error_u, out.error_v);
-    o.pixel_error = out.pixel_error;
+    out->error_u = intrinsics_.cx - seen->u;
+    out->error_v = intrinsics_.cy - seen->v;
+    out->pixel_error = std::hypot(out->error_u, out->error_v);
+    o.pixel_error = out->pixel_error;
     if (input.depth) {
-      const DepthEstimate estimate = RobustDepthAt(*input.depth, target->u, target->v,
+      const DepthEstimate estimate = RobustDepthAt(*input.depth, seen->u, seen->v,
                                                    params_.depth);
       o.depth_valid = estimate.valid;
       o.depth = estimate.depth;
       o.depth_mostly_empty = estimate.mostly_empty;
       if (estimate.valid) {
-        out.depth = estimate.depth;
-        UpdateBranchRadius(*input.depth, target->u, target->v, estimate.depth);
+        out->depth = estimate.depth;
+        UpdateBranchRadius(*input.depth, seen->u, seen->v, estimate.depth);
       }
     }
   }
   o.branch_radius = branch_radius_;
-  if (branch_radius_ > 0.0) out.branch_radius = branch_radius_;
-  const Verdict verdict = state_machine_.Update(o);
-  out.phase = verdict.phase;
-  out.reason = verdict.reason;
-  out.cycles = state_machine_.cycles();
-  if (!verdict.may_move) return out;
+  if (branch_radius_ > 0.0) out->branch_radius = branch_radius_;
+  return o;
+}
 
+void ServoController::CommandStart(const CycleInput& input, bool previous_was_move,
+                                   const Vector6d& previous_joint_step, Vector6d* base,
+                                   Vector6d* previous_step) const {
+  // Where the controller's trajectory is now, and how fast it moves there. After a move: its
+  // point (reached now), at its velocity. After holds: on the last move's braking segment (a
+  // constant deceleration from that point to rest at the planned stop), evaluated now. The
+  // measured joints at the start of a run, or when the arm is far from the command (moved by
+  // something else).
   const double dt = params_.control_period;
-  // Where this command starts: where the controller's trajectory is now, and how fast it
-  // moves there. After a move: its point (reached now), at its velocity. After holds: on the
-  // last move's braking segment (a constant deceleration from that point to rest at the
-  // planned stop), evaluated now. The measured joints at the start of a run, or when the arm
-  // is far from the command (moved by something else).
-  Vector6d base = input.q;
-  Vector6d previous_step = previous_joint_step;
-  if (last_command_) {
-    Vector6d commanded = *last_command_;
-    if (!previous_was_move) {
-      const double tau = std::clamp(input.now - (planned_stop_time_ - last_braking_), 0.0, last_braking_);
-      commanded += last_velocity_ * (tau - 0.5 * tau * tau / last_braking_);
-      previous_step = last_velocity_ * (1.0 - tau / last_braking_) * dt;
-    }
-    if ((commanded - input.q).cwiseAbs().maxCoeff() <= params_.max_joint_step) base = commanded;
+  *base = input.q;
+  *previous_step = previous_joint_step;
+  if (!last_command_) return;
+  Vector6d commanded = *last_command_;
+  if (!previous_was_move) {
+    const double tau =
+        std::clamp(input.now - (planned_stop_time_ - last_braking_), 0.0, last_braking_);
+    commanded += last_velocity_ * (tau - 0.5 * tau * tau / last_braking_);
+    *previous_step = last_velocity_ * (1.0 - tau / last_braking_) * dt;
   }
-  const Eigen::Isometry3d measured = arm_->Fk(base);
-  if (!held_rotation_) held_rotation_ = measured.linear();
-  if (reference_) {
-    const Vector6d drift = PoseError(*reference_, measured);
-    if (drift.head<3>().norm() > params_.reference_resync_distance ||
-        drift.tail<3>().norm() > 10.0 * params_.reference_resync_distance) {
-      reference_.reset();
-    }
-  }
-  if (!reference_) reference_ = measured;
-  const Eigen::Isometry3d& baseMcamera = *reference_;
-  CameraStep step;
-  bool hold_orientation = true;
-  if (law_ == ControlLawType::kPaper) {
-    double forward = 0.0;
-    if (verdict.advance && o.depth_valid) {
-      forward = params_.paper.forward_step;
-      if (params_.paper.land_on_stop_depth) {
-        forward = std::min(forward,
-                           std::max(0.0, o.depth - (params_.stop_depth - o.branch_radius)));
-      }
-    }
-    step = paper_law_.Compute(out.error_u, out.error_v, forward, dt);
-  } else {
-    double depth = o.depth;
-    if (!o.depth_valid) {
-      const double last = state_machine_.last_valid_depth();
-      const double age = input.now - state_machine_.last_valid_depth_time();
-      if (last > 0.0 && age <= params_.depth_memory) {
-        depth = last;
-      } else {
-        out.reason = "ibvs: no valid depth at the target yet (holding)";
-        return out;
-      }
-    }
-    ibvs_law_->SetDesiredDepth(params_.stop_depth - o.branch_radius);
-    step = ibvs_law_->Compute(target->u, target->v, depth, verdict.advance, dt);
-    hold_orientation = params_.ibvs.translation_only;
-  }
-  // The scaled controller runs its clock at the speed scaling factor: in one period the arm
-  // covers that share of a step, so the law's step is scaled likewise, in Cartesian space
-  // before the IK, where the integrated reference keeps steps below the IK's tolerance adding up.
-  const double scaling = std::min(1.0, input.speed_scaling);
-  if (scaling < 1.0) step.cMcnext = ScaleMotion(step.cMcnext, scaling);
+  if ((commanded - input.q).cwiseAbs().maxCoeff() <= params_.max_joint_step) *base = commanded;
+}
+
+bool ServoController::SolveStep(const Eigen::Isometry3d& baseMcamera, const Vector6d& base,
+                                bool hold_orientation, CameraStep* step, double* shortened,
+                                Eigen::Isometry3d* baseMcamera_next, Vector6d* q_solution,
+                                std::string* reason, int* iterations) {
   // Near a singularity a small Cartesian step needs a large joint step: the step is halved (up
   // to kStepHalvings times) before the IK counts as failed, so that the arm slows down there
-  // instead of stopping (docs/controller.md).
+  // instead of stopping (docs/controller.md, "The IK budget").
   constexpr int kStepHalvings = 3;
-  double shortened = 1.0;
-  Eigen::Isometry3d baseMcamera_next;
-  Vector6d q_solution;
-  std::string ik_reason;
+  *shortened = 1.0;
   bool solved = false, too_far = true;
   for (int halving = 0; halving <= kStepHalvings && !solved && too_far; ++halving) {
     if (halving > 0) {
-      step.cMcnext = ScaleMotion(step.cMcnext, 0.5);
-      shortened *= 0.5;
+      step->cMcnext = ScaleMotion(step->cMcnext, 0.5);
+      *shortened *= 0.5;
     }
-    baseMcamera_next = baseMcamera * step.cMcnext;
-    if (hold_orientation) baseMcamera_next.linear() = *held_rotation_;
-    int iterations = 0;
-    solved = SolveIk(baseMcamera_next, base, &q_solution, &iterations, &ik_reason, &too_far);
-    out.ik_iterations += iterations;
+    *baseMcamera_next = baseMcamera * step->cMcnext;
+    if (hold_orientation) baseMcamera_next->linear() = *held_rotation_;
+    int solve_iterations = 0;
+    solved = SolveIk(*baseMcamera_next, base, q_solution, &solve_iterations, reason, &too_far);
+    *iterations += solve_iterations;
   }
-  if (!solved) {
-    state_machine_.ReportIkFailure(input.now, ik_reason);
-    out.phase = state_machine_.phase();
-    out.reason = state_machine_.reason();
-    return out;
-  }
-  state_machine_.ReportIkSuccess();
-  reference_ = baseMcamera_next;
+  return solved;
+}
+
+double ServoController::CommandMove(const CycleInput& input, const Vector6d& base,
+                                  const Vector6d& q_solution, const Vector6d& previous_step,
+                                  CycleOutput* out) {
+  const double dt = params_.control_period;
   const Vector6d joint_step = q_solution - base;
   const double scale = JointStepScale(joint_step, previous_step, dt, params_.joint_motion);
   const Vector6d q_command = base + scale * joint_step;
@@ -351,12 +293,99 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   planned_stop_time_ = input.now + dt + braking;
   last_velocity_ = velocity;
   last_braking_ = braking;
-  out.command = CommandKind::kMove;
-  out.q_command = q_command;
-  out.velocity = velocity;
-  out.q_stop = planned_stop_;
-  out.stop_after = dt + braking;
-  out.moved = true;
+  out->command = CommandKind::kMove;
+  out->q_command = q_command;
+  out->velocity = velocity;
+  out->q_stop = planned_stop_;
+  out->stop_after = dt + braking;
+  out->moved = true;
+  return scale;
+}
+
+CycleOutput ServoController::Step(const CycleInput& input) {
+  CycleOutput out;
+  // The joint step of the last cycle, for the acceleration limit; zero unless this cycle moves.
+  const Vector6d previous_joint_step = last_joint_step_;
+  last_joint_step_.setZero();
+  const bool previous_was_move = last_was_move_;
+  last_was_move_ = false;  // unless this cycle moves
+  out.phase = state_machine_.phase();
+  out.reason = state_machine_.reason();
+  out.cycles = state_machine_.cycles();
+  if (!state_machine_.running()) {
+    // After a run a few holds (the arm ends the motion it was given), then nothing: other
+    // controllers, MoveIt or the pendant may drive the arm.
+    if (holds_left_ > 0) {
+      --holds_left_;
+      Hold(input.now, &out);
+    }
+    return out;
+  }
+  // Until this cycle moves, it holds: braking along the last command's path, never back to
+  // the measured joints (they lag a moving arm, or are stale).
+  Hold(input.now, &out);
+
+  // 1. Observation -> the state machine's verdict.
+  const TargetObservation* target = nullptr;
+  const CycleObservation o = Observe(input, &out, &target);
+  const Verdict verdict = state_machine_.Update(o);
+  out.phase = verdict.phase;
+  out.reason = verdict.reason;
+  out.cycles = state_machine_.cycles();
+  if (!verdict.may_move) return out;
+
+  // 2. The law: a camera step from the commanded camera pose.
+  Vector6d base, previous_step;
+  CommandStart(input, previous_was_move, previous_joint_step, &base, &previous_step);
+  const Eigen::Isometry3d measured = arm_->Fk(base);
+  if (!held_rotation_) held_rotation_ = measured.linear();
+  if (reference_) {
+    const Vector6d drift = PoseError(*reference_, measured);
+    if (drift.head<3>().norm() > params_.reference_resync_distance ||
+        drift.tail<3>().norm() > 10.0 * params_.reference_resync_distance) {
+      reference_.reset();
+    }
+  }
+  if (!reference_) reference_ = measured;
+  LawInput law_input;
+  law_input.u = target->u;
+  law_input.v = target->v;
+  law_input.error_u = out.error_u;
+  law_input.error_v = out.error_v;
+  law_input.depth_valid = o.depth_valid;
+  law_input.depth = o.depth;
+  law_input.last_valid_depth = state_machine_.last_valid_depth();
+  law_input.last_valid_depth_age = input.now - state_machine_.last_valid_depth_time();
+  law_input.stop_depth = params_.stop_depth - o.branch_radius;
+  law_input.advance = verdict.advance;
+  law_input.dt = params_.control_period;
+  LawOutput law_output = law_->Compute(law_input);
+  if (law_output.hold) {
+    out.reason = law_output.hold_reason;
+    return out;
+  }
+  CameraStep& step = law_output.step;
+  // The scaled controller runs its clock at the speed scaling factor: in one period the arm
+  // covers that share of a step, so the law's step is scaled likewise, in Cartesian space
+  // before the IK, where the integrated reference keeps steps below the IK's tolerance adding up.
+  const double scaling = std::min(1.0, input.speed_scaling);
+  if (scaling < 1.0) step.cMcnext = ScaleMotion(step.cMcnext, scaling);
+
+  // 3. IK, then the joint motion limits.
+  double shortened = 1.0;
+  Eigen::Isometry3d baseMcamera_next;
+  Vector6d q_solution;
+  std::string ik_reason;
+  if (!SolveStep(*reference_, base, law_output.hold_orientation, &step, &shortened,
+                 &baseMcamera_next, &q_solution, &ik_reason, &out.ik_iterations)) {
+    state_machine_.ReportIkFailure(input.now, ik_reason);
+    out.phase = state_machine_.phase();
+    out.reason = state_machine_.reason();
+    return out;
+  }
+  state_machine_.ReportIkSuccess();
+  reference_ = baseMcamera_next;
+  const double scale = CommandMove(input, base, q_solution, previous_step, &out);
   out.twist = scale * scaling * shortened * step.twist;
   return out;
 }

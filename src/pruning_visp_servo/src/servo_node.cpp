@@ -71,7 +71,7 @@ bool LoadServoParams(const ros::NodeHandle& private_nh, ServoParams* p,
                      std::vector<std::string>* errors) {
   const size_t errors_before = errors->size();
   ParamReader r(private_nh, errors);
-  r.GetEnum("control_law", &ParseControlLaw, "paper | ibvs", &p->control_law);
+  r.Get("control_law", &p->control_law);  // checked against the registry by validation
   r.Get("control_period", &p->control_period);
   r.Get("stop_depth", &p->stop_depth);
   r.Get("stop_depth_tolerance", &p->stop_depth_tolerance);
@@ -174,7 +174,7 @@ ServoNode::ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmModel> arm,
                                           /*oneshot=*/true, /*autostart=*/false);
   ROS_INFO_NAMED(kLogger, "visp_servo: chain %s -> %s, law %s, IK %s, stop at %.3f m",
                  params.base_frame.c_str(), params.camera_frame.c_str(),
-                 ToString(params.control_law).c_str(),
+                 params.control_law.c_str(),
                  params.ik_solver == IkSolverType::kFast ? "fast" : "paper", params.stop_depth);
 }
 
@@ -341,15 +341,15 @@ void ServoNode::OnSafetyMode(const topic_tools::ShapeShifter::ConstPtr& msg) {
 
 bool ServoNode::OnStart(pruning_msgs::StartServo::Request& request,
                         pruning_msgs::StartServo::Response& response) {
-  std::optional<ControlLawType> law;
+  std::optional<std::string> law;
   if (!request.control_law.empty()) {
-    ControlLawType parsed;
-    if (!ParseControlLaw(request.control_law, &parsed)) {
+    if (!IsControlLaw(request.control_law)) {
       response.success = false;
-      response.message = "unknown control_law '" + request.control_law + "' (paper | ibvs)";
+      response.message =
+          "unknown control_law '" + request.control_law + "' (" + ControlLawNameList() + ")";
       return true;
     }
-    law = parsed;
+    law = request.control_law;
   }
   if (!have_joints_) {
     response.success = false;

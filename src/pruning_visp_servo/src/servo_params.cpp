@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "pruning_visp_servo/control_law_registry.h"
+
 namespace pruning_visp_servo {
 namespace {
 
@@ -62,6 +64,9 @@ bool ParseJacobianType(const std::string& name, JacobianType* type) {
 
 std::vector<std::string> ValidateServoParams(const ServoParams& p) {
   Checker check;
+  check.Rule(IsControlLaw(p.control_law), "control_law",
+             "must be a registered law (" + ControlLawNameList() + "), got '" + p.control_law +
+                 "'");
   check.InRange("control_period", p.control_period, 1e-3, 1.0);
   check.InRange("stop_depth", p.stop_depth, 0.05, 2.0);
   check.InRange("stop_depth_tolerance", p.stop_depth_tolerance, 0.0, 0.05);
@@ -86,7 +91,7 @@ std::vector<std::string> ValidateServoParams(const ServoParams& p) {
   check.InRange("ibvs/max_linear_velocity", p.ibvs.max_linear_velocity, 1e-6, 0.5);
   check.InRange("ibvs/max_align_velocity", p.ibvs.max_align_velocity, 1e-6, 0.5);
   check.InRange("ibvs/max_angular_velocity", p.ibvs.max_angular_velocity, 1e-6, 2.0);
-  if (p.control_law == ControlLawType::kIbvs) {
+  if (p.control_law == IbvsLaw::kName) {
     check.Rule(p.ibvs.gain_at_zero * p.control_period < 1.0, "ibvs/gain_at_zero",
                "gain * control_period must be < 1 (discrete-time stability)");
   }

@@ -25,8 +25,8 @@ std::string ToString(Phase phase) {
   return "UNKNOWN";
 }
 
-void ServoStateMachine::Start(double now, ControlLawType law) {
-  law_ = law;
+void ServoStateMachine::Start(double now, StopRule stop_rule) {
+  stop_rule_ = stop_rule;
   phase_ = params_.align_before_approach ? Phase::kAligning : Phase::kApproaching;
   reason_ = "run started";
   run_start_ = now;
@@ -131,13 +131,14 @@ Verdict ServoStateMachine::Update(const CycleObservation& o) {
       return Hold(reason_);
     }
   }
-  // Stop at the depth (SPEC 5): paper law on depth alone; ibvs also waits for the centring
-  // (or settles reach_settle_cycles at Z*), and stops at once if the target is nearer than Z*.
+  // Stop at the depth (docs/controller.md, "The stop"): by the law's stop rule, on depth alone
+  // or also waiting for the centring (or reach_settle_cycles at the stop depth); at once if
+  // the target is nearer than the stop depth.
   const double stop_depth = params_.stop_depth - o.branch_radius;
   if (o.depth_valid && o.depth <= stop_depth + params_.stop_depth_tolerance) {
     ++settle_cycles_;
     const bool centred = o.pixel_error <= params_.reach_pixel_tolerance_px;
-    if (law_ == ControlLawType::kPaper || centred ||
+    if (!stop_rule_.wait_for_centring || centred ||
         settle_cycles_ >= params_.reach_settle_cycles ||
         o.depth < stop_depth - params_.stop_depth_tolerance) {
       phase_ = Phase::kReached;

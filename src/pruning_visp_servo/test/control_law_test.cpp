@@ -22,13 +22,13 @@ TEST(PaperLawTest, TargetRightAndBelowMovesTheCameraRightAndDown) {
   const PaperLaw law{PaperLawParams()};
   const CameraIntrinsics k = D435();
   // Target at (cx + 100, cy + 60): e = centre - target = (-100, -60).
-  const CameraStep step = law.Compute(k.cx - (k.cx + 100), k.cy - (k.cy + 60), 0.0, 1.0 / 30);
+  const CameraStep step = law.StepFor(k.cx - (k.cx + 100), k.cy - (k.cy + 60), 0.0, 1.0 / 30);
   EXPECT_GT(step.cMcnext.translation().x(), 0.0) << "optical x (right) must grow";
   EXPECT_GT(step.cMcnext.translation().y(), 0.0) << "optical y (down) must grow";
   EXPECT_DOUBLE_EQ(step.cMcnext.translation().z(), 0.0);
   EXPECT_TRUE(step.cMcnext.linear().isIdentity(1e-15)) << "orientation must be held";
   // Left and above: the opposite.
-  const CameraStep back = law.Compute(+100, +60, 0.0, 1.0 / 30);
+  const CameraStep back = law.StepFor(+100, +60, 0.0, 1.0 / 30);
   EXPECT_LT(back.cMcnext.translation().x(), 0.0);
   EXPECT_LT(back.cMcnext.translation().y(), 0.0);
 }
@@ -40,15 +40,15 @@ TEST(PaperLawTest, StepsAreProportionalClampedAndForwardIsConstant) {
   params.forward_step = 0.003;
   params.max_lateral_step = 0.005;
   const PaperLaw law(params);
-  const CameraStep step = law.Compute(-10.0, 10.0, 0.003, 0.1);
+  const CameraStep step = law.StepFor(-10.0, 10.0, 0.003, 0.1);
   EXPECT_NEAR(step.cMcnext.translation().x(), 1e-3, 1e-12);
   EXPECT_NEAR(step.cMcnext.translation().y(), -2e-3, 1e-12);
   EXPECT_NEAR(step.cMcnext.translation().z(), 0.003, 1e-12);
   EXPECT_NEAR(step.twist[0], 1e-2, 1e-12);  // step / dt
-  const CameraStep big = law.Compute(-1000.0, 0.0, 0.01, 0.1);
+  const CameraStep big = law.StepFor(-1000.0, 0.0, 0.01, 0.1);
   EXPECT_NEAR(big.cMcnext.translation().x(), 0.005, 1e-12) << "lateral clamp";
   EXPECT_NEAR(big.cMcnext.translation().z(), 0.003, 1e-12) << "forward never above the step";
-  EXPECT_NEAR(law.Compute(0.0, 0.0, -0.01, 0.1).cMcnext.translation().z(), 0.0, 1e-12)
+  EXPECT_NEAR(law.StepFor(0.0, 0.0, -0.01, 0.1).cMcnext.translation().z(), 0.0, 1e-12)
       << "never backward";
 }
 
@@ -62,7 +62,7 @@ TEST(PaperLawTest, ClosedLoopOnAKinematicCameraCentresTheTarget) {
   const double initial_error = std::hypot(k.cx - u, k.cy - v);
   for (int cycle = 0; cycle < 300; ++cycle) {
     Project(k, wMc.inverse() * wP, &u, &v);
-    wMc = wMc * law.Compute(k.cx - u, k.cy - v, 0.0, 1.0 / 30).cMcnext;
+    wMc = wMc * law.StepFor(k.cx - u, k.cy - v, 0.0, 1.0 / 30).cMcnext;
   }
   Project(k, wMc.inverse() * wP, &u, &v);
   EXPECT_GT(initial_error, 80.0);
@@ -82,7 +82,7 @@ TEST(IbvsLawTest, KinematicCameraConvergesOnAStaticPointAndStopsAtZStar) {
     const Eigen::Vector3d cP = wMc.inverse() * wP;
     min_depth = std::min(min_depth, cP.z());
     Project(k, cP, &u, &v);
-    const CameraStep step = law.Compute(u, v, cP.z(), true, kDt);
+    const CameraStep step = law.StepFor(u, v, cP.z(), true, kDt);
     EXPECT_LE(std::abs(step.twist[0]), IbvsParams().max_linear_velocity + 1e-12);
     EXPECT_NEAR(step.twist.tail<3>().norm(), 0.0, 1e-12) << "translation-only by default";
     wMc = wMc * step.cMcnext;
@@ -105,7 +105,7 @@ TEST(IbvsLawTest, SixDofVariantAlsoConverges) {
   for (int cycle = 0; cycle < 900; ++cycle) {
     const Eigen::Vector3d cP = wMc.inverse() * wP;
     Project(k, cP, &u, &v);
-    wMc = wMc * law.Compute(u, v, cP.z(), true, 1.0 / 30).cMcnext;
+    wMc = wMc * law.StepFor(u, v, cP.z(), true, 1.0 / 30).cMcnext;
   }
   const Eigen::Vector3d cP = wMc.inverse() * wP;
   Project(k, cP, &u, &v);
@@ -115,7 +115,7 @@ TEST(IbvsLawTest, SixDofVariantAlsoConverges) {
 
 TEST(IbvsLawTest, NotAdvancingKeepsTheDepth) {
   IbvsLaw law(IbvsParams(), D435(), 0.2);
-  const CameraStep step = law.Compute(400.0, 300.0, 0.6, false, 1.0 / 30);
+  const CameraStep step = law.StepFor(400.0, 300.0, 0.6, false, 1.0 / 30);
   EXPECT_DOUBLE_EQ(step.twist[2], 0.0);
   EXPECT_GT(step.twist[0], 0.0) << "target right: camera right";
   EXPECT_GT(step.twist[1], 0.0) << "target below: camera down";
@@ -129,7 +129,7 @@ TEST(IbvsLawTest, AligningIsThePointTaskAloneInTheImagePlane) {
   IbvsLaw law(params, D435(), 0.2);
   const CameraIntrinsics k = D435();
   const double u = k.cx + 60.0, v = k.cy - 30.0, depth = 0.6;
-  const CameraStep step = law.Compute(u, v, depth, false, 1.0 / 30);
+  const CameraStep step = law.StepFor(u, v, depth, false, 1.0 / 30);
   const double x = (u - k.cx) / k.fx, y = (v - k.cy) / k.fy;
   const double spread = params.gain_at_zero - params.gain_at_infinity;
   // vpServo evaluates vpAdaptiveGain at the infinity norm of L+ e = -Z (x, y).
@@ -144,19 +144,51 @@ TEST(IbvsLawTest, AligningIsThePointTaskAloneInTheImagePlane) {
 
 TEST(IbvsLawTest, RejectsBadInput) {
   IbvsLaw law(IbvsParams(), D435(), 0.2);
-  EXPECT_THROW(law.Compute(320.0, 240.0, 0.0, true, 1.0 / 30), std::invalid_argument);
-  EXPECT_THROW(law.Compute(NAN, 240.0, 0.5, true, 1.0 / 30), std::invalid_argument);
+  EXPECT_THROW(law.StepFor(320.0, 240.0, 0.0, true, 1.0 / 30), std::invalid_argument);
+  EXPECT_THROW(law.StepFor(NAN, 240.0, 0.5, true, 1.0 / 30), std::invalid_argument);
   EXPECT_THROW(IbvsLaw(IbvsParams(), CameraIntrinsics(), 0.2), std::invalid_argument);
 }
 
-TEST(ControlLawNames, ParseAndPrint) {
-  ControlLawType law;
-  EXPECT_TRUE(ParseControlLaw("ibvs", &law));
-  EXPECT_EQ(law, ControlLawType::kIbvs);
-  EXPECT_EQ(ToString(law), "ibvs");
-  EXPECT_TRUE(ParseControlLaw("paper", &law));
-  EXPECT_EQ(law, ControlLawType::kPaper);
-  EXPECT_FALSE(ParseControlLaw("PID", &law));
+TEST(PaperLawTest, InterfaceLandsOnTheStopDepthAndStopsOnDepthAlone) {
+  PaperLawParams params;
+  params.forward_step = 0.005;
+  PaperLaw law(params);
+  EXPECT_FALSE(law.stop_rule().wait_for_centring);
+  LawInput input;
+  input.advance = input.depth_valid = true;
+  input.depth = 0.203;
+  input.stop_depth = 0.200;
+  input.dt = 1.0 / 30;
+  LawOutput out = law.Compute(input);
+  ASSERT_FALSE(out.hold);
+  EXPECT_TRUE(out.hold_orientation);
+  EXPECT_NEAR(out.step.cMcnext.translation().z(), 0.003, 1e-12) << "shortened to the stop";
+  input.advance = false;
+  EXPECT_DOUBLE_EQ(law.Compute(input).step.cMcnext.translation().z(), 0.0) << "aligning";
+  input.advance = true;
+  input.depth_valid = false;
+  EXPECT_DOUBLE_EQ(law.Compute(input).step.cMcnext.translation().z(), 0.0) << "no depth";
+}
+
+TEST(IbvsLawTest, InterfaceRemembersADepthForAWhileThenHolds) {
+  IbvsLaw law(IbvsParams(), D435(), 0.2, /*depth_memory=*/0.5);
+  EXPECT_TRUE(law.stop_rule().wait_for_centring);
+  LawInput input;
+  input.u = 400.0;
+  input.v = 300.0;
+  input.advance = true;
+  input.stop_depth = 0.2;
+  input.dt = 1.0 / 30;
+  input.depth_valid = false;
+  input.last_valid_depth = 0.6;
+  input.last_valid_depth_age = 0.4;
+  const LawOutput remembered = law.Compute(input);
+  ASSERT_FALSE(remembered.hold);
+  EXPECT_GT(remembered.step.twist[2], 0.0) << "advances on the remembered depth";
+  input.last_valid_depth_age = 0.6;
+  const LawOutput held = law.Compute(input);
+  EXPECT_TRUE(held.hold);
+  EXPECT_NE(held.hold_reason.find("no valid depth"), std::string::npos) << held.hold_reason;
 }
 
 }  // namespace

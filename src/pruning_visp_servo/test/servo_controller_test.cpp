@@ -24,7 +24,7 @@ class ServoControllerTest : public ::testing::Test {
     intrinsics_ = D435();
   }
 
-  std::unique_ptr<ServoController> Started(ServoParams params, ControlLawType law,
+  std::unique_ptr<ServoController> Started(ServoParams params, const std::string& law,
                                            double now = 0.0) {
     // The IK's wall-clock budget as large as validation allows (< one control period): the
     // results must not depend on how loaded the machine is.
@@ -100,18 +100,18 @@ class ServoControllerTest : public ::testing::Test {
 };
 
 TEST_F(ServoControllerTest, TargetRightAndBelowMovesTheCameraRightAndDown) {
-  for (ControlLawType law : {ControlLawType::kPaper, ControlLawType::kIbvs}) {
+  for (const std::string law : {PaperLaw::kName, IbvsLaw::kName}) {
     auto controller = Started(ServoParams(), law);
     // 0.1 m right and 0.06 m below the axis at 0.5 m: about (443, 314) px.
     const CycleOutput out = controller->Step(Frame(TargetAhead(0.1, 0.06, 0.5), q0_, 0.0));
-    ASSERT_TRUE(out.moved) << ToString(law) << ": " << out.reason;
+    ASSERT_TRUE(out.moved) << law << ": " << out.reason;
     EXPECT_EQ(out.phase, Phase::kAligning);
     EXPECT_LT(out.error_u, 0.0);
     EXPECT_LT(out.error_v, 0.0);
     const Eigen::Vector3d step = CameraStep(q0_, out.q_command);
-    EXPECT_GT(step.x(), 0.5e-3) << ToString(law) << ": camera must move right";
-    EXPECT_GT(step.y(), 0.3e-3) << ToString(law) << ": camera must move down";
-    EXPECT_NEAR(step.z(), 0.0, 2e-4) << ToString(law) << ": no advance while aligning";
+    EXPECT_GT(step.x(), 0.5e-3) << law << ": camera must move right";
+    EXPECT_GT(step.y(), 0.3e-3) << law << ": camera must move down";
+    EXPECT_NEAR(step.z(), 0.0, 2e-4) << law << ": no advance while aligning";
     // Mirror: left and above.
     auto mirror = Started(ServoParams(), law);
     const CycleOutput back = mirror->Step(Frame(TargetAhead(-0.1, -0.06, 0.5), q0_, 0.0));
@@ -124,7 +124,7 @@ TEST_F(ServoControllerTest, TargetRightAndBelowMovesTheCameraRightAndDown) {
 
 TEST_F(ServoControllerTest, PaperLawReachesTheStopDepthWithTheTargetCentred) {
   ServoParams params;
-  auto controller = Started(params, ControlLawType::kPaper);
+  auto controller = Started(params, PaperLaw::kName);
   const Eigen::Vector3d bP = TargetAhead(0.07, -0.05, 0.45);
   Vector6d q;
   const CycleOutput out = RunToStop(controller.get(), bP, 600, &q);
@@ -151,7 +151,7 @@ TEST_F(ServoControllerTest, PaperStopWithoutLandingPassesTheStopDepthByLessThanO
       params.align_before_approach = false;
       params.paper.land_on_stop_depth = land;
       params.paper.forward_step = 0.002;
-      auto controller = Started(params, ControlLawType::kPaper);
+      auto controller = Started(params, PaperLaw::kName);
       const Eigen::Vector3d bP = TargetAhead(0.0, 0.0, start_depth);
       Vector6d q;
       const CycleOutput out = RunToStop(controller.get(), bP, 600, &q);
@@ -172,11 +172,11 @@ TEST_F(ServoControllerTest, PaperStopWithoutLandingPassesTheStopDepthByLessThanO
 
 TEST_F(ServoControllerTest, IbvsReachesZStarWithSubPixelErrorAndTheTcpOnTheTarget) {
   ServoParams params;
-  params.control_law = ControlLawType::kIbvs;
+  params.control_law = IbvsLaw::kName;
   params.reach_pixel_tolerance_px = 0.5;
   params.reach_settle_cycles = 1000;  // only the pixel criterion may end the run here
   params.paper_ik.jacobian = JacobianType::kAnalytic;
-  auto controller = Started(params, ControlLawType::kIbvs);
+  auto controller = Started(params, IbvsLaw::kName);
   const Eigen::Vector3d bP = TargetAhead(-0.08, 0.06, 0.55);
   Vector6d q;
   const CycleOutput out = RunToStop(controller.get(), bP, 900, &q);
@@ -193,9 +193,9 @@ TEST_F(ServoControllerTest, IbvsReachesZStarWithSubPixelErrorAndTheTcpOnTheTarge
 
 TEST_F(ServoControllerTest, JointStepsRampUpWithinTheAccelerationLimit) {
   ServoParams params;
-  params.control_law = ControlLawType::kIbvs;
+  params.control_law = IbvsLaw::kName;
   params.align_before_approach = false;  // the full approach speed from the first cycle
-  auto controller = Started(params, ControlLawType::kIbvs);
+  auto controller = Started(params, IbvsLaw::kName);
   const Eigen::Vector3d bP = TargetAhead(0.05, 0.03, 0.6);
   const double max_change = params.joint_motion.max_acceleration * kDt * kDt;
   Vector6d q = q0_, previous_step = Vector6d::Zero();
@@ -230,7 +230,7 @@ TEST_F(ServoControllerTest, BranchRadiusCompensationPutsTheTcpOnTheAxis) {
   bAxis_ = arm_->Fk(q0_).linear() * Eigen::Vector3d(std::cos(tilt), std::sin(tilt), 0.0);
   const Eigen::Vector3d bP = TargetAhead(0.03, -0.02, 0.45);
   const Eigen::Vector3d cTcp(0.0, 0.0, 0.20);  // pruner_tcp in the optical frame
-  for (ControlLawType law : {ControlLawType::kPaper, ControlLawType::kIbvs}) {
+  for (const std::string law : {PaperLaw::kName, IbvsLaw::kName}) {
     for (const bool compensate : {true, false}) {
       ServoParams params;
       params.control_law = law;
@@ -239,15 +239,15 @@ TEST_F(ServoControllerTest, BranchRadiusCompensationPutsTheTcpOnTheAxis) {
       auto controller = Started(params, law);
       Vector6d q;
       const CycleOutput out = RunToStop(controller.get(), bP, 900, &q);
-      ASSERT_EQ(out.phase, Phase::kReached) << ToString(law) << ": " << out.reason;
+      ASSERT_EQ(out.phase, Phase::kReached) << law << ": " << out.reason;
       const Eigen::Vector3d tcp_error = arm_->Fk(q).inverse() * bP - cTcp;
       if (compensate) {
-        EXPECT_LT(tcp_error.norm(), 2e-3) << ToString(law) << ": " << tcp_error.transpose();
-        EXPECT_NEAR(out.branch_radius, branch_radius_, 1e-3) << ToString(law);
+        EXPECT_LT(tcp_error.norm(), 2e-3) << law << ": " << tcp_error.transpose();
+        EXPECT_NEAR(out.branch_radius, branch_radius_, 1e-3) << law;
         EXPECT_NE(out.reason.find("branch radius"), std::string::npos) << out.reason;
       } else {
         // One radius short: the surface, not the axis, is at stop_depth.
-        EXPECT_NEAR(tcp_error.z(), branch_radius_, 1.5e-3) << ToString(law);
+        EXPECT_NEAR(tcp_error.z(), branch_radius_, 1.5e-3) << law;
         EXPECT_TRUE(std::isnan(out.branch_radius));
         EXPECT_EQ(out.reason.find("branch radius"), std::string::npos) << out.reason;
       }
@@ -261,15 +261,15 @@ TEST_F(ServoControllerTest, FastIkGivesTheSameFirstCommand) {
   ServoParams fast_params = paper_params;
   fast_params.ik_solver = IkSolverType::kFast;
   const Eigen::Vector3d bP = TargetAhead(0.05, 0.05, 0.5);
-  const CycleOutput a = Started(paper_params, ControlLawType::kPaper)->Step(Frame(bP, q0_, 0));
-  const CycleOutput b = Started(fast_params, ControlLawType::kPaper)->Step(Frame(bP, q0_, 0));
+  const CycleOutput a = Started(paper_params, PaperLaw::kName)->Step(Frame(bP, q0_, 0));
+  const CycleOutput b = Started(fast_params, PaperLaw::kName)->Step(Frame(bP, q0_, 0));
   ASSERT_TRUE(a.moved && b.moved);
   EXPECT_LT((CameraStep(q0_, a.q_command) - CameraStep(q0_, b.q_command)).norm(), 2e-4);
 }
 
 TEST_F(ServoControllerTest, InvisibleTargetHoldsAtOnceThenLostThenFault) {
   ServoParams params;
-  auto controller = Started(params, ControlLawType::kPaper);
+  auto controller = Started(params, PaperLaw::kName);
   const Eigen::Vector3d bP = TargetAhead(0.05, 0.0, 0.5);
   double t = 0.0;
   for (int frame = 1; frame <= params.lost_after_frames; ++frame, t += kDt) {
@@ -297,7 +297,7 @@ TEST_F(ServoControllerTest, InvisibleTargetHoldsAtOnceThenLostThenFault) {
 }
 
 TEST_F(ServoControllerTest, MissingTargetIdOrBadPixelHolds) {
-  auto controller = Started(ServoParams(), ControlLawType::kPaper);
+  auto controller = Started(ServoParams(), PaperLaw::kName);
   CycleInput input = Frame(TargetAhead(0.05, 0.0, 0.5), q0_, 0.0);
   input.target.reset();
   EXPECT_FALSE(controller->Step(input).moved);
@@ -311,7 +311,7 @@ TEST_F(ServoControllerTest, MissingTargetIdOrBadPixelHolds) {
 
 TEST_F(ServoControllerTest, StaleInputHoldsThenFaultsAfterTheTimeout) {
   ServoParams params;
-  auto controller = Started(params, ControlLawType::kPaper);
+  auto controller = Started(params, PaperLaw::kName);
   const Eigen::Vector3d bP = TargetAhead(0.05, 0.0, 0.5);
   // Tracked points older than stale_timeout: hold, phase unchanged.
   CycleInput input = Frame(bP, q0_, 0.0);
@@ -341,7 +341,7 @@ TEST_F(ServoControllerTest, StaleInputHoldsThenFaultsAfterTheTimeout) {
 }
 
 TEST_F(ServoControllerTest, NoJointStatesGivesNoCommandAndNoMotion) {
-  auto controller = Started(ServoParams(), ControlLawType::kPaper);
+  auto controller = Started(ServoParams(), PaperLaw::kName);
   CycleInput input = Frame(TargetAhead(0.05, 0.0, 0.5), q0_, 0.0);
   input.have_joints = false;
   const CycleOutput out = controller->Step(input);
@@ -352,14 +352,14 @@ TEST_F(ServoControllerTest, NoJointStatesGivesNoCommandAndNoMotion) {
 TEST_F(ServoControllerTest, RunTimeoutAndWatchdogFault) {
   ServoParams params;
   params.run_timeout = 0.5;
-  auto controller = Started(params, ControlLawType::kPaper);
+  auto controller = Started(params, PaperLaw::kName);
   const Eigen::Vector3d bP = TargetAhead(0.2, 0.0, 0.5);
   CycleOutput out;
   for (double t = 0.0; t < 1.0; t += kDt) out = controller->Step(Frame(bP, q0_, t));
   EXPECT_EQ(out.phase, Phase::kFault);
   EXPECT_NE(out.reason.find("timeout"), std::string::npos);
 
-  auto watched = Started(ServoParams(), ControlLawType::kPaper, 10.0);
+  auto watched = Started(ServoParams(), PaperLaw::kName, 10.0);
   watched->Step(Frame(bP, q0_, 10.0));
   EXPECT_FALSE(watched->Watchdog(10.5));
   EXPECT_TRUE(watched->Watchdog(11.5));
@@ -368,7 +368,7 @@ TEST_F(ServoControllerTest, RunTimeoutAndWatchdogFault) {
 
 TEST_F(ServoControllerTest, InvalidDepthIsNotUsedForTheStopNorToAdvance) {
   ServoParams params;
-  auto controller = Started(params, ControlLawType::kPaper);
+  auto controller = Started(params, PaperLaw::kName);
   // Target centred (APPROACHING at once) but the depth image has no data.
   const Eigen::Vector3d bP = TargetAhead(0.0, 0.0, 0.21);
   CycleOutput out;
@@ -394,7 +394,7 @@ TEST_F(ServoControllerTest, WhereThePaperIterationFailsTheClosedFormTakesOver) {
   ServoParams params;
   params.paper_ik.max_iterations = 1;      // the paper's loop cannot converge in one iteration
   params.paper_ik.predictor_step = false;  // (the full steps would)
-  auto controller = Started(params, ControlLawType::kPaper);
+  auto controller = Started(params, PaperLaw::kName);
   const CycleOutput out = controller->Step(Frame(TargetAhead(0.1, 0.0, 0.5), q0_, 0.0));
   EXPECT_TRUE(out.moved) << out.reason;
   EXPECT_GE(out.ik_iterations, 1);  // the paper's failed iteration counts too
@@ -405,7 +405,7 @@ TEST_F(ServoControllerTest, IkFailureHoldsThenFaults) {
   params.paper_ik.max_iterations = 1;
   params.paper_ik.predictor_step = false;
   params.max_joint_step = 1e-4;  // and the fallback's solution is refused as a jump
-  auto controller = Started(params, ControlLawType::kPaper);
+  auto controller = Started(params, PaperLaw::kName);
   const Eigen::Vector3d bP = TargetAhead(0.1, 0.0, 0.5);
   CycleOutput out;
   for (int cycle = 0; cycle < params.max_ik_failures; ++cycle) {
@@ -423,7 +423,7 @@ TEST_F(ServoControllerTest, NearASingularityTheStepIsShortenedBeforeTheIkFails) 
   // jump of the shortest (1/8) step, so the full step needs about eight times that.
   ServoParams tiny;
   tiny.max_joint_step = 1e-4;  // the smallest the parameter check allows
-  const CycleOutput refused = Started(tiny, ControlLawType::kPaper)->Step(Frame(bP, q0_, 0.0));
+  const CycleOutput refused = Started(tiny, PaperLaw::kName)->Step(Frame(bP, q0_, 0.0));
   ASSERT_FALSE(refused.moved);
   double eighth_jump = 0.0;
   ASSERT_EQ(std::sscanf(refused.reason.c_str(), "IK failed (holding): IK solution jumps %lf", &eighth_jump), 1)
@@ -432,13 +432,13 @@ TEST_F(ServoControllerTest, NearASingularityTheStepIsShortenedBeforeTheIkFails) 
   // A limit between half and the whole of the full step's jump: the servo moves, shortened.
   ServoParams limited;
   limited.max_joint_step = 0.7 * full_jump;
-  const CycleOutput shortened = Started(limited, ControlLawType::kPaper)->Step(Frame(bP, q0_, 0.0));
+  const CycleOutput shortened = Started(limited, PaperLaw::kName)->Step(Frame(bP, q0_, 0.0));
   EXPECT_TRUE(shortened.moved) << shortened.reason;
-  const CycleOutput full = Started(ServoParams(), ControlLawType::kPaper)->Step(Frame(bP, q0_, 0.0));
+  const CycleOutput full = Started(ServoParams(), PaperLaw::kName)->Step(Frame(bP, q0_, 0.0));
   EXPECT_LT(shortened.twist.norm(), full.twist.norm());
   // Below an eighth of it, no shortening is enough: no command, the IK failure is reported.
   limited.max_joint_step = 0.1 * full_jump;
-  const CycleOutput failed = Started(limited, ControlLawType::kPaper)->Step(Frame(bP, q0_, 0.0));
+  const CycleOutput failed = Started(limited, PaperLaw::kName)->Step(Frame(bP, q0_, 0.0));
   EXPECT_FALSE(failed.moved);
   EXPECT_NE(failed.reason.find("jumps"), std::string::npos);
 }
@@ -478,8 +478,8 @@ TEST_F(ServoControllerTest, IdleAndAbortHold) {
 TEST_F(ServoControllerTest, CommandsChainFromTheLastCommandAndHonourSpeedScaling) {
   ServoParams params;
   params.joint_motion = JointMotionLimits{0.0, 0.0};  // no time scaling: the law's steps as they are
-  auto full = Started(params, ControlLawType::kPaper);
-  auto half = Started(params, ControlLawType::kPaper);
+  auto full = Started(params, PaperLaw::kName);
+  auto half = Started(params, PaperLaw::kName);
   const Eigen::Vector3d bP = TargetAhead(0.1, 0.0, 0.5);
   CycleInput slow = Frame(bP, q0_, 0.0);
   slow.speed_scaling = 0.5;
@@ -498,7 +498,7 @@ TEST_F(ServoControllerTest, CommandsChainFromTheLastCommandAndHonourSpeedScaling
   {
     ServoParams tight = params;
     tight.stop_depth_tolerance = 2e-4;
-    auto slow = Started(tight, ControlLawType::kIbvs);
+    auto slow = Started(tight, IbvsLaw::kName);
     Vector6d q = q0_;
     const Eigen::Vector3d target = TargetAhead(0.02, -0.01, 0.4);
     CycleOutput out;
@@ -525,7 +525,7 @@ TEST_F(ServoControllerTest, AMoveAfterAHoldStartsWhereTheBrakingArmIs) {
   // so the commanded velocity changes by no more than the acceleration limit allows.
   ServoParams params;
   params.paper.gain_lateral = params.paper.gain_vertical = 2e-4;  // fast: up to 1 cm a cycle
-  auto controller = Started(params, ControlLawType::kPaper);
+  auto controller = Started(params, PaperLaw::kName);
   const Eigen::Vector3d bP = TargetAhead(0.25, 0.15, 0.5);
   Vector6d q = q0_;
   CycleOutput out;
@@ -550,7 +550,7 @@ TEST_F(ServoControllerTest, AMoveAfterAHoldStartsWhereTheBrakingArmIs) {
 }
 
 TEST_F(ServoControllerTest, InputsStampedInTheFutureAreStale) {
-  auto controller = Started(ServoParams(), ControlLawType::kPaper);
+  auto controller = Started(ServoParams(), PaperLaw::kName);
   const Eigen::Vector3d bP = TargetAhead(0.1, 0.0, 0.5);
   CycleInput input = Frame(bP, q0_, 100.0);  // points, depth and joints stamped 100 s ahead
   input.now = 0.0;
@@ -560,7 +560,7 @@ TEST_F(ServoControllerTest, InputsStampedInTheFutureAreStale) {
 }
 
 TEST_F(ServoControllerTest, AFaultAfterMotionHoldsAtThePlannedStop) {
-  auto controller = Started(ServoParams(), ControlLawType::kPaper);
+  auto controller = Started(ServoParams(), PaperLaw::kName);
   const Eigen::Vector3d bP = TargetAhead(0.1, 0.0, 0.5);
   CycleOutput moved;
   for (int k = 0; k < 5; ++k) moved = controller->Step(Frame(bP, q0_, k * kDt));
@@ -575,6 +575,69 @@ TEST_F(ServoControllerTest, AFaultAfterMotionHoldsAtThePlannedStop) {
   EXPECT_TRUE(controller->Fault("robot program stopped"));
   EXPECT_EQ(controller->phase(), Phase::kFault);
   EXPECT_EQ(controller->Step(Frame(bP, q0_, 6 * kDt)).q_stop, moved.q_stop);
+}
+
+// A law added through the registry, as a user would: it centres with a fixed lateral step
+// toward the target and advances a constant 4 mm per cycle, waiting for the centring at the
+// stop. The controller and the state machine run it knowing nothing of it.
+class ToyLaw : public ControlLaw {
+ public:
+  explicit ToyLaw(double fx) : fx_(fx) {}
+  std::string name() const override { return "toy"; }
+  StopRule stop_rule() const override { return StopRule{true}; }
+  LawOutput Compute(const LawInput& input) override {
+    LawOutput out;
+    if (!input.depth_valid) {
+      out.hold = true;
+      out.hold_reason = "toy: no depth";
+      return out;
+    }
+    // Half the lateral offset per cycle, in metres at the target's depth.
+    const double x = -0.5 * input.error_u * input.depth / fx_;
+    const double y = -0.5 * input.error_v * input.depth / fx_;
+    const double z = input.advance ? std::min(0.004, input.depth - input.stop_depth) : 0.0;
+    out.step.cMcnext.translation() << x, y, std::max(0.0, z);
+    out.step.twist.head<3>() = out.step.cMcnext.translation() / input.dt;
+    return out;
+  }
+
+ private:
+  double fx_;
+};
+
+TEST_F(ServoControllerTest, ALawAddedThroughTheRegistryRunsToTheStop) {
+  EXPECT_FALSE(IsControlLaw("toy"));
+  ASSERT_TRUE(RegisterControlLaw("toy", [](const ServoParams&, const CameraIntrinsics& k) {
+    return std::make_unique<ToyLaw>(k.fx);
+  }));
+  EXPECT_TRUE(IsControlLaw("toy"));
+  EXPECT_NE(ControlLawNameList().find("toy"), std::string::npos);
+  ServoParams params;
+  params.control_law = "toy";
+  EXPECT_TRUE(ValidateServoParams(params).empty()) << "a registered law is a valid control_law";
+  auto controller = Started(params, "toy");
+  EXPECT_EQ(controller->law(), "toy");
+  const Eigen::Vector3d bP = TargetAhead(0.05, 0.03, 0.5);
+  Vector6d q;
+  const CycleOutput out = RunToStop(controller.get(), bP, 600, &q);
+  ASSERT_EQ(out.phase, Phase::kReached) << out.reason;
+  const Eigen::Vector3d cP = arm_->Fk(q).inverse() * bP;
+  EXPECT_NEAR(cP.z(), params.stop_depth, params.stop_depth_tolerance + 1e-4);
+  EXPECT_LE(out.pixel_error, params.reach_pixel_tolerance_px) << "the toy's stop rule waits";
+}
+
+TEST_F(ServoControllerTest, AnUnknownLawIsRefusedAtStartAndByValidation) {
+  ServoController controller(arm_, ServoParams());
+  std::string message;
+  EXPECT_FALSE(controller.Start(kTargetId, std::string("PID"), intrinsics_, 0.0, &message));
+  EXPECT_NE(message.find("unknown control_law 'PID'"), std::string::npos) << message;
+  EXPECT_NE(message.find("ibvs"), std::string::npos) << "the message lists the laws";
+  EXPECT_EQ(controller.phase(), Phase::kIdle);
+  ServoParams params;
+  params.control_law = "PID";
+  const std::vector<std::string> errors = ValidateServoParams(params);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0].rfind("control_law: ", 0), 0u) << errors[0];
 }
 
 TEST_F(ServoControllerTest, StartNeedsCameraIntrinsics) {

@@ -1,4 +1,9 @@
-// The two control laws of SPEC 5: the paper's proportional law and ViSP's IBVS. ROS-free.
+// The control-law interface of the servo and its two laws, the paper's proportional law and
+// ViSP's IBVS (docs/controller.md, "Control laws"). ROS-free.
+//
+// A law turns one cycle's observation (LawInput) into a camera step (LawOutput) and brings its
+// own stop rule; the state machine and the controller know no law by name. New laws are made
+// by name through the registry (control_law_registry.h).
 //
 // Camera frame = camera_color_optical_frame: x right, y down, z forward (optical axis).
 // Pixel error (SPEC 5): e = (x_c - x_t, y_c - y_t) = (cx - u, cy - v), image centre minus the
@@ -16,11 +21,6 @@
 
 namespace pruning_visp_servo {
 
-enum class ControlLawType { kPaper, kIbvs };
-std::string ToString(ControlLawType law);
-// "paper" | "ibvs"; false for anything else.
-bool ParseControlLaw(const std::string& name, ControlLawType* law);
-
 // Pinhole intrinsics of the colour camera (from camera_info; no distortion used).
 struct CameraIntrinsics {
   double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;  // [px]
@@ -34,7 +34,44 @@ struct CameraStep {
   Vector6d twist = Vector6d::Zero();  // [vx vy vz wx wy wz], camera frame [m/s, rad/s]
 };
 
-// Parameters of the paper's law (SPEC 5.1).
+// What a law sees in a cycle that may move the arm (the target seen, inputs fresh).
+struct LawInput {
+  double u = 0.0, v = 0.0;              // tracked pixel [px]
+  double error_u = 0.0, error_v = 0.0;  // image centre minus the tracked pixel [px]
+  bool depth_valid = false;             // robust depth at the target this cycle ...
+  double depth = 0.0;                   // ... [m], when valid
+  double last_valid_depth = 0.0;        // the run's last valid depth [m], 0 = none yet
+  double last_valid_depth_age = 0.0;    // [s] since it was measured
+  double stop_depth = 0.0;              // where the run stops: stop_depth - branch radius [m]
+  bool advance = false;                 // APPROACHING: may move forward; else centring
+  double dt = 0.0;                      // control period [s]
+};
+
+// The law's answer for the cycle.
+struct LawOutput {
+  bool hold = false;           // true: no motion this cycle (hold_reason says why)
+  std::string hold_reason;
+  CameraStep step;             // the camera motion asked for, when not holding
+  bool hold_orientation = true;  // the IK keeps the run's camera orientation
+};
+
+// When a run at the stop depth is REACHED (the state machine applies it).
+struct StopRule {
+  // false: at once (on depth alone); true: once the pixel error is within
+  // reach_pixel_tolerance_px, or after reach_settle_cycles at the stop depth.
+  bool wait_for_centring = false;
+};
+
+// A control law: made per run (with the run's camera intrinsics) by the registry.
+class ControlLaw {
+ public:
+  virtual ~ControlLaw() = default;
+  virtual std::string name() const = 0;
+  virtual StopRule stop_rule() const = 0;
+  virtual LawOutput Compute(const LawInput& input) = 0;
+};
+
+// Parameters of the paper's law (docs/controller.md, "Control laws").
 struct PaperLawParams {
   double gain_lateral = 4e-5;     // K_x: optical-x step per pixel of e_u [m/px]
   double gain_vertical = 4e-5;    // K_z (paper's name): optical-y step per pixel of e_v [m/px]
@@ -47,14 +84,19 @@ struct PaperLawParams {
 };
 
 // The paper's law: x / y steps proportional to the pixel error, constant z step, orientation
-// held (the rotation of the step is the identity).
-class PaperLaw {
+// held (the rotation of the step is the identity). Stops on depth alone.
+class PaperLaw : public ControlLaw {
  public:
+  static constexpr const char* kName = "paper";
   explicit PaperLaw(const PaperLawParams& params) : params_(params) {}
-  // error_u, error_v: image centre minus target [px]; forward_step: the z step for this cycle
-  // (0 while aligning, at most params.forward_step; the caller shortens it to the stop
-  // when params.land_on_stop_depth); dt [s].
-  CameraStep Compute(double error_u, double error_v, double forward_step, double dt) const;
+  std::string name() const override { return kName; }
+  StopRule stop_rule() const override { return StopRule{false}; }
+  // Advancing with a valid depth: the forward step, shortened to end at the stop depth when
+  // params.land_on_stop_depth; else no forward step.
+  LawOutput Compute(const LawInput& input) override;
+  // The step itself. error_u, error_v: image centre minus target [px]; forward_step: the z
+  // step for this cycle (clamped to [0, params.forward_step]); dt [s].
+  CameraStep StepFor(double error_u, double error_v, double forward_step, double dt) const;
   const PaperLawParams& params() const { return params_; }
 
  private:
@@ -78,17 +120,26 @@ struct IbvsParams {
 };
 
 // ViSP IBVS: s = (x, y, log(Z/Z*)) from the tracked pixel and the measured depth, s* = (0,0,0);
-// v = -lambda(|e|) L+ e (vpServo), saturated, integrated over the control period.
-class IbvsLaw {
+// v = -lambda(|e|) L+ e (vpServo), saturated, integrated over the control period. Waits for
+// the centring at the stop depth.
+class IbvsLaw : public ControlLaw {
  public:
-  IbvsLaw(const IbvsParams& params, const CameraIntrinsics& intrinsics, double desired_depth);
-  ~IbvsLaw();
+  static constexpr const char* kName = "ibvs";
+  // depth_memory [s]: a cycle without a valid depth uses the run's last one this young, else
+  // holds.
+  IbvsLaw(const IbvsParams& params, const CameraIntrinsics& intrinsics, double desired_depth,
+          double depth_memory = 0.0);
+  ~IbvsLaw() override;
   IbvsLaw(const IbvsLaw&) = delete;
   IbvsLaw& operator=(const IbvsLaw&) = delete;
 
+  std::string name() const override { return kName; }
+  StopRule stop_rule() const override { return StopRule{true}; }
+  // Z* = input.stop_depth; the depth (or the remembered one) into StepFor.
+  LawOutput Compute(const LawInput& input) override;
   // u, v: tracked pixel; depth: measured Z at it [m] (> 0); dt [s]. When advance is false
   // vz is zeroed (aligning). vz is limited so that the target does not come closer than Z*.
-  CameraStep Compute(double u, double v, double depth, bool advance, double dt);
+  CameraStep StepFor(double u, double v, double depth, bool advance, double dt);
   // Moves the goal Z* (e.g. by the branch radius compensation); desired_depth > 0 [m].
   void SetDesiredDepth(double desired_depth);
   // The last vpServo error vector (x, y, log(Z/Z*)).
@@ -100,6 +151,7 @@ class IbvsLaw {
   IbvsParams params_;
   CameraIntrinsics intrinsics_;
   double desired_depth_;
+  double depth_memory_;
   Eigen::Vector3d last_error_ = Eigen::Vector3d::Zero();
 };
 

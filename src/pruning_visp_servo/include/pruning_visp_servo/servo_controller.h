@@ -11,6 +11,7 @@
 
 #include "pruning_visp_servo/arm_model.h"
 #include "pruning_visp_servo/control_law.h"
+#include "pruning_visp_servo/control_law_registry.h"
 #include "pruning_visp_servo/fast_ik_solver.h"
 #include "pruning_visp_servo/paper_ik_solver.h"
 #include "pruning_visp_servo/robust_depth.h"
@@ -76,9 +77,9 @@ class ServoController {
   // arm model's chain is not base_frame -> camera_frame.
   ServoController(std::shared_ptr<const ArmModel> arm, const ServoParams& params);
 
-  // Starts a run on a tracked id. law: nullopt = the configured one. Fails (false, message)
-  // without camera intrinsics.
-  bool Start(uint32_t target_id, std::optional<ControlLawType> law,
+  // Starts a run on a tracked id. law: a registered law's name, nullopt = the configured one.
+  // Fails (false, message) for an unknown law or without camera intrinsics.
+  bool Start(uint32_t target_id, const std::optional<std::string>& law,
              const std::optional<CameraIntrinsics>& intrinsics, double now,
              std::string* message);
   // Ends the run at once and sends nothing more: whoever aborts takes the arm over (the last
@@ -96,11 +97,31 @@ class ServoController {
   const std::string& reason() const { return state_machine_.reason(); }
   bool running() const { return state_machine_.running(); }
   uint32_t target_id() const { return target_id_; }
-  ControlLawType law() const { return law_; }
+  // The running (or last) run's law; the configured one before any run.
+  const std::string& law() const { return law_name_; }
   const ServoParams& params() const { return params_; }
   const ArmModel& arm() const { return *arm_; }
 
  private:
+  // The cycle's inputs reduced to facts for the state machine; fills out's error, depth and
+  // branch radius. *target: the observation when present.
+  CycleObservation Observe(const CycleInput& input, CycleOutput* out,
+                           const TargetObservation** target);
+  // Where this cycle's command starts (joints) and the joint step of the last period there.
+  void CommandStart(const CycleInput& input, bool previous_was_move,
+                    const Vector6d& previous_joint_step, Vector6d* base,
+                    Vector6d* previous_step) const;
+  // The law's camera step as joints: baseMcamera_next solved by the IK from base, the step
+  // halved up to kStepHalvings times while the IK asks too large a joint step. False (with
+  // reason) when the IK failed.
+  bool SolveStep(const Eigen::Isometry3d& baseMcamera, const Vector6d& base,
+                 bool hold_orientation, CameraStep* step, double* shortened,
+                 Eigen::Isometry3d* baseMcamera_next, Vector6d* q_solution,
+                 std::string* reason, int* iterations);
+  // The joint step limited by the joint motion limits, the braking plan and out's kMove;
+  // returns the share of the step kept by the limits.
+  double CommandMove(const CycleInput& input, const Vector6d& base, const Vector6d& q_solution,
+                   const Vector6d& previous_step, CycleOutput* out);
   // With stop/compensate_branch_radius: adds the radius at the target to the samples while
   // approaching (depth below depth/branch_max_z); branch_radius_ = their median.
   void UpdateBranchRadius(const DepthImage& image, double u, double v, double depth);
@@ -116,10 +137,9 @@ class ServoController {
   ServoStateMachine state_machine_;
   PaperIkSolver paper_ik_;
   std::unique_ptr<FastIkSolver> fast_ik_;  // null when the chain is not a UR DH chain
-  PaperLaw paper_law_;
-  std::unique_ptr<IbvsLaw> ibvs_law_;
+  std::unique_ptr<ControlLaw> law_;  // the run's law, made at Start
+  std::string law_name_;
   CameraIntrinsics intrinsics_;
-  ControlLawType law_ = ControlLawType::kPaper;
   uint32_t target_id_ = 0;
   std::optional<Eigen::Matrix3d> held_rotation_;  // baseRcamera held during the run
   std::optional<Eigen::Isometry3d> reference_;    // last commanded baseMcamera

@@ -20,7 +20,7 @@ bool ParseJacobianType(const std::string& name, JacobianType* type);
 // Parameter keys in comments are those of config/visp_servo.yaml.
 struct ServoParams {
   // --- Control (SPEC 5).
-  ControlLawType control_law = ControlLawType::kPaper;  // control_law: paper | ibvs
+  std::string control_law = PaperLaw::kName;  // control_law: a registered law (paper | ibvs)
   double control_period = 1.0 / 30.0;   // control_period: dt [s] (D435 at 30 fps)
   double stop_depth = 0.20;             // stop_depth: target depth that ends the run [m]
   double stop_depth_tolerance = 0.001;  // stop_depth_tolerance [m]

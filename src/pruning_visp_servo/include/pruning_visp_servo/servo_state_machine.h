@@ -11,6 +11,7 @@
 
 #include <string>
 
+#include "pruning_visp_servo/control_law.h"
 #include "pruning_visp_servo/servo_params.h"
 
 namespace pruning_visp_servo {
@@ -54,7 +55,8 @@ class ServoStateMachine {
  public:
   explicit ServoStateMachine(const ServoParams& params) : params_(params) {}
 
-  void Start(double now, ControlLawType law);
+  // stop_rule: the run's law's (ControlLaw::stop_rule).
+  void Start(double now, StopRule stop_rule);
   void Abort(const std::string& reason);
   Verdict Update(const CycleObservation& observation);
   // Called by a timer: FAULT when a moving run got no cycle for safety/fault_timeout.
@@ -78,7 +80,7 @@ class ServoStateMachine {
   Verdict Hold(const std::string& reason);
 
   ServoParams params_;
-  ControlLawType law_ = ControlLawType::kPaper;
+  StopRule stop_rule_;
   Phase phase_ = Phase::kIdle;
   std::string reason_ = "no run";
   double run_start_ = 0.0;
