@@ -1,5 +1,5 @@
 <launch>
-  <!-- The headless evaluation campaign (SPEC 8): N trials, one bag each, then the report,
+  <!-- The headless evaluation campaign (docs/evaluation.md): N trials, one bag each, then the report,
        all under results/<run>/. Ends when the trial manager ends. A campaign started again
        with the same run_dir resumes after its last finished trial. -->
   <arg name="run_dir" doc="results folder of this run, e.g. $(env PWD)/results/my_run"/>

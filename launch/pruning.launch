@@ -1,6 +1,6 @@
 <launch>
   <!-- The whole simulated pipeline: orchard simulator (+ robot_state_publisher), tracker, servo.
-       Lockstep by default: results do not depend on the machine's speed (SPEC 6.1). -->
+       Lockstep by default: results do not depend on the machine's speed (docs/architecture.md, "The lockstep handshake"). -->
   <arg name="control_law" default="ibvs" doc="paper | ibvs: the servo's control law"/>
   <arg name="align_before_approach" default="" doc="servo: centre the target before advancing (true; false: advance from the first cycle, as the paper's law does); empty = the servo config's (true) or its profile's"/>
   <arg name="servo_profile" default="" doc="servo: a profile of pruning_visp_servo/config/profiles/ loaded over its config, e.g. paper_reproduction (with control_law:=paper); empty = none"/>

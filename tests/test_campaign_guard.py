@@ -1,4 +1,4 @@
-"""run_campaign.sh and an interrupted campaign (SPEC: "interrupted campaign (Ctrl-C, kill,
+"""run_campaign.sh and an interrupted campaign (docs/bad_input.md: "interrupted campaign (Ctrl-C, kill,
 crash) -> no stale node of the old run survives into the new one"): it refuses to start on a
 ROS master port where a master or processes of an earlier run are alive, and its own master
 and nodes die with it when it is killed.

@@ -1,4 +1,4 @@
-// The committed URDF against the official UR5e DH parameters (SPEC §4), through the same
+// The committed URDF against the official UR5e DH parameters (docs/interfaces.md, "Conventions"), through the same
 // path every C++ consumer uses: urdfdom parses it, kdl_parser turns it into a KDL chain.
 #include <cmath>
 #include <random>

@@ -1,4 +1,4 @@
-# Trial manager (pruning_eval/nodes/trial_manager): the evaluation protocol of SPEC §8.
+# Trial manager (pruning_eval/nodes/trial_manager): the evaluation protocol of docs/evaluation.md.
 # run_dir is set by launch/campaign.launch (results/<run>).
 trials: 40                 # number of trials in the campaign
 only_trials: []            # run only these trial indices (e.g. [17, 30] to rerun two); [] = all
@@ -31,7 +31,7 @@ start_pose_jitter:         # uniform jitter of the simulator's start pose, half 
   shoulder_pan_joint: 0.25 # turns the view left/right (0.25 rad ~ 150 px)
   wrist_1_joint: 0.18      # tilts it up/down
   wrist_2_joint: 0.08      # pans the camera on the wrist
-selection:                 # target choice over the image (SPEC §8)
+selection:                 # target choice over the image (docs/evaluation.md)
   min_offset_px: 50.0      # [px] from the image centre, at least
   max_offset_px: 350.0     # [px] at most
   border_px: 20.0          # [px] keep targets this far inside the image edges

@@ -1,5 +1,5 @@
 <launch>
-  <!-- The trial manager (SPEC 8) against a running pipeline (launch/pruning.launch). -->
+  <!-- The trial manager (docs/evaluation.md) against a running pipeline (launch/pruning.launch). -->
   <arg name="run_dir" doc="results folder of this run (bags, trial results, report)"/>
   <arg name="trials" default="40" doc="number of trials"/>
   <arg name="only_trials" default="[]" doc="run only these trial indices, e.g. [17,30]; [] = all"/>

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""rostest checker (tests/bad_query.test): bad queries are refused and nothing moves (SPEC §9)."""
+"""rostest checker (tests/bad_query.test): bad queries are refused and nothing moves (docs/bad_input.md)."""
 import math
 import time
 import unittest

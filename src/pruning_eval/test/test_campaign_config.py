@@ -34,7 +34,7 @@ def test_only_trials_selects_indices_in_order():
     ("trials", 0, "trials: must be >= 1"),
     ("trials", 2.5, "trials: must be an integer"),
     ("trial_timeout", -1.0, "trial_timeout: must be > 0"),
-    ("control_law", "pid", "control_law: must be one of"),
+    ("control_law", "p i d", "control_law: must be a control law's name"),
     ("preview_scale", 2.0, "preview_scale"),
     ("run_dir", "", "run_dir"),
     ("shoulder_position", [0, 1], "shoulder_position"),

@@ -1,4 +1,4 @@
-"""Truncated or corrupt trial bags (SPEC: "truncated or corrupt bag -> analysis reports it and
+"""Truncated or corrupt trial bags (docs/bad_input.md: "truncated or corrupt bag -> analysis reports it and
 still analyses the rest"). Every corruption is made here from a good bag (trial_bag_fixture):
 the test parses the bag's records (format 2.0) to aim each corruption at a known part of the
 file (the file header, a chunk's connection and message records, the chunk's index records,

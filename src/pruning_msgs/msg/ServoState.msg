@@ -9,7 +9,7 @@ uint8 FAULT = 5            # stale inputs, IK failure or timeout: holding still
 uint8 phase
 string phase_name          # phase as text, for people reading bags
 uint32 target_id           # the tracked query id being servoed
-string control_law         # paper | ibvs
+string control_law         # the run's control law: paper, ibvs or one a user registered
 float64 error_u            # image centre minus tracked point, columns [px]
 float64 error_v            # image centre minus tracked point, rows [px]
 float64 pixel_error        # |(error_u, error_v)| [px]

@@ -3,7 +3,7 @@
 # and bad values make the node exit with a message naming the key.
 # Camera frame = camera_color_optical_frame: x right, y down, z forward.
 
-control_law: paper            # paper (SPEC 5.1, the paper's law) | ibvs (ViSP IBVS)
+control_law: paper            # a registered law: paper (the paper's) | ibvs (ViSP IBVS); docs/controller.md
 control_period: 0.0333333333  # dt of one cycle = one camera frame [s] (D435 at 30 fps)
 stop_depth: 0.20              # robust target depth that ends the run (= pruner_tcp distance) [m]
 stop_depth_tolerance: 0.001   # the stop counts within this of stop_depth [m]
@@ -21,7 +21,7 @@ stop:                         # the stop at stop_depth
                                   # so stop (and the ibvs Z*) at stop_depth - r, r estimated
                                   # from the depth image while approaching (depth/branch_*).
                                   # false: the target is the visible surface point (the
-                                  # simulator's ground truth, SPEC 4): stop at stop_depth
+                                  # simulator's ground truth, docs/interfaces.md): stop at stop_depth
 
 paper:                        # the paper's proportional law
   gain_lateral: 4.0e-5        # K_x: optical-x (right) step per px of error e_u [m/px]
@@ -56,7 +56,7 @@ depth:                        # robust depth at the tracked pixel
                               # this (the branch is then many pixels wide) [m]
   branch_samples: 10          # the radius used is the median of the last this many estimates
 
-safety:                       # SPEC 9
+safety:                       # docs/bad_input.md
   min_confidence: 0.5         # tracker confidence below this = target not seen [0..1]
   lost_after_frames: 3        # consecutive unseen frames before LOST (holds from the first) [frames]
   lost_timeout: 3.0           # LOST for longer than this -> FAULT [s]
@@ -81,7 +81,7 @@ motion:                       # each cycle's joint step is scaled down as a whol
   max_joint_acceleration: 3.0 # [rad/s^2] (the simulator's arm: 4.0)
 
 ik:                           # per-cycle IK on the chain frames/base -> frames/camera
-  solver: paper               # paper (SPEC 5 iterative DLS) | fast (closed-form UR + Newton)
+  solver: paper               # paper (the paper's iterative DLS, docs/controller.md) | fast (closed-form UR + Newton)
   jacobian: finite_difference # paper solver: finite_difference (the paper) | analytic (KDL)
   max_iterations: 1000        # paper solver iteration budget
   position_tolerance: 1.0e-4  # paper solver convergence, position [m]

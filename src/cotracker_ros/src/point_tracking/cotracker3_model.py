@@ -5,7 +5,7 @@
 # use of the published weights fall under that licence: non-commercial use only.
 """CoTracker3 online network, state-dict compatible with the published `scaled_online.pth`.
 
-Written from the published architecture description (see shared/reference/cotracker3_notes.md):
+Written from the published architecture description (docs/tracker.md, "cotracker3"):
 a convolutional encoder (`fnet`), a 4-level correlation sampler with an MLP (`corr_mlp`) and a
 transformer with virtual tracks (`updateformer`) that refines coordinates, visibility and
 confidence logits of every track in a window of 16 frames. Only the network lives here; the

@@ -5,10 +5,13 @@ the node exits with that message.
 """
 import dataclasses
 import math
+import re
 
 from pruning_eval.target_selection import SelectionRules
 
-CONTROL_LAWS = ("", "paper", "ibvs")
+# A control law's name as the servo registers it (paper, ibvs, or one a user added); the servo
+# checks it against its registry and the campaign stops at the first refusal.
+CONTROL_LAW_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 # World seeds (docs/evaluation.md, "Seeds"): trial i of base seed B uses world B + i; when that
 # world has no eligible target it falls back to worlds of its own, FALLBACK_SEEDS +
 # MAX_SEED_ATTEMPTS * (B + i) + k, which no primary seed and no other world's fallback uses.
@@ -91,9 +94,9 @@ def load_campaign_config(params, source="trial_manager.yaml"):
     if not isinstance(run_dir, str) or not run_dir:
         raise ConfigError("run_dir: must name the results folder (results/<run>)")
     control_law = params.get("control_law", "")
-    if control_law not in CONTROL_LAWS:
-        raise ConfigError("control_law: must be one of paper, ibvs or empty (the servo's own), got %r"
-                          % control_law)
+    if not isinstance(control_law, str) or not (control_law == "" or CONTROL_LAW_NAME.match(control_law)):
+        raise ConfigError("control_law: must be a control law's name (paper, ibvs, ...) or empty (the "
+                          "servo's own), got %r" % (control_law,))
     selection = params.get("selection", {}) or {}
     if not isinstance(selection, dict):
         raise ConfigError("selection: must be a mapping")

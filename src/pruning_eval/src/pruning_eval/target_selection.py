@@ -1,4 +1,4 @@
-"""Chooses each trial's target so that a campaign covers the whole image (SPEC §8).
+"""Chooses each trial's target so that a campaign covers the whole image (docs/evaluation.md).
 
 A candidate is a ground-truth pruning point with its projection in the start image. It is
 eligible when it is visible, reachable and 50-350 px from the image centre. Trial i prefers

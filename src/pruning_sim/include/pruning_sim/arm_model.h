@@ -32,7 +32,7 @@ struct JointLimit {
 // Forward kinematics of every link of the URDF tree (root: its first link, e.g. world).
 class ArmModel {
  public:
-  // The six UR joints in SPEC order.
+  // The six UR joints in the UR order (docs/interfaces.md).
   static const std::vector<std::string>& JointNames();
 
   // Parses the URDF text; throws std::runtime_error on a bad model or missing joints.

@@ -74,7 +74,7 @@ struct PruningPointGt {
   std::string branch_name;   // the branch's collision object name (Orchard::BranchName), e.g. tree_1/branch_4
   // The cut point on the branch surface that faces the robot's side of the row, world [m],
   // at rest (no wind): the point the camera sees there and whose depth stops the servo, so
-  // "centred at the stop depth" puts pruner_tcp on it (SPEC §4).
+  // "centred at the stop depth" puts pruner_tcp on it (docs/interfaces.md, "Frames").
   Eigen::Vector3d position;
   Eigen::Vector3d axis_point;  // the same cut on the branch axis (position - radius * normal)
   Eigen::Vector3d axis;      // unit, along the branch, away from the leader

@@ -6,7 +6,7 @@
 // by name through the registry (control_law_registry.h).
 //
 // Camera frame = camera_color_optical_frame: x right, y down, z forward (optical axis).
-// Pixel error (SPEC 5): e = (x_c - x_t, y_c - y_t) = (cx - u, cy - v), image centre minus the
+// Pixel error (docs/interfaces.md, "Conventions"): e = (x_c - x_t, y_c - y_t) = (cx - u, cy - v), image centre minus the
 // tracked point. A target right of the centre (u > cx) gives e_u < 0 and must move the camera
 // right (+x); a target below the centre (v > cy) gives e_v < 0 and must move it down (+y).
 #ifndef PRUNING_VISP_SERVO_CONTROL_LAW_H_

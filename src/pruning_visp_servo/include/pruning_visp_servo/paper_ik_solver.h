@@ -1,4 +1,4 @@
-// The paper's iterative inverse kinematics (SPEC 5), on a KDL chain. ROS-free.
+// The paper's iterative inverse kinematics (docs/controller.md, "The IK budget"), on a KDL chain. ROS-free.
 //
 // Per iteration, with e = [p_t - p_c ; Log_SO3(R_t R_c^T)] (root frame):
 //   dq    = J^T (J J^T + lambda I)^-1 e,          lambda = 1e-4

@@ -19,7 +19,7 @@ bool ParseJacobianType(const std::string& name, JacobianType* type);
 
 // Parameter keys in comments are those of config/visp_servo.yaml.
 struct ServoParams {
-  // --- Control (SPEC 5).
+  // --- Control (docs/controller.md).
   std::string control_law = PaperLaw::kName;  // control_law: a registered law (paper | ibvs)
   double control_period = 1.0 / 30.0;   // control_period: dt [s] (D435 at 30 fps)
   double stop_depth = 0.20;             // stop_depth: target depth that ends the run [m]
@@ -41,7 +41,7 @@ struct ServoParams {
   IbvsParams ibvs;                      // ibvs/...
   RobustDepthParams depth;              // depth/...
 
-  // --- Safety (SPEC 9).
+  // --- Safety (docs/bad_input.md).
   double min_confidence = 0.5;      // safety/min_confidence: below = not seen [0..1]
   int lost_after_frames = 3;        // safety/lost_after_frames: unseen frames before LOST
   double lost_timeout = 3.0;        // safety/lost_timeout: LOST longer -> FAULT [s]

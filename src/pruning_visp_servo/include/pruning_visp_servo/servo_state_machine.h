@@ -1,4 +1,4 @@
-// The run state machine IDLE / ALIGNING / APPROACHING / REACHED / LOST / FAULT (SPEC 5, 9).
+// The run state machine IDLE / ALIGNING / APPROACHING / REACHED / LOST / FAULT (docs/controller.md, docs/bad_input.md).
 // It only decides whether the arm may move this cycle and whether it may advance; the laws
 // decide how. ROS-free.
 //
