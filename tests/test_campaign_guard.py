@@ -1,5 +1,5 @@
-"""run_campaign.sh and an interrupted campaign (docs/bad_input.md: "interrupted campaign (Ctrl-C, kill,
-crash) -> no stale node of the old run survives into the new one"): it refuses to start on a
+"""run_campaign.sh and an interrupted campaign (docs/bad_input.md: "interrupted campaign (Ctrl-C,
+kill, crash) -> no stale node of the old run survives into the new one"): it refuses to start on a
 ROS master port where a master or processes of an earlier run are alive, and its own master
 and nodes die with it when it is killed.
 
@@ -16,8 +16,9 @@ import pytest
 
 WORKSPACE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ENV = dict(os.environ, PATH="/usr/bin:/bin:" + os.environ.get("PATH", ""), ROS_IP="127.0.0.1")
-needs_sourced_workspace = pytest.mark.skipif(not os.environ.get("ROS_PACKAGE_PATH"),
-                                             reason="source devel/setup.bash first (run_tests.sh does)")
+needs_sourced_workspace = pytest.mark.skipif(
+    not os.environ.get("ROS_PACKAGE_PATH"),
+    reason="source devel/setup.bash first (run_tests.sh does)")
 PORTS = range(11450, 11471)  # private ports: never the default 11311 another campaign may use
 
 
@@ -54,9 +55,11 @@ def processes_on(port):
                 environ = stream.read().split(b"\0")
         except OSError:
             continue
-        uri = next((entry.split(b"=", 1)[1] for entry in environ if entry.startswith(b"ROS_MASTER_URI=")), b"")
+        uri = next((entry.split(b"=", 1)[1] for entry in environ
+                    if entry.startswith(b"ROS_MASTER_URI=")), b"")
         on_port = uri.rstrip(b"/").endswith(b":%d" % port)
-        tool = (any(os.path.basename(arg) in (b"rosmaster", b"roslaunch", b"roscore") for arg in argv[:2])
+        tool = (any(os.path.basename(arg) in (b"rosmaster", b"roslaunch", b"roscore")
+                    for arg in argv[:2])
                 and str(port).encode() in argv)
         if on_port or tool:
             found[int(name)] = b" ".join(argv).decode(errors="replace")
@@ -78,7 +81,8 @@ def workspace(tmp_path):
     ws.mkdir()
     with open(os.path.join(WORKSPACE, "run_campaign.sh")) as stream:
         (ws / "run_campaign.sh").write_text(stream.read())
-    (ws / "catkin_ws_setup.sh").write_text("#!/bin/sh\n# the workspace is built (run_tests.sh)\nexit 0\n")
+    (ws / "catkin_ws_setup.sh").write_text("#!/bin/sh\n# the workspace is built (run_tests.sh)\n"
+                                           "exit 0\n")
     (ws / "workspace_env.bash").write_text('source "%s/workspace_env.bash"\n' % WORKSPACE)
     for name in ("run_campaign.sh", "catkin_ws_setup.sh"):
         (ws / name).chmod(0o755)
@@ -102,8 +106,9 @@ def wait_until(condition, timeout, step=0.2):
 @needs_sourced_workspace
 def test_refuses_a_port_where_a_master_runs(workspace):
     port = free_port()
-    master = subprocess.Popen(["roscore", "-p", str(port)], env=env_for(port), stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL, start_new_session=True)
+    master = subprocess.Popen(["roscore", "-p", str(port)], env=env_for(port),
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                              start_new_session=True)
     try:
         assert wait_until(lambda: _listening(port), 30), "roscore -p %d did not come up" % port
         started = time.time()
@@ -134,10 +139,11 @@ def test_refuses_a_port_where_a_node_of_an_earlier_run_lives(workspace):
                             env=env_for(port), start_new_session=True)
     try:
         assert wait_until(lambda: node.pid in processes_on(port), 10)
-        result = subprocess.run([str(workspace / "run_campaign.sh"), "guard_test"], env=env_for(port),
-                                capture_output=True, text=True, timeout=60)
+        result = subprocess.run([str(workspace / "run_campaign.sh"), "guard_test"],
+                                env=env_for(port), capture_output=True, text=True, timeout=60)
         assert result.returncode == 2, result.stdout + result.stderr
-        assert "    %d  " % node.pid in result.stderr and "__name:=stale_node" in result.stderr, result.stderr
+        assert ("    %d  " % node.pid in result.stderr
+                and "__name:=stale_node" in result.stderr), result.stderr
         assert "kill %d" % node.pid in result.stderr, result.stderr
         assert not (workspace / "results").exists()
     finally:
@@ -162,7 +168,8 @@ def test_the_master_and_nodes_die_with_the_campaign_script(workspace, how):
                                 preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
     def trial_running():
-        return any(name.endswith(".bag.active") for _, _, names in os.walk(str(run_dir)) for name in names)
+        return any(name.endswith(".bag.active")
+                   for _, _, names in os.walk(str(run_dir)) for name in names)
 
     def nodes_up():
         if trial_running():

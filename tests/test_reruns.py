@@ -18,8 +18,9 @@ import pytest
 WORKSPACE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ENV = dict(os.environ, PATH="/usr/bin:/bin:" + os.environ.get("PATH", ""),
            ROS_MASTER_URI="http://127.0.0.1:11399", ROS_IP="127.0.0.1")
-needs_sourced_workspace = pytest.mark.skipif(not os.environ.get("ROS_PACKAGE_PATH"),
-                                             reason="source devel/setup.bash first (run_tests.sh does)")
+needs_sourced_workspace = pytest.mark.skipif(
+    not os.environ.get("ROS_PACKAGE_PATH"),
+    reason="source devel/setup.bash first (run_tests.sh does)")
 
 
 def campaign_command(run_dir):
@@ -28,7 +29,8 @@ def campaign_command(run_dir):
 
 
 def run_campaign(run_dir):
-    result = subprocess.run(campaign_command(run_dir), env=ENV, capture_output=True, text=True, timeout=400)
+    result = subprocess.run(campaign_command(run_dir), env=ENV, capture_output=True, text=True,
+                            timeout=400)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     with open(os.path.join(run_dir, "report", "trials.csv")) as stream:
         return stream.read()
@@ -63,7 +65,7 @@ def test_a_campaign_interrupted_mid_trial_reruns_that_trial_on_resume(reference,
     try:
         deadline = time.time() + 300
         while time.time() < deadline and not ((trials / "trial_000.json").exists()
-                                               and (bags / "trial_001.bag.active").exists()):
+                                              and (bags / "trial_001.bag.active").exists()):
             time.sleep(0.05)
         assert (bags / "trial_001.bag.active").exists(), "trial 1 never started recording"
         time.sleep(1.0)  # in the middle of trial 1
@@ -73,7 +75,8 @@ def test_a_campaign_interrupted_mid_trial_reruns_that_trial_on_resume(reference,
         if launch.poll() is None:
             os.killpg(launch.pid, signal.SIGKILL)
     assert (trials / "trial_000.json").exists()
-    assert not (trials / "trial_001.json").exists(), "the interrupted trial was recorded as a result"
+    assert not (trials / "trial_001.json").exists(), (
+        "the interrupted trial was recorded as a result")
     assert not (bags / "trial_001.bag").exists() and not (bags / "trial_001.bag.active").exists()
     assert not (run_dir / "report" / "trials.csv").exists()
     assert run_campaign(str(run_dir)) == reference

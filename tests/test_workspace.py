@@ -1,4 +1,5 @@
-"""Workspace-level checks: package manifests, catkin_lint, and the setup script's refusals."""
+"""Workspace-level checks: package manifests, catkin_lint, the C++ and Python style, and the
+setup script's refusals."""
 import glob
 import os
 import pathlib
@@ -34,9 +35,56 @@ def test_package_xml_is_format_3_and_named_like_its_folder(manifest):
 def test_catkin_lint_reports_no_errors_or_warnings():
     result = subprocess.run(["catkin_lint", "-W2", "--strict", "src"], cwd=WORKSPACE, env=ENV,
                             capture_output=True, text=True)
-    problems = [line for line in result.stdout.splitlines() if ": error:" in line or ": warning:" in line]
+    problems = [line for line in result.stdout.splitlines()
+                if ": error:" in line or ": warning:" in line]
     assert problems == [], "\n".join(problems)
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+def tracked_files(*patterns):
+    result = subprocess.run(["git", "ls-files", *patterns], cwd=WORKSPACE, env=ENV,
+                            capture_output=True, text=True, check=True)
+    return result.stdout.split()
+
+
+def python_programs():
+    """Every tracked Python file: *.py and the extension-less nodes and scripts whose first
+    line names python."""
+    files = tracked_files("*.py")
+    for path in tracked_files("src/*/nodes/*", "src/*/scripts/*"):
+        with open(os.path.join(WORKSPACE, path), "rb") as stream:
+            if not path.endswith(".py") and b"python" in stream.readline():
+                files.append(path)
+    return sorted(files)
+
+
+def test_cpp_follows_the_clang_format_style():
+    """.clang-format (Google, 100 columns) on every C++ file: clang-format changes nothing."""
+    files = tracked_files("*.cpp", "*.h")
+    assert len(files) > 40
+    result = subprocess.run(["clang-format", "--style=file", "--dry-run", "--Werror", *files],
+                            cwd=WORKSPACE, env=ENV, capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr[-3000:]
+
+
+def test_python_is_flake8_clean():
+    """.flake8 (100 columns) on every Python file, nodes and scripts included."""
+    files = python_programs()
+    assert len(files) > 40
+    result = subprocess.run(["/usr/bin/python3", "-m", "flake8", *files], cwd=WORKSPACE, env=ENV,
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-1000:]
+
+
+def test_header_guards_are_the_path_in_one_style():
+    """#ifndef PACKAGE_FILE_H_ (Google style: the trailing underscore), #endif  // the same."""
+    for path in tracked_files("*.h"):
+        name = os.path.basename(path)[:-2].upper()
+        with open(os.path.join(WORKSPACE, path)) as stream:
+            text = stream.read()
+        guard = next(line.split()[1] for line in text.splitlines() if line.startswith("#ifndef"))
+        assert guard.endswith("_" + name + "_H_"), (path, guard)
+        assert "#define " + guard + "\n" in text and "#endif  // " + guard in text, path
 
 
 def run_setup(tmp_path, os_release, *args):
@@ -47,7 +95,8 @@ def run_setup(tmp_path, os_release, *args):
                           text=True, timeout=120)
 
 
-@pytest.mark.parametrize("release", ['ID=ubuntu\nVERSION_ID="20.04"\n', 'ID=debian\nVERSION_ID="11"\n'])
+@pytest.mark.parametrize("release", ['ID=ubuntu\nVERSION_ID="20.04"\n',
+                                     'ID=debian\nVERSION_ID="11"\n'])
 def test_setup_refuses_other_systems_with_a_clear_message(tmp_path, release):
     result = run_setup(tmp_path, release, "--no-build")
     assert result.returncode != 0
@@ -66,7 +115,8 @@ def test_setup_rejects_unknown_arguments(tmp_path):
     assert "unknown argument '--frobnicate'" in result.stderr
 
 
-@pytest.mark.skipif(os.geteuid() != 0, reason="needs root to run the script as an unprivileged user")
+@pytest.mark.skipif(os.geteuid() != 0,
+                    reason="needs root to run the script as an unprivileged user")
 def test_setup_without_root_names_the_missing_packages():
     # pytest's tmp_path sits under a root-only folder: make one the unprivileged user can read.
     with tempfile.TemporaryDirectory(dir="/tmp") as directory:
@@ -76,7 +126,8 @@ def test_setup_without_root_names_the_missing_packages():
 
 def check_unprivileged_setup(tmp_path):
     packages = tmp_path / "packages.txt"
-    packages.write_text("# one package that is surely not installed\npruning-stack-nonexistent-package\n")
+    packages.write_text("# one package that is surely not installed\n"
+                        "pruning-stack-nonexistent-package\n")
     release = tmp_path / "os-release"
     release.write_text('ID=debian\nVERSION_ID="12"\n')
     env = dict(ENV, PRUNING_OS_RELEASE_FILE=str(release), PRUNING_DEBIAN_PACKAGES=str(packages))
@@ -95,7 +146,8 @@ needs_sourced_workspace = pytest.mark.skipif(not os.environ.get("ROS_PACKAGE_PAT
 
 LAUNCH_FILES = sorted(glob.glob(os.path.join(WORKSPACE, "launch", "*.launch"))
                       + glob.glob(os.path.join(WORKSPACE, "src", "*", "launch", "*.launch")))
-REQUIRED_ARGS = {"campaign.launch": ["run_dir:=/tmp/x"], "trial_manager.launch": ["run_dir:=/tmp/x"]}
+REQUIRED_ARGS = {"campaign.launch": ["run_dir:=/tmp/x"],
+                 "trial_manager.launch": ["run_dir:=/tmp/x"]}
 
 
 @needs_sourced_workspace
@@ -172,8 +224,8 @@ def test_real_robot_launch_leaves_the_drivers_description_and_state_publisher_al
     /robot_description (it holds the robot's factory calibration); the tool-side frames come
     from a description rooted at tool0, the servo's IK chain from a copy of its own."""
     launch = os.path.join(WORKSPACE, "launch", "real_robot.launch")
-    nodes = subprocess.run(["roslaunch", "--nodes", launch], env=ENV, capture_output=True, text=True,
-                           timeout=60)
+    nodes = subprocess.run(["roslaunch", "--nodes", launch], env=ENV, capture_output=True,
+                           text=True, timeout=60)
     assert nodes.returncode == 0, nodes.stdout + nodes.stderr
     assert "/robot_state_publisher" not in nodes.stdout.split()
     params = subprocess.run(["roslaunch", "--dump-params", launch], env=ENV, capture_output=True,

@@ -18,7 +18,8 @@ class EveryFrameIsPublished(unittest.TestCase):
         missing = []
         for link in links:
             try:
-                buffer.lookup_transform("world", link, rospy.Time(0), rospy.Duration(LOOKUP_TIMEOUT))
+                buffer.lookup_transform("world", link, rospy.Time(0),
+                                        rospy.Duration(LOOKUP_TIMEOUT))
             except tf2_ros.TransformException as error:
                 missing.append("%s (%s)" % (link, error))
         self.assertEqual(missing, [], "frames not in tf: %s. Is robot_state_publisher running "

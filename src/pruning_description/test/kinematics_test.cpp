@@ -1,16 +1,17 @@
-// The committed URDF against the official UR5e DH parameters (docs/interfaces.md, "Conventions"), through the same
-// path every C++ consumer uses: urdfdom parses it, kdl_parser turns it into a KDL chain.
+// The committed URDF against the official UR5e DH parameters (docs/interfaces.md, "Conventions"),
+// through the same path every C++ consumer uses: urdfdom parses it, kdl_parser turns it into a KDL
+// chain.
 #include <cmath>
 #include <random>
 #include <string>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <urdf_parser/urdf_parser.h>
+#include <Eigen/Geometry>
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/frames.hpp>
 #include <kdl/tree.hpp>
 #include <kdl_parser/kdl_parser.hpp>
-#include <urdf_parser/urdf_parser.h>
 
 namespace {
 
@@ -129,7 +130,8 @@ TEST_F(KinematicsTest, ChainEqualsOfficialDhOnRandomConfigurations) {
     const Eigen::Matrix<double, 6, 1> q = RandomWithinLimits(rng);
     const Eigen::Isometry3d expected = base_linkMbase * DhForwardKinematics(q);
     const Eigen::Isometry3d actual = Fk(chain, q);
-    worst_position = std::max(worst_position, (actual.translation() - expected.translation()).norm());
+    worst_position =
+        std::max(worst_position, (actual.translation() - expected.translation()).norm());
     worst_rotation = std::max(worst_rotation, RotationAngle(actual.linear(), expected.linear()));
   }
   EXPECT_LE(worst_position, kPositionTolerance) << "worst position difference [m]";
@@ -140,7 +142,8 @@ TEST_F(KinematicsTest, ChainJointsAreTheUrJointsInOrder) {
   const KDL::Chain chain = Chain("base_link", "tool0");
   std::vector<std::string> names;
   for (const KDL::Segment& segment : chain.segments) {
-    if (segment.getJoint().getType() != KDL::Joint::None) names.push_back(segment.getJoint().getName());
+    if (segment.getJoint().getType() != KDL::Joint::None)
+      names.push_back(segment.getJoint().getName());
   }
   ASSERT_EQ(names.size(), 6u);
   for (int i = 0; i < 6; ++i) EXPECT_EQ(names[i], kJointNames[i]);
@@ -160,10 +163,10 @@ TEST_F(KinematicsTest, OpticalAxisIsToolAxisAndTcpIsOnIt) {
     const Eigen::Vector3d optical_z = base_linkMoptical.linear().col(2);
     EXPECT_LE((optical_z - tool_z).norm(), kRotationTolerance) << "optical z != tool0 z";
     // pruner_tcp = optical centre + 0.20 m along optical z.
-    const Eigen::Vector3d expected_tcp =
-        base_linkMoptical.translation() + 0.20 * optical_z;
+    const Eigen::Vector3d expected_tcp = base_linkMoptical.translation() + 0.20 * optical_z;
     EXPECT_LE((base_linkMtcp.translation() - expected_tcp).norm(), kPositionTolerance);
-    EXPECT_LE(RotationAngle(base_linkMtcp.linear(), base_linkMoptical.linear()), kRotationTolerance);
+    EXPECT_LE(RotationAngle(base_linkMtcp.linear(), base_linkMoptical.linear()),
+              kRotationTolerance);
   }
 }
 

@@ -18,7 +18,8 @@ def test_committed_urdf_is_the_generator_output():
     with open(urdf_builder.COMMITTED_URDF) as stream:
         committed = stream.read()
     assert committed == urdf_builder.build_urdf(), (
-        "urdf/ur5e_pruning.urdf is stale: run scripts/generate_urdf --output urdf/ur5e_pruning.urdf")
+        "urdf/ur5e_pruning.urdf is stale: "
+        "run scripts/generate_urdf --output urdf/ur5e_pruning.urdf")
 
 
 def test_tcp_distance_is_one_parameter():
@@ -35,7 +36,7 @@ def test_the_tool_urdf_holds_the_tool_side_of_the_full_one_and_nothing_else():
     assert {j.find("parent").get("link") for j in tool_joints.values()} - {"tool0"} <= {
         j.find("child").get("link") for j in tool_joints.values()}  # a tree rooted at tool0
     assert "shoulder_pan_joint" not in tool_joints and "world-base_link" not in tool_joints
-    links = {l.get("name") for l in tool.findall("link")}
+    links = {link.get("name") for link in tool.findall("link")}
     assert {"tool0", "camera_color_optical_frame", "pruner_tcp", "shear_link"} <= links
     assert "base_link" not in links
     for name, joint in tool_joints.items():  # the same frames as in the full description
@@ -49,6 +50,7 @@ def test_a_camera_calibration_moves_the_optical_frame_to_the_measured_pose(tmp_p
     path = tmp_path / "camera_calibration.yaml"
     path.write_text(yaml.safe_dump({"camera_color_optical_frame_in_tool0": measured}))
     robot = parse(urdf_builder.build_urdf(camera_calibration=str(path)))
+
     # Compose tool0 -> camera_link -> colour -> optical from the generated joints.
     def pose_of(name):
         origin = robot.find("joint[@name='%s']" % name).find("origin")

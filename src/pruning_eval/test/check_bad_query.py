@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""rostest checker (tests/bad_query.test): bad queries are refused and nothing moves (docs/bad_input.md)."""
+"""rostest checker (tests/bad_query.test): bad queries are refused and nothing moves
+(docs/bad_input.md)."""
 import math
 import time
 import unittest

@@ -54,13 +54,15 @@ class CampaignCheck(unittest.TestCase):
         rospy.Subscriber("/servo/state", ServoState, self.states.append)
         rospy.Subscriber("/joint_states", JointState, self.joints.append)
         self.commands = []
-        rospy.Subscriber("/scaled_pos_joint_traj_controller/command", JointTrajectory, self.commands.append)
+        rospy.Subscriber("/scaled_pos_joint_traj_controller/command", JointTrajectory,
+                         self.commands.append)
 
     def _at_rest(self):
         """The last two joint states are equal: the arm has stopped."""
         if len(self.joints) < 2:
             return False
-        return max(abs(a - b) for a, b in zip(self.joints[-1].position, self.joints[-2].position)) < 1e-9
+        return max(abs(a - b)
+                   for a, b in zip(self.joints[-1].position, self.joints[-2].position)) < 1e-9
 
     def test_scenario(self):
         getattr(self, "check_" + rospy.get_param("~scenario"))()
@@ -90,7 +92,8 @@ class CampaignCheck(unittest.TestCase):
                  "trial 0 to start approaching")
         slow.publish(Float64(0.5))
         start = len(statuses)
-        wait_for(lambda: len(statuses) >= start + rospy.get_param("~slow_frames", 30), 60.0, "slow frames")
+        wait_for(lambda: len(statuses) >= start + rospy.get_param("~slow_frames", 30), 60.0,
+                 "slow frames")
         slow.publish(Float64(1.0))
         result = wait_for(lambda: load_trial(self.run_dir, 0), RESULT_WAIT, "trial_000.json")
         self.assertEqual(result["outcome"], "REACHED", "trial 0: %s" % result)
@@ -113,7 +116,8 @@ class CampaignCheck(unittest.TestCase):
         steps = [max(abs(a - b) for a, b in zip(m1.position, m0.position))
                  for m0, m1 in zip(self.joints, self.joints[1:])
                  if active[0] <= m0.header.stamp.to_sec() <= active[-1] + 1.0]
-        self.assertLessEqual(max(steps), limit + 1e-9, "a joint moved faster than the servo's limit")
+        self.assertLessEqual(max(steps), limit + 1e-9,
+                             "a joint moved faster than the servo's limit")
 
     def check_tracker_killed(self):
         wait_for(lambda: any(s.phase == ServoState.APPROACHING for s in self.states), 120.0,
@@ -128,9 +132,11 @@ class CampaignCheck(unittest.TestCase):
         settle = len(self.joints)
         reference = list(self.joints[-1].position)
         wait_for(lambda: len(self.joints) >= settle + 15, 60.0, "15 more frames")
-        drift = max(abs(a - b) for message in self.joints[settle:] for a, b in zip(message.position, reference))
+        drift = max(abs(a - b) for message in self.joints[settle:]
+                    for a, b in zip(message.position, reference))
         self.assertLess(drift, 1e-6, "the arm moved %.2e rad after the tracker died" % drift)
-        self.assertGreater(len(self.commands), commands_at_kill, "the servo stopped answering frames")
+        self.assertGreater(len(self.commands), commands_at_kill,
+                           "the servo stopped answering frames")
         first = wait_for(lambda: load_trial(self.run_dir, 0), RESULT_WAIT, "trial_000.json")
         self.assertNotEqual(first["outcome"], "REACHED", first)
         second = wait_for(lambda: load_trial(self.run_dir, 1), RESULT_WAIT, "trial_001.json")

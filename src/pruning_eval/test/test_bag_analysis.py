@@ -4,7 +4,6 @@ import math
 import os
 import sys
 
-import numpy as np
 import pytest
 import rosbag
 import rospy
@@ -13,9 +12,9 @@ from sensor_msgs.msg import CameraInfo
 from pruning_eval import bag_reader, report
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from trial_bag_fixture import (CX, CY, DT, FX, FY, LATERAL_MISS, REST_DRIFT, REST_FRAMES,  # noqa: E402
-                               SETTLE_FRAMES, TARGET, TARGET_BRANCH, TRACKER_OFFSET, camera_position,
-                               world_R_camera, write_trial_bag)
+from trial_bag_fixture import (  # noqa: E402
+    CX, CY, DT, FX, FY, LATERAL_MISS, REST_DRIFT, REST_FRAMES, SETTLE_FRAMES, TARGET,
+    TARGET_BRANCH, TRACKER_OFFSET, camera_position, world_R_camera, write_trial_bag)
 
 
 @pytest.fixture
@@ -126,7 +125,8 @@ def test_a_contact_of_the_arm_with_any_other_object_is_a_collision(tmp_path):
 
 def test_the_shear_on_the_target_branch_is_allowed_and_counted(tmp_path):
     path = str(tmp_path / "cut.bag")
-    write_trial_bag(path, contacts={k: [("shear_link", TARGET_BRANCH, 0.001 * k)] for k in (28, 29, 30)})
+    write_trial_bag(path, contacts={k: [("shear_link", TARGET_BRANCH, 0.001 * k)]
+                                    for k in (28, 29, 30)})
     trial, _ = bag_reader.analyse_bag(path)
     assert trial.outcome == "REACHED" and trial.collisions == ""
     assert trial.shear_contacts == 3 and trial.shear_penetration_mm == pytest.approx(30.0)

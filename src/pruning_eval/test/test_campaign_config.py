@@ -48,7 +48,8 @@ def test_only_trials_selects_indices_in_order():
     ("start_pose_jitter", [0.1], "start_pose_jitter: must map joint names"),
 ])
 def test_bad_values_are_named(key, value, message):
-    with pytest.raises(campaign_config.ConfigError, match=message.replace("(", r"\(").replace(")", r"\)")):
+    with pytest.raises(campaign_config.ConfigError,
+                       match=message.replace("(", r"\(").replace(")", r"\)")):
         campaign_config.load_campaign_config(shipped(**{key: value}))
 
 
@@ -58,13 +59,15 @@ def test_world_seeds_of_different_trials_and_base_seeds_never_overlap():
         for index in range(40):
             for seed in campaign_config.world_seeds(base, index, campaign_config.MAX_SEED_ATTEMPTS):
                 world = base + index
-                assert seen.setdefault(seed, world) == world, (seed, base, index)  # only its own world's
+                # only its own world's
+                assert seen.setdefault(seed, world) == world, (seed, base, index)
                 assert 0 <= seed < 2 ** 32
     assert campaign_config.world_seeds(1000, 3, 2)[0] == 1003
 
 
 def test_seeds_beyond_the_fallback_range_are_refused():
     with pytest.raises(campaign_config.ConfigError, match="base_seed"):
-        campaign_config.load_campaign_config({"run_dir": "/tmp/x", "base_seed": campaign_config.MAX_PRIMARY_SEED})
+        campaign_config.load_campaign_config({"run_dir": "/tmp/x",
+                                              "base_seed": campaign_config.MAX_PRIMARY_SEED})
     with pytest.raises(campaign_config.ConfigError, match="seed_attempts"):
         campaign_config.load_campaign_config({"run_dir": "/tmp/x", "seed_attempts": 17})

@@ -1,5 +1,5 @@
-"""Truncated or corrupt trial bags (docs/bad_input.md: "truncated or corrupt bag -> analysis reports it and
-still analyses the rest"). Every corruption is made here from a good bag (trial_bag_fixture):
+"""Truncated or corrupt trial bags (docs/bad_input.md: "truncated or corrupt bag -> analysis reports
+it and still analyses the rest"). Every corruption is made here from a good bag (trial_bag_fixture):
 the test parses the bag's records (format 2.0) to aim each corruption at a known part of the
 file (the file header, a chunk's connection and message records, the chunk's index records,
 the connection and chunk-info records at the end), so it does not depend on what the good
@@ -24,7 +24,8 @@ sys.path.insert(0, TEST_DIR)
 from trial_bag_fixture import write_trial_bag  # noqa: E402
 
 MAGIC = b"#ROSBAG V2.0\n"
-OP_MSG_DATA, OP_FILE_HEADER, OP_INDEX_DATA, OP_CHUNK, OP_CHUNK_INFO, OP_CONNECTION = 2, 3, 4, 5, 6, 7
+(OP_MSG_DATA, OP_FILE_HEADER, OP_INDEX_DATA, OP_CHUNK, OP_CHUNK_INFO,
+ OP_CONNECTION) = 2, 3, 4, 5, 6, 7
 
 Record = collections.namedtuple("Record", "pos op fields data_start data_len")
 # fields: name -> (offset of the value in the file, value bytes). A connection record's data
@@ -70,11 +71,13 @@ class Layout:
         self.inner = []
         for chunk in self.chunks:
             if chunk.fields[b"compression"][1] == b"none":
-                self.inner += list(_records(data, chunk.data_start, chunk.data_start + chunk.data_len))
+                self.inner += list(_records(data, chunk.data_start,
+                                            chunk.data_start + chunk.data_len))
         self.messages = [r for r in self.inner if r.op == OP_MSG_DATA]
         self.chunk_connections = [r for r in self.inner if r.op == OP_CONNECTION]
-        self.topic_of = {struct.unpack("<I", r.fields[b"conn"][1])[0]: r.fields[b"topic"][1].decode()
-                         for r in self.end_connections}
+        self.topic_of = {
+            struct.unpack("<I", r.fields[b"conn"][1])[0]: r.fields[b"topic"][1].decode()
+            for r in self.end_connections}
 
 
 def _overwrite(data, offset, new):
@@ -92,7 +95,8 @@ def _flip(data, low, high, count, seed):
 
 
 def _message_of(layout, topic):
-    return next(r for r in layout.messages if layout.topic_of[struct.unpack("<I", r.fields[b"conn"][1])[0]] == topic)
+    return next(r for r in layout.messages
+                if layout.topic_of[struct.unpack("<I", r.fields[b"conn"][1])[0]] == topic)
 
 
 def corruptions(data):
@@ -112,26 +116,32 @@ def corruptions(data):
         "truncated_last_byte": (data[:-1], True),
         "zero_length": (b"", True),
         "random_bytes": (bytes(rng.randrange(256) for _ in range(n)), True),
-        "random_after_magic": (MAGIC + bytes(rng.randrange(256) for _ in range(n - len(MAGIC))), True),
+        "random_after_magic": (MAGIC + bytes(rng.randrange(256) for _ in range(n - len(MAGIC))),
+                               True),
         # The file header's index position pointing into the chunk.
         "file_header_index_pos": (_overwrite(data, layout.file_header.fields[b"index_pos"][0],
-                                             struct.pack("<Q", layout.chunks[0].data_start + 7)), True),
+                                             struct.pack("<Q", layout.chunks[0].data_start + 7)),
+                                  True),
     }
     for seed in range(4):  # bytes flipped in the connection and chunk-info records at the end
         out["index_flipped_%d" % seed] = (_flip(data, layout.index_pos, n, 24, seed), False)
     # Bytes flipped in the chunks' index records (message times and offsets).
     index = layout.index_data[0]
-    out["chunk_index_flipped"] = (_flip(data, index.data_start, index.data_start + index.data_len, 12, 5), False)
+    out["chunk_index_flipped"] = (_flip(data, index.data_start, index.data_start + index.data_len,
+                                        12, 5), False)
     # An index record's first message offset pointing into the middle of a message.
     out["chunk_index_offset"] = (_overwrite(data, index.data_start + 8, struct.pack("<I", 3)), True)
     # A message's data all 0xff: a header's seq, stamp and a string length of 4 GB (its
     # deserialization fails); the first message, one in the middle, the last one.
-    for name, record in (("first", layout.messages[0]), ("middle", layout.messages[len(layout.messages) // 2]),
+    for name, record in (("first", layout.messages[0]),
+                         ("middle", layout.messages[len(layout.messages) // 2]),
                          ("last", layout.messages[-1])):
-        out["message_data_ff_" + name] = (_overwrite(data, record.data_start, b"\xff" * record.data_len), False)
+        out["message_data_ff_" + name] = (_overwrite(data, record.data_start,
+                                                     b"\xff" * record.data_len), False)
     # The servo state every trial needs, its data overwritten (the analysis cannot do without).
     servo = _message_of(layout, bag_reader.SERVO_STATE)
-    out["servo_state_data_ff"] = (_overwrite(data, servo.data_start, b"\xff" * servo.data_len), True)
+    out["servo_state_data_ff"] = (_overwrite(data, servo.data_start, b"\xff" * servo.data_len),
+                                  True)
     # A known string in a message (a frame id, with its length in front) gets a huge length.
     found = None
     for record in layout.messages:
@@ -144,9 +154,11 @@ def corruptions(data):
         if found is not None:
             break
     if found is not None:
-        out["message_string_length"] = (_overwrite(data, found, struct.pack("<I", 0x7ffffff0)), False)
+        out["message_string_length"] = (_overwrite(data, found, struct.pack("<I", 0x7ffffff0)),
+                                        False)
     # A message record whose connection id no connection record has.
-    out["message_unknown_connection"] = (_overwrite(data, servo.fields[b"conn"][0], struct.pack("<I", 0x7ffffff0)), True)
+    out["message_unknown_connection"] = (_overwrite(data, servo.fields[b"conn"][0],
+                                                    struct.pack("<I", 0x7ffffff0)), True)
     # A message record whose op code is not a message's.
     out["message_op_code"] = (_overwrite(data, servo.fields[b"op"][0], b"\x09"), True)
     # Header intact, a connection record corrupted: the ones at the end (read when the bag is
@@ -160,14 +172,16 @@ def corruptions(data):
         out["connection_%s_binary" % field.decode()] = (_overwrite(data, offset, garbage), False)
     # ... and text (it opens; the messages of that connection cannot be read). Those of the
     # servo states, which every trial needs.
-    servo_conn = next(r for r in layout.end_connections if r.fields[b"topic"][1].decode() == bag_reader.SERVO_STATE)
+    servo_conn = next(r for r in layout.end_connections
+                      if r.fields[b"topic"][1].decode() == bag_reader.SERVO_STATE)
     servo_data = _fields(data, servo_conn.data_start, servo_conn.data_start + servo_conn.data_len)
     definition_at, definition = servo_data[b"message_definition"]
     md5_at, md5 = servo_data[b"md5sum"]
     text = bytes(rng.choice(b"abc XYZ=#[]\n") for _ in range(len(definition)))
     fresh_md5 = b"%032x" % rng.getrandbits(128)
     # A garbage definition under an md5sum no class has: rosbag builds a class without fields.
-    out["connection_definition_text"] = (_overwrite(_overwrite(data, definition_at, text), md5_at, fresh_md5), True)
+    out["connection_definition_text"] = (_overwrite(_overwrite(data, definition_at, text), md5_at,
+                                                    fresh_md5), True)
     # The md5sum alone: the class built from the (good) definition has another md5sum.
     out["connection_md5sum_text"] = (_overwrite(data, md5_at, fresh_md5), True)
     # The definition alone: rosbag uses the class it built for that md5sum from an earlier bag
@@ -177,16 +191,21 @@ def corruptions(data):
     # the classes from the bag's own definitions, the bag may still read.
     blob = data
     for record in layout.end_connections:
-        offset, value = _fields(data, record.data_start, record.data_start + record.data_len)[b"type"]
+        offset, value = _fields(data, record.data_start,
+                                record.data_start + record.data_len)[b"type"]
         blob = _overwrite(blob, offset, b"x" * (len(value) - 2) + b"/y")
     out["connection_types_unknown"] = (blob, False)
-    out["connection_header_length"] = (_overwrite(data, conn.pos, struct.pack("<I", 0x7ffffff0)), True)
+    out["connection_header_length"] = (_overwrite(data, conn.pos, struct.pack("<I", 0x7ffffff0)),
+                                       True)
     inner = layout.chunk_connections[0]
-    out["chunk_connection_flipped"] = (_flip(data, inner.pos, inner.data_start + inner.data_len, 16, 7), False)
+    out["chunk_connection_flipped"] = (_flip(data, inner.pos, inner.data_start + inner.data_len,
+                                             16, 7), False)
     # Random bytes flipped anywhere in a chunk.
     chunk = layout.chunks[0]
     for seed in range(6):
-        out["chunk_flipped_%d" % seed] = (_flip(data, chunk.data_start, chunk.data_start + chunk.data_len, 8, 100 + seed), False)
+        out["chunk_flipped_%d" % seed] = (_flip(data, chunk.data_start,
+                                                chunk.data_start + chunk.data_len, 8, 100 + seed),
+                                          False)
     return out
 
 
@@ -243,7 +262,8 @@ def test_every_corrupt_bag_is_a_bag_problem_or_still_reads(run):
     print("\n".join("%s: %s" % item for item in outcomes.items()))
 
 
-@pytest.mark.parametrize("name", ["bad_message_unknown_connection.bag", "bad_servo_state_data_ff.bag",
+@pytest.mark.parametrize("name", ["bad_message_unknown_connection.bag",
+                                  "bad_servo_state_data_ff.bag",
                                   "bad_zero_length.bag", "bad_truncated_90pc.bag"])
 def test_a_bag_that_cannot_be_read_is_a_bag_problem_with_the_reason(run, name):
     folder, _ = run
@@ -277,7 +297,8 @@ def test_the_report_analyses_the_good_bags_and_lists_every_bad_one(run, tmp_path
         entries = [entry for entry in skipped if name in entry]
         assert len(entries) == 1, (name, skipped)
         assert entries[0].split(name, 1)[1].strip(" :"), entries[0]  # a reason after the name
-    assert all(name not in entry for entry in skipped for name in ("trial_000.bag", "trial_001.bag"))
+    assert all(name not in entry
+               for entry in skipped for name in ("trial_000.bag", "trial_001.bag"))
     for artefact in ("report.md", "trials.csv", "summary.json"):
         assert (out / artefact).stat().st_size > 0, artefact
     assert json.loads((out / "summary.json").read_text())["bags_skipped"] == skipped
@@ -302,14 +323,16 @@ def test_a_bug_in_the_analysis_of_one_bag_does_not_lose_the_report(tmp_path, mon
     summary = report.write_report(str(tmp_path), out_dir=str(tmp_path / "report"), progress=False)
     assert summary["total_trials"] == 2
     assert summary["bags_skipped"] == [
-        "%s: analysis failed: ZeroDivisionError: float division by zero" % (tmp_path / "trial_001.bag"),
+        "%s: analysis failed: ZeroDivisionError: float division by zero"
+        % (tmp_path / "trial_001.bag"),
         "%s: no ground truth" % (tmp_path / "trial_002.bag")]
     assert (tmp_path / "report" / "report.md").stat().st_size > 0
 
 
 def _analyze_bags_command():
     relay = os.path.join(WORKSPACE, "devel", "lib", "pruning_eval", "analyze_bags")
-    script = relay if os.path.isfile(relay) else os.path.join(WORKSPACE, "src", "pruning_eval", "scripts", "analyze_bags")
+    script = relay if os.path.isfile(relay) else os.path.join(WORKSPACE, "src", "pruning_eval",
+                                                              "scripts", "analyze_bags")
     # This interpreter: the one with ROS (a script's python3 shebang may find another one).
     return [sys.executable, script]
 
@@ -318,7 +341,8 @@ def test_the_analyze_bags_script_reports_the_bad_bags_and_exits_0(run, tmp_path)
     folder, sure = run
     unreadable = _unreadable(folder, sure)
     out = tmp_path / "report"
-    result = subprocess.run(_analyze_bags_command() + [str(folder), "--out", str(out), "--title", "corrupt"],
+    result = subprocess.run(_analyze_bags_command()
+                            + [str(folder), "--out", str(out), "--title", "corrupt"],
                             capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     assert "Traceback" not in result.stderr, result.stderr[-3000:]

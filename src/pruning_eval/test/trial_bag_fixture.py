@@ -6,8 +6,8 @@ import numpy as np
 import rosbag
 import rospy
 from geometry_msgs.msg import Pose, TransformStamped
-from pruning_msgs.msg import (Contact, Contacts, GroundTruth, PruningPoint, PruningPoints, ServoState, SimStatus,
-                              TrackedPoint, TrackedPoints, TrialResult)
+from pruning_msgs.msg import (Contact, Contacts, GroundTruth, PruningPoint, PruningPoints,
+                              ServoState, SimStatus, TrackedPoint, TrackedPoints, TrialResult)
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import CameraInfo, CompressedImage, JointState
 from tf2_msgs.msg import TFMessage
@@ -27,7 +27,8 @@ TRACKER_OFFSET = (1.0, -0.5)   # [px] the "tracker" reports this far from the tr
 def transform(parent, child, stamp, translation, rotation):
     message = TransformStamped()
     message.header.frame_id, message.child_frame_id, message.header.stamp = parent, child, stamp
-    message.transform.translation.x, message.transform.translation.y, message.transform.translation.z = translation
+    (message.transform.translation.x, message.transform.translation.y,
+     message.transform.translation.z) = translation
     q = Rotation.from_matrix(rotation).as_quat()
     (message.transform.rotation.x, message.transform.rotation.y,
      message.transform.rotation.z, message.transform.rotation.w) = q
@@ -56,15 +57,18 @@ def camera_position(k, reached_at):
     start_camera = final_camera + np.array([0.10, -0.35, -0.06])
     alpha = min(1.0, k / float(reached_at))
     settled = min(max(k - reached_at, 0), SETTLE_FRAMES) / float(SETTLE_FRAMES)
-    return (1 - alpha) * start_camera + alpha * final_camera + settled * REST_DRIFT * world_R_camera[:, 0]
+    return ((1 - alpha) * start_camera + alpha * final_camera
+            + settled * REST_DRIFT * world_R_camera[:, 0])
 
 
-def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, contacts=None, drop=None):
+def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, contacts=None,
+                    drop=None):
     """A trial bag as the trial manager records it. contacts: {frame: [(link, object,
     penetration [m])]}; drop: {topic: set of frames whose message is left out} (a gap)."""
     contacts = contacts or {}
     drop = drop or {}
-    jpeg = bytes(np.frombuffer(__import__("cv2").imencode(".jpg", np.full((120, 160, 3), 90, np.uint8))[1], np.uint8))
+    jpeg = bytes(np.frombuffer(
+        __import__("cv2").imencode(".jpg", np.full((120, 160, 3), 90, np.uint8))[1], np.uint8))
 
     def write(bag, topic, k, message, stamp):
         if k not in drop.get(topic, ()):
@@ -81,8 +85,10 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
         start.initial_v = FY * in_camera[1] / in_camera[2] + CY
         start.header.stamp = t0
         bag.write(bag_reader.TRIAL_START, start, t0)
-        points = PruningPoints(points=[PruningPoint(id=target_id, branch_name=TARGET_BRANCH), PruningPoint(id=8)])
-        points.points[0].position.x, points.points[0].position.y, points.points[0].position.z = TARGET
+        points = PruningPoints(points=[PruningPoint(id=target_id, branch_name=TARGET_BRANCH),
+                                       PruningPoint(id=8)])
+        (points.points[0].position.x, points.points[0].position.y,
+         points.points[0].position.z) = TARGET
         points.points[1].position.x = 5.0
         bag.write(bag_reader.PRUNING_POINTS, points, t0)
         static = transform("camera_color_optical_frame", "pruner_tcp", t0, (0, 0, 0.20), np.eye(3))
@@ -103,9 +109,11 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
             joints = JointState(name=["shoulder_pan_joint"], position=[0.01 * k])
             joints.header.stamp = published
             write(bag, bag_reader.JOINT_STATES, k, joints, published)
-            write(bag, bag_reader.TF, k, TFMessage([transform("world", "camera_color_optical_frame", published,
-                                                              camera, world_R_camera)]), published)
-            touching = Contacts(contacts=[Contact(robot_link=link, world_object=name, penetration=depth)
+            write(bag, bag_reader.TF, k,
+                  TFMessage([transform("world", "camera_color_optical_frame", published,
+                                       camera, world_R_camera)]), published)
+            touching = Contacts(contacts=[Contact(robot_link=link, world_object=name,
+                                                  penetration=depth)
                                           for link, name, depth in contacts.get(k, [])])
             touching.header.stamp = published
             write(bag, bag_reader.CONTACTS, k, touching, published)
@@ -121,7 +129,8 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
             write(bag, bag_reader.TRACKED_POINTS, k, tracked, stamp)
             phase = (ServoState.ALIGNING if k < aligning else
                      ServoState.APPROACHING if k < reached_at else ServoState.REACHED)
-            state = ServoState(phase=phase, target_id=target_id, pixel_error=math.hypot(CX - u, CY - v),
+            state = ServoState(phase=phase, target_id=target_id,
+                               pixel_error=math.hypot(CX - u, CY - v),
                                depth=float(in_camera[2]), cycles=k + 1)
             state.header.stamp = stamp
             write(bag, bag_reader.SERVO_STATE, k, state, stamp)
@@ -129,5 +138,6 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
                 preview = CompressedImage(format="jpeg", data=jpeg)
                 preview.header.stamp = stamp
                 bag.write(bag_reader.CAMERA_PREVIEW, preview, stamp)
-        verdict = TrialResult(trial_index=3, outcome="REACHED" if reached_at < frames else "TIMEOUT")
+        verdict = TrialResult(trial_index=3,
+                              outcome="REACHED" if reached_at < frames else "TIMEOUT")
         bag.write(bag_reader.TRIAL_RESULT, verdict, rospy.Time(100.0 + frames * DT))

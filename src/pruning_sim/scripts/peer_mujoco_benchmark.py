@@ -30,7 +30,8 @@ def build_mjcf(scene_path, width, height, fy):
     fovy = 2.0 * math.degrees(math.atan(0.5 * height / fy))
     geoms = []
     for c in cylinders:
-        geoms.append('<geom type="cylinder" fromto="%g %g %g %g %g %g" size="%g" rgba="0.6 0.45 0.35 1"/>'
+        geoms.append('<geom type="cylinder" fromto="%g %g %g %g %g %g" size="%g" '
+                     'rgba="0.6 0.45 0.35 1"/>'
                      % tuple(c[:6] + [c[6]]))
     return """<mujoco>
   <visual><global offwidth="%d" offheight="%d"/><quality shadowsize="0"/></visual>

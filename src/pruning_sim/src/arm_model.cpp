@@ -7,12 +7,12 @@
 
 #include <Eigen/Dense>
 
+#include <urdf_parser/urdf_parser.h>
 #include <kdl/frames.hpp>
 #include <kdl/jntarray.hpp>
 #include <kdl/tree.hpp>
 #include <kdl/treefksolverpos_recursive.hpp>
 #include <kdl_parser/kdl_parser.hpp>
-#include <urdf_parser/urdf_parser.h>
 
 namespace pruning_sim {
 
@@ -37,7 +37,8 @@ Eigen::Isometry3d ToEigen(const KDL::Frame& f) {
 
 Eigen::Isometry3d ToEigen(const urdf::Pose& p) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z).toRotationMatrix();
+  t.linear() =
+      Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z).toRotationMatrix();
   t.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
   return t;
 }
@@ -72,14 +73,16 @@ ArmModel::ArmModel(const std::string& urdf_xml) : impl_(new Impl) {
     bool found = false;
     for (const auto& s : impl_->tree.getSegments()) {
       const KDL::TreeElement& e = s.second;
-      if (e.segment.getJoint().getName() == name && e.segment.getJoint().getType() != KDL::Joint::None) {
+      if (e.segment.getJoint().getName() == name &&
+          e.segment.getJoint().getType() != KDL::Joint::None) {
         impl_->q_index.push_back(e.q_nr);
         found = true;
       }
     }
     const urdf::JointConstSharedPtr joint = impl_->model->getJoint(name);
     if (!found || !joint || !joint->limits) {
-      throw std::runtime_error("ArmModel: the URDF lacks the revolute joint " + name + " with limits");
+      throw std::runtime_error("ArmModel: the URDF lacks the revolute joint " + name +
+                               " with limits");
     }
     JointLimit limit;
     limit.min_position = joint->limits->lower;
@@ -102,7 +105,8 @@ Eigen::Isometry3d ArmModel::LinkPose(const std::string& link, const Eigen::Vecto
     throw std::invalid_argument("ArmModel: need 6 joint positions");
   }
   KDL::JntArray q_tree(impl_->tree.getNrOfJoints());
-  for (size_t i = 0; i < impl_->q_index.size(); ++i) q_tree(impl_->q_index[i]) = q[static_cast<int>(i)];
+  for (size_t i = 0; i < impl_->q_index.size(); ++i)
+    q_tree(impl_->q_index[i]) = q[static_cast<int>(i)];
   KDL::Frame frame;
   if (link == root_) return Eigen::Isometry3d::Identity();
   if (impl_->fk->JntToCart(q_tree, frame, link) < 0) {
@@ -111,10 +115,11 @@ Eigen::Isometry3d ArmModel::LinkPose(const std::string& link, const Eigen::Vecto
   return ToEigen(frame);
 }
 
-bool ArmModel::SolvePose(const std::string& link, const Eigen::Isometry3d& rMl, const Eigen::VectorXd& q_seed,
-                         Eigen::VectorXd* q) const {
+bool ArmModel::SolvePose(const std::string& link, const Eigen::Isometry3d& rMl,
+                         const Eigen::VectorXd& q_seed, Eigen::VectorXd* q) const {
   constexpr int kMaxIterations = 300;
-  constexpr double kPositionTolerance = 1e-4, kAngleTolerance = 1e-3, kDamping = 1e-4, kDelta = 1e-6;
+  constexpr double kPositionTolerance = 1e-4, kAngleTolerance = 1e-3, kDamping = 1e-4,
+                   kDelta = 1e-6;
   constexpr double kMaxStep = 0.2;  // [rad] per iteration: far goals are approached, not overshot
   const int n = static_cast<int>(JointNames().size());
   auto pose_error = [&](const Eigen::VectorXd& joints) {
@@ -139,13 +144,15 @@ bool ArmModel::SolvePose(const std::string& link, const Eigen::Isometry3d& rMl, 
       moved[j] += kDelta;
       jacobian.col(j) = (e - pose_error(moved)) / kDelta;
     }
-    const Eigen::MatrixXd normal = jacobian.transpose() * jacobian + kDamping * Eigen::MatrixXd::Identity(n, n);
+    const Eigen::MatrixXd normal =
+        jacobian.transpose() * jacobian + kDamping * Eigen::MatrixXd::Identity(n, n);
     Eigen::VectorXd step = normal.ldlt().solve(jacobian.transpose() * e);
     const double largest = step.cwiseAbs().maxCoeff();
     if (largest > kMaxStep) step *= kMaxStep / largest;
     joints += step;
     for (int j = 0; j < n; ++j) {
-      joints[j] = std::min(std::max(joints[j], urdf_limits_[j].min_position), urdf_limits_[j].max_position);
+      joints[j] =
+          std::min(std::max(joints[j], urdf_limits_[j].min_position), urdf_limits_[j].max_position);
     }
   }
   return false;
@@ -182,7 +189,8 @@ std::vector<CollisionPart> ArmModel::CollisionParts(const std::vector<std::strin
           break;
         }
         default:
-          throw std::runtime_error("ArmModel: link " + link->name + " has a mesh collision; only primitives are supported");
+          throw std::runtime_error("ArmModel: link " + link->name +
+                                   " has a mesh collision; only primitives are supported");
       }
       parts.push_back(part);
     }

@@ -21,17 +21,22 @@ int main(int argc, char** argv) {
   int frames = 300;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string key = argv[i], value = argv[i + 1];
-    if (key == "--urdf") urdf_path = value;
-    else if (key == "--frames") frames = std::stoi(value);
-    else if (key == "--out-dir") out_dir = value;
-    else if (key == "--scene") scene_file = value;
+    if (key == "--urdf")
+      urdf_path = value;
+    else if (key == "--frames")
+      frames = std::stoi(value);
+    else if (key == "--out-dir")
+      out_dir = value;
+    else if (key == "--scene")
+      scene_file = value;
     else {
       std::cerr << "unknown option " << key << "\n";
       return 2;
     }
   }
   if (urdf_path.empty() || frames <= 0) {
-    std::cerr << "usage: pruning_sim_benchmark --urdf FILE [--frames N] [--out-dir DIR] [--scene FILE]\n";
+    std::cerr
+        << "usage: pruning_sim_benchmark --urdf FILE [--frames N] [--out-dir DIR] [--scene FILE]\n";
     return 2;
   }
   pruning_sim::SimConfig config;  // defaults = config/pruning_sim.yaml: a row of 5 trees
@@ -61,7 +66,8 @@ int main(int argc, char** argv) {
       if (!v.visible) continue;
       ++visible;
       std::printf("visible pruning point %u: u %.1f v %.1f depth %.3f m, %.1f px from centre\n",
-                  v.point.id, v.u, v.v, v.depth, std::hypot(v.u - config.camera.cx, v.v - config.camera.cy));
+                  v.point.id, v.u, v.v, v.depth,
+                  std::hypot(v.u - config.camera.cx, v.v - config.camera.cy));
     }
     std::printf("visible pruning points in the saved frame: %d\n", visible);
   }
@@ -69,7 +75,8 @@ int main(int argc, char** argv) {
     std::ofstream scene(scene_file);
     const Eigen::Isometry3d wMc = sim.CameraPose();
     scene << "camera";
-    for (int r = 0; r < 3; ++r) for (int c = 0; c < 4; ++c) scene << " " << wMc.matrix()(r, c);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) scene << " " << wMc.matrix()(r, c);
     scene << "\n";
     for (const auto& c : sim.orchard().CollisionCylinders()) {
       scene << "cyl " << c.p0.transpose() << " " << c.p1.transpose() << " " << c.radius << "\n";
@@ -124,6 +131,7 @@ int main(int argc, char** argv) {
   std::printf("step (controller + FK + contacts): %.0f steps/s\n", step_rate);
   std::printf("step + render: %.1f fps\n", full_fps);
   std::printf("step + render with wind (3 cm) and the occluder: %.1f fps\n", windy_fps);
-  std::printf("RESULT render_fps=%.2f step_rate=%.1f full_fps=%.2f\n", render_fps, step_rate, full_fps);
+  std::printf("RESULT render_fps=%.2f step_rate=%.1f full_fps=%.2f\n", render_fps, step_rate,
+              full_fps);
   return 0;
 }

@@ -19,7 +19,8 @@ inline uint64_t SplitMix64(uint64_t x) {
 
 }  // namespace
 
-bool ProjectPoint(const CameraIntrinsics& camera, const Eigen::Vector3d& p_c, double* u, double* v) {
+bool ProjectPoint(const CameraIntrinsics& camera, const Eigen::Vector3d& p_c, double* u,
+                  double* v) {
   if (!(p_c.z() > 0.0)) return false;
   *u = camera.fx * p_c.x() / p_c.z() + camera.cx;
   *v = camera.fy * p_c.y() / p_c.z() + camera.cy;

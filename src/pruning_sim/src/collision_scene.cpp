@@ -13,15 +13,18 @@ constexpr double kMargin = 0.0005;
 
 btTransform ToBullet(const Eigen::Isometry3d& t) {
   const Eigen::Matrix3d& r = t.linear();
-  btMatrix3x3 basis(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1), r(2, 2));
-  return btTransform(basis, btVector3(t.translation().x(), t.translation().y(), t.translation().z()));
+  btMatrix3x3 basis(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1),
+                    r(2, 2));
+  return btTransform(basis,
+                     btVector3(t.translation().x(), t.translation().y(), t.translation().z()));
 }
 
 // Pose whose z axis runs from p0 to p1, centred between them.
 Eigen::Isometry3d SegmentPose(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   const Eigen::Vector3d axis = (p1 - p0).normalized();
-  t.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis).toRotationMatrix();
+  t.linear() =
+      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis).toRotationMatrix();
   t.translation() = 0.5 * (p0 + p1);
   return t;
 }
@@ -37,7 +40,7 @@ struct CollisionScene::Impl {
   struct Object {
     std::unique_ptr<btCollisionShape> shape;
     std::unique_ptr<btCollisionObject> object;
-    std::string name;  // world object name or robot link
+    std::string name;                                       // world object name or robot link
     Eigen::Isometry3d lMp = Eigen::Isometry3d::Identity();  // robot parts: pose in the link
     bool robot = false;
     bool sways = false;
@@ -69,12 +72,14 @@ struct CollisionScene::Impl {
 
   Object* AddCylinder(const CollisionCylinder& c) {
     const double half = 0.5 * (c.p1 - c.p0).norm();
-    std::unique_ptr<btCollisionShape> shape(new btCylinderShapeZ(btVector3(c.radius, c.radius, half)));
+    std::unique_ptr<btCollisionShape> shape(
+        new btCylinderShapeZ(btVector3(c.radius, c.radius, half)));
     Object* o = Add(std::move(shape), SegmentPose(c.p0, c.p1), false);
     o->name = c.name;
     o->cylinder = c;
     o->sways = c.sway0.first.direction.squaredNorm() + c.sway0.second.direction.squaredNorm() +
-               c.sway1.first.direction.squaredNorm() + c.sway1.second.direction.squaredNorm() > 0;
+                   c.sway1.first.direction.squaredNorm() + c.sway1.second.direction.squaredNorm() >
+               0;
     return o;
   }
 };
@@ -89,7 +94,8 @@ CollisionScene::~CollisionScene() {
 void CollisionScene::SetWorld(const Orchard& orchard) {
   impl_->Remove(&impl_->world_objects);
   for (const CollisionCylinder& c : orchard.CollisionCylinders()) impl_->AddCylinder(c);
-  std::unique_ptr<btCollisionShape> ground(new btStaticPlaneShape(btVector3(0, 0, 1), orchard.ground_z));
+  std::unique_ptr<btCollisionShape> ground(
+      new btStaticPlaneShape(btVector3(0, 0, 1), orchard.ground_z));
   Impl::Object* o = impl_->Add(std::move(ground), Eigen::Isometry3d::Identity(), false);
   o->name = "ground";
   impl_->world.updateAabbs();
@@ -112,8 +118,10 @@ void CollisionScene::ApplyWind(double amplitude, double frequency, double time) 
   for (auto& o : impl_->world_objects) {
     if (!o->sways) continue;
     const CollisionCylinder& c = o->cylinder;
-    const Eigen::Vector3d p0 = c.p0 + SwayOffset(c.sway0.first, c.sway0.second, amplitude, frequency, time);
-    const Eigen::Vector3d p1 = c.p1 + SwayOffset(c.sway1.first, c.sway1.second, amplitude, frequency, time);
+    const Eigen::Vector3d p0 =
+        c.p0 + SwayOffset(c.sway0.first, c.sway0.second, amplitude, frequency, time);
+    const Eigen::Vector3d p1 =
+        c.p1 + SwayOffset(c.sway1.first, c.sway1.second, amplitude, frequency, time);
     o->object->setWorldTransform(ToBullet(SegmentPose(p0, p1)));
   }
 }
@@ -124,7 +132,8 @@ void CollisionScene::SetRobot(const std::vector<CollisionPart>& parts) {
     std::unique_ptr<btCollisionShape> shape;
     switch (p.shape) {
       case CollisionPart::Shape::kBox:
-        shape.reset(new btBoxShape(btVector3(0.5 * p.size.x(), 0.5 * p.size.y(), 0.5 * p.size.z())));
+        shape.reset(
+            new btBoxShape(btVector3(0.5 * p.size.x(), 0.5 * p.size.y(), 0.5 * p.size.z())));
         break;
       case CollisionPart::Shape::kCylinder:
         shape.reset(new btCylinderShapeZ(btVector3(p.size.x(), p.size.x(), 0.5 * p.size.z())));
@@ -142,7 +151,8 @@ void CollisionScene::SetRobot(const std::vector<CollisionPart>& parts) {
 void CollisionScene::UpdateRobot(const std::map<std::string, Eigen::Isometry3d>& link_poses) {
   for (auto& o : impl_->robot_objects) {
     const auto it = link_poses.find(o->name);
-    if (it == link_poses.end()) throw std::invalid_argument("CollisionScene: no pose for link " + o->name);
+    if (it == link_poses.end())
+      throw std::invalid_argument("CollisionScene: no pose for link " + o->name);
     o->object->setWorldTransform(ToBullet(it->second * o->lMp));
   }
 }
@@ -169,7 +179,8 @@ std::vector<ContactInfo> CollisionScene::Query() {
         c.robot_link = robot->name;
         c.world_object = other->name;
         const btVector3 pa = pt.getPositionWorldOnA(), pb = pt.getPositionWorldOnB();
-        c.position = Eigen::Vector3d(0.5 * (pa.x() + pb.x()), 0.5 * (pa.y() + pb.y()), 0.5 * (pa.z() + pb.z()));
+        c.position = Eigen::Vector3d(0.5 * (pa.x() + pb.x()), 0.5 * (pa.y() + pb.y()),
+                                     0.5 * (pa.z() + pb.z()));
         c.penetration = depth;
         deepest[key] = c;
       }
@@ -179,8 +190,6 @@ std::vector<ContactInfo> CollisionScene::Query() {
   for (const auto& kv : deepest) out.push_back(kv.second);
   return out;
 }
-
-size_t CollisionScene::world_object_count() const { return impl_->world_objects.size(); }
 
 bool CollisionScene::SweepClear(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
                                 double radius) const {

@@ -39,12 +39,6 @@ Eigen::Vector3d Perpendicular(const Eigen::Vector3d& axis, const Eigen::Vector3d
 
 }  // namespace
 
-void Mesh::Append(const Mesh& other) {
-  const uint32_t base = static_cast<uint32_t>(vertices.size());
-  vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
-  for (uint32_t i : other.indices) indices.push_back(base + i);
-}
-
 void AppendTube(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& radii,
                 const std::vector<std::pair<SwayMode, SwayMode>>& sway, int sides,
                 const Appearance& appearance, Mesh* mesh) {
@@ -91,30 +85,6 @@ void AppendTube(const std::vector<Eigen::Vector3d>& points, const std::vector<do
   }
 }
 
-void AppendBox(const Eigen::Vector3d& centre, const Eigen::Vector3d& size,
-               const Appearance& appearance, Mesh* mesh) {
-  const SwayMode none;
-  for (int axis = 0; axis < 3; ++axis) {
-    for (int sign = -1; sign <= 1; sign += 2) {
-      Eigen::Vector3d n = Eigen::Vector3d::Zero();
-      n[axis] = sign;
-      const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
-      const uint32_t base = static_cast<uint32_t>(mesh->vertices.size());
-      for (int k = 0; k < 4; ++k) {
-        const double s1 = (k == 1 || k == 2) ? 0.5 : -0.5;
-        const double s2 = (k >= 2) ? 0.5 : -0.5;
-        Eigen::Vector3d p = centre + 0.5 * sign * size[axis] * n.cwiseAbs();
-        p[a1] += s1 * size[a1];
-        p[a2] += s2 * size[a2];
-        mesh->vertices.push_back(MakeVertex(p, n, (s1 + 0.5) * size[a1] * appearance.uv_scale,
-                                            (s2 + 0.5) * size[a2] * appearance.uv_scale,
-                                            appearance, none, none));
-      }
-      mesh->indices.insert(mesh->indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
-    }
-  }
-}
-
 void AppendGround(double cx, double cy, double z, double size, const Appearance& appearance,
                   Mesh* mesh) {
   AppendSquare(Eigen::Vector3d(cx, cy, z), Eigen::Vector3d::UnitZ(), size, appearance, mesh);
@@ -146,19 +116,22 @@ void AppendChessboard(int inner_columns, int inner_rows, double square, Mesh* me
   black.color = Eigen::Vector3f::Constant(0.03f);
   const Eigen::Vector3d facing(0.0, 0.0, -1.0);
   const int columns = inner_columns + 1, rows = inner_rows + 1;
-  const Eigen::Vector3d centre(0.5 * (inner_columns - 1) * square, 0.5 * (inner_rows - 1) * square, 0.002);
+  const Eigen::Vector3d centre(0.5 * (inner_columns - 1) * square, 0.5 * (inner_rows - 1) * square,
+                               0.002);
   AppendSquare(centre, facing, (std::max(columns, rows) + 2) * square, white, mesh);
   for (int i = 0; i < columns; ++i) {
     for (int j = 0; j < rows; ++j) {
       if ((i + j) % 2) continue;
-      AppendSquare(Eigen::Vector3d((i - 0.5) * square, (j - 0.5) * square, 0.0), facing, square, black, mesh);
+      AppendSquare(Eigen::Vector3d((i - 0.5) * square, (j - 0.5) * square, 0.0), facing, square,
+                   black, mesh);
     }
   }
 }
 
 void AppendDisk(const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, double radius,
                 int segments, const Appearance& appearance, Mesh* mesh) {
-  if (segments < 3 || !(radius > 0)) throw std::invalid_argument("AppendDisk: need >= 3 segments, radius > 0");
+  if (segments < 3 || !(radius > 0))
+    throw std::invalid_argument("AppendDisk: need >= 3 segments, radius > 0");
   const SwayMode none;
   const Eigen::Vector3d n = normal.normalized();
   const Eigen::Vector3d e1 = Perpendicular(n, Eigen::Vector3d::UnitX());
@@ -171,8 +144,9 @@ void AppendDisk(const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, do
                                         0, 0, appearance, none, none));
   }
   for (int s = 0; s < segments; ++s) {
-    mesh->indices.insert(mesh->indices.end(), {base, base + 1 + static_cast<uint32_t>(s),
-                                               base + 1 + static_cast<uint32_t>((s + 1) % segments)});
+    mesh->indices.insert(mesh->indices.end(),
+                         {base, base + 1 + static_cast<uint32_t>(s),
+                          base + 1 + static_cast<uint32_t>((s + 1) % segments)});
   }
 }
 

@@ -63,8 +63,9 @@ sensor_msgs::CameraInfo ToCameraInfo(const CameraIntrinsics& c, const ros::Time&
   return msg;
 }
 
-sensor_msgs::JointState ToJointState(const std::vector<std::string>& names, const Eigen::VectorXd& q,
-                                     const Eigen::VectorXd& v, const ros::Time& stamp) {
+sensor_msgs::JointState ToJointState(const std::vector<std::string>& names,
+                                     const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                     const ros::Time& stamp) {
   sensor_msgs::JointState msg;
   msg.header.stamp = stamp;
   msg.name = names;
@@ -113,7 +114,8 @@ geometry_msgs::Pose ToPose(const Eigen::Isometry3d& pose) {
   return msg;
 }
 
-pruning_msgs::GroundTruth ToGroundTruth(const CaptureState& capture, uint64_t frame, const ros::Time& stamp) {
+pruning_msgs::GroundTruth ToGroundTruth(const CaptureState& capture, uint64_t frame,
+                                        const ros::Time& stamp) {
   pruning_msgs::GroundTruth msg;
   msg.header.stamp = stamp;
   msg.header.frame_id = "world";
@@ -124,7 +126,8 @@ pruning_msgs::GroundTruth ToGroundTruth(const CaptureState& capture, uint64_t fr
   return msg;
 }
 
-pruning_msgs::Contacts ToContacts(const std::vector<ContactInfo>& contacts, const ros::Time& stamp) {
+pruning_msgs::Contacts ToContacts(const std::vector<ContactInfo>& contacts,
+                                  const ros::Time& stamp) {
   pruning_msgs::Contacts msg;
   msg.header.stamp = stamp;
   msg.header.frame_id = "world";
@@ -144,8 +147,8 @@ bool JointPositionsByName(const std::vector<std::string>& joint_names,
                           const std::vector<std::string>& names, const Eigen::VectorXd& current,
                           Eigen::VectorXd* q, std::string* error) {
   if (positions.size() != joint_names.size()) {
-    *error = std::to_string(joint_names.size()) + " joint names but " + std::to_string(positions.size()) +
-             " positions";
+    *error = std::to_string(joint_names.size()) + " joint names but " +
+             std::to_string(positions.size()) + " positions";
     return false;
   }
   *q = current;
@@ -174,8 +177,8 @@ bool Reorder(const std::vector<double>& values, const std::vector<int>& order, c
     return true;
   }
   if (values.size() != order.size()) {
-    *error = "point " + std::to_string(point) + " has " + std::to_string(values.size()) + " " + what +
-             " for " + std::to_string(order.size()) + " joints";
+    *error = "point " + std::to_string(point) + " has " + std::to_string(values.size()) + " " +
+             what + " for " + std::to_string(order.size()) + " joints";
     return false;
   }
   *out = Eigen::VectorXd(static_cast<int>(order.size()));
@@ -199,7 +202,8 @@ bool TrajectoryFromMsg(const trajectory_msgs::JointTrajectory& msg,
   }
   std::vector<int> sorted = order;
   std::sort(sorted.begin(), sorted.end());
-  if (sorted.size() != names.size() || std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
+  if (sorted.size() != names.size() ||
+      std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
     *error = "the trajectory must name each of the " + std::to_string(names.size()) +
              " joints once (no partial goals)";
     return false;

@@ -22,7 +22,9 @@ class Rng {
     const double unit = static_cast<double>(engine_() >> 11) * (1.0 / 9007199254740992.0);
     return lo + (hi - lo) * unit;
   }
-  int Int(int lo, int hi) { return lo + static_cast<int>(Uniform(0.0, 1.0) * (hi - lo + 1 - 1e-9)); }
+  int Int(int lo, int hi) {
+    return lo + static_cast<int>(Uniform(0.0, 1.0) * (hi - lo + 1 - 1e-9));
+  }
   double Normal(double sigma) {  // Box-Muller
     const double u1 = Uniform(1e-12, 1.0), u2 = Uniform(0.0, 1.0);
     return sigma * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
@@ -109,27 +111,28 @@ void ValidateOrchardParams(const OrchardParams& p) {
   Require(p.num_trees >= 1 && p.num_trees <= 50, "num_trees", "must be in [1, 50]");
   Require(p.spacing_min > 0.2 && p.spacing_max >= p.spacing_min, "spacing_min/spacing_max",
           "need 0.2 < spacing_min <= spacing_max");
-  Require(p.leader_height_min > p.first_lateral_max + 0.3 &&
-              p.leader_height_max >= p.leader_height_min,
-          "leader_height_min/max", "need first_lateral_max + 0.3 < min <= max");
+  Require(
+      p.leader_height_min > p.first_lateral_max + 0.3 && p.leader_height_max >= p.leader_height_min,
+      "leader_height_min/max", "need first_lateral_max + 0.3 < min <= max");
   Require(p.leader_base_diameter > p.leader_top_diameter && p.leader_top_diameter > 0,
           "leader_base_diameter", "need base > top > 0");
   Require(p.first_lateral_min > 0 && p.first_lateral_max >= p.first_lateral_min,
           "first_lateral_min/max", "need 0 < min <= max");
-  Require(p.lateral_gap_min > 0.01 && p.lateral_gap_max >= p.lateral_gap_min,
-          "lateral_gap_min/max", "need 0.01 < min <= max");
+  Require(p.lateral_gap_min > 0.01 && p.lateral_gap_max >= p.lateral_gap_min, "lateral_gap_min/max",
+          "need 0.01 < min <= max");
   Require(p.lateral_diameter_min > 0 && p.lateral_diameter_max >= p.lateral_diameter_min,
           "lateral_diameter_min/max", "need 0 < min <= max");
-  Require(p.lateral_length_min > p.stub_length + 0.05 &&
-              p.lateral_length_max >= p.lateral_length_min,
-          "lateral_length_min/max", "need stub_length + 0.05 < min <= max");
+  Require(
+      p.lateral_length_min > p.stub_length + 0.05 && p.lateral_length_max >= p.lateral_length_min,
+      "lateral_length_min/max", "need stub_length + 0.05 < min <= max");
   Require(p.along_row_fraction >= 0 && p.along_row_fraction <= 1, "along_row_fraction",
           "must be in [0, 1]");
   Require(p.max_sub_branches >= 0 && p.max_sub_branches <= 10, "max_sub_branches",
           "must be in [0, 10]");
   Require(p.stub_length > 0, "stub_length", "must be > 0");
   Require(p.num_wires >= 0 && p.num_wires <= 10, "num_wires", "must be in [0, 10]");
-  Require(p.wire_high >= p.wire_low && p.wire_low > 0, "wire_low/wire_high", "need 0 < low <= high");
+  Require(p.wire_high >= p.wire_low && p.wire_low > 0, "wire_low/wire_high",
+          "need 0 < low <= high");
   Require(p.wire_diameter > 0, "wire_diameter", "must be > 0");
   Require(p.trees_per_post >= 1, "trees_per_post", "must be >= 1");
   Require(p.post_diameter > 0 && p.post_height > 0, "post_diameter/post_height", "must be > 0");
@@ -148,7 +151,8 @@ Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
   for (double& s : spacing) s = rng.Uniform(params.spacing_min, params.spacing_max);
   orchard.trunk_x.assign(params.num_trees, params.center_x);
   const int mid = params.num_trees / 2;
-  for (int t = mid + 1; t < params.num_trees; ++t) orchard.trunk_x[t] = orchard.trunk_x[t - 1] + spacing[t - 1];
+  for (int t = mid + 1; t < params.num_trees; ++t)
+    orchard.trunk_x[t] = orchard.trunk_x[t - 1] + spacing[t - 1];
   for (int t = mid - 1; t >= 0; --t) orchard.trunk_x[t] = orchard.trunk_x[t + 1] - spacing[t];
 
   uint32_t next_branch_id = 0;
@@ -188,13 +192,18 @@ Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
                                 std::sin(from_vertical) * std::sin(azimuth),
                                 std::cos(from_vertical));
       // Laterals higher up are shorter and thinner (spindle shape).
-      const double rel = (h - params.first_lateral_min) / std::max(0.1, height - params.first_lateral_min);
-      const double length = params.lateral_length_min +
+      const double rel =
+          (h - params.first_lateral_min) / std::max(0.1, height - params.first_lateral_min);
+      const double length =
+          params.lateral_length_min +
           (params.lateral_length_max - params.lateral_length_min) *
-          std::min(1.0, std::max(0.0, (1.0 - 0.7 * rel) * rng.Uniform(0.5, 1.0) + 0.15 * rng.Uniform(0, 1)));
-      const double diameter = std::min(params.lateral_diameter_max,
-          params.lateral_diameter_min + (params.lateral_diameter_max - params.lateral_diameter_min) *
-          rng.Uniform(0.0, 1.0) * (1.0 - 0.5 * rel));
+              std::min(1.0, std::max(0.0, (1.0 - 0.7 * rel) * rng.Uniform(0.5, 1.0) +
+                                              0.15 * rng.Uniform(0, 1)));
+      const double diameter =
+          std::min(params.lateral_diameter_max,
+                   params.lateral_diameter_min +
+                       (params.lateral_diameter_max - params.lateral_diameter_min) *
+                           rng.Uniform(0.0, 1.0) * (1.0 - 0.5 * rel));
       const double r_lat = std::min(0.5 * diameter, 0.9 * leader_r);
 
       Branch lateral;
@@ -234,10 +243,11 @@ Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
         double r_parent = 0.0;
         std::pair<SwayMode, SwayMode> parent_sway;
         PointAt(lateral, at, &p, &tangent, &r_parent, &parent_sway);
-        Eigen::Vector3d side = tangent.cross(Eigen::Vector3d(rng.Normal(1), rng.Normal(1), rng.Normal(1)));
+        Eigen::Vector3d side =
+            tangent.cross(Eigen::Vector3d(rng.Normal(1), rng.Normal(1), rng.Normal(1)));
         if (side.norm() < 1e-3) side = tangent.unitOrthogonal();
-        const Eigen::Vector3d sub_dir = (tangent + 1.2 * side.normalized() +
-                                         0.5 * Eigen::Vector3d::UnitZ()).normalized();
+        const Eigen::Vector3d sub_dir =
+            (tangent + 1.2 * side.normalized() + 0.5 * Eigen::Vector3d::UnitZ()).normalized();
         Branch sub;
         sub.id = next_branch_id++;
         sub.tree_id = static_cast<uint32_t>(t);
@@ -257,8 +267,10 @@ Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
   // Trellis: wires along the row behind the trunks, posts every few trees.
   const double x_lo = orchard.trunk_x.front() - 0.6, x_hi = orchard.trunk_x.back() + 0.6;
   for (int w = 0; w < params.num_wires; ++w) {
-    const double z = params.num_wires == 1 ? params.wire_low
-        : params.wire_low + (params.wire_high - params.wire_low) * w / (params.num_wires - 1);
+    const double z =
+        params.num_wires == 1
+            ? params.wire_low
+            : params.wire_low + (params.wire_high - params.wire_low) * w / (params.num_wires - 1);
     CollisionCylinder wire;
     wire.name = "wire_" + std::to_string(w);
     wire.p0 = Eigen::Vector3d(x_lo, params.row_y + params.wire_offset_y, z);
@@ -272,9 +284,12 @@ Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
   for (size_t i = 0; i < post_slots.size(); ++i) {
     const int t = post_slots[i];
     double x;
-    if (t == 0) x = orchard.trunk_x.front() - 0.5 * params.spacing_min;
-    else if (t >= params.num_trees) x = orchard.trunk_x.back() + 0.5 * params.spacing_min;
-    else x = 0.5 * (orchard.trunk_x[t - 1] + orchard.trunk_x[t]);
+    if (t == 0)
+      x = orchard.trunk_x.front() - 0.5 * params.spacing_min;
+    else if (t >= params.num_trees)
+      x = orchard.trunk_x.back() + 0.5 * params.spacing_min;
+    else
+      x = 0.5 * (orchard.trunk_x[t - 1] + orchard.trunk_x[t]);
     CollisionCylinder post;
     post.name = "post_" + std::to_string(i);
     post.p0 = Eigen::Vector3d(x, params.row_y + params.wire_offset_y + 0.5 * params.post_diameter,
@@ -289,8 +304,10 @@ Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
 std::string Orchard::BranchName(const Branch& branch) const {
   std::ostringstream os;
   os << "tree_" << branch.tree_id << '/';
-  if (branch.type == Branch::Type::kLeader) os << "leader";
-  else os << "branch_" << branch.id;
+  if (branch.type == Branch::Type::kLeader)
+    os << "leader";
+  else
+    os << "branch_" << branch.id;
   return os.str();
 }
 

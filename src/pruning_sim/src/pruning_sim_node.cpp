@@ -19,7 +19,8 @@ int main(int argc, char** argv) {
     if (pnh.getParam("urdf_path", urdf_path) && !urdf_path.empty()) {
       urdf = pruning_sim::ReadFile(urdf_path);
     } else if (!nh.getParam("robot_description", urdf)) {
-      throw std::invalid_argument("~urdf_path (pruning_sim.yaml): empty and no /robot_description parameter");
+      throw std::invalid_argument(
+          "~urdf_path (pruning_sim.yaml): empty and no /robot_description parameter");
     }
   } catch (const std::exception& e) {
     ROS_FATAL_STREAM_NAMED("pruning_sim", "pruning_sim: bad configuration: " << e.what());

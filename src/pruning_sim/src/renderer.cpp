@@ -91,7 +91,9 @@ class PeriodicNoise {
   PeriodicNoise(int period, uint32_t seed) : period_(period), values_(period * period) {
     uint64_t x = seed * 0x9E3779B97F4A7C15ULL + 1;
     for (float& v : values_) {
-      x ^= x << 13; x ^= x >> 7; x ^= x << 17;
+      x ^= x << 13;
+      x ^= x >> 7;
+      x ^= x << 17;
       v = static_cast<float>(x >> 40) / static_cast<float>(1 << 24);
     }
   }
@@ -178,7 +180,6 @@ struct Renderer::Impl {
     GLuint vao = 0, vbo = 0, ibo = 0;
     GLsizei count = 0;
     Eigen::Matrix4f model = Eigen::Matrix4f::Identity();
-    bool visible = true;
   };
   std::vector<GpuMesh> meshes;
   Eigen::Vector3f wind = Eigen::Vector3f(0.0f, 0.0f, 1.0f);
@@ -202,9 +203,13 @@ bool TryContext(EGLDisplay display, EGLContext* context) {
   EGLint num = 0;
   eglChooseConfig(display, config_attribs, &config, 1, &num);
   if (num == 0) config = EGL_NO_CONFIG_KHR;  // EGL_KHR_no_config_context (Mesa surfaceless)
-  const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
+  const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION,
+                                    3,
+                                    EGL_CONTEXT_MINOR_VERSION,
+                                    3,
                                     EGL_CONTEXT_OPENGL_PROFILE_MASK,
-                                    EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+                                    EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                                    EGL_NONE};
   *context = eglCreateContext(display, config, EGL_NO_CONTEXT, context_attribs);
   if (*context == EGL_NO_CONTEXT) {
     eglTerminate(display);
@@ -225,10 +230,12 @@ Renderer::Renderer(const RendererOptions& options) : options_(options), impl_(ne
   }
   const std::string& want = options.egl_device;
   if (want != "auto" && want != "device" && want != "surfaceless") {
-    throw std::invalid_argument("Renderer: egl_device must be auto | device | surfaceless, got " + want);
+    throw std::invalid_argument("Renderer: egl_device must be auto | device | surfaceless, got " +
+                                want);
   }
   // 1) A hardware EGL device (NVIDIA): the first device that is not Mesa's software one.
-  if ((want == "auto" || want == "device") && epoxy_has_egl_extension(EGL_NO_DISPLAY, "EGL_EXT_device_enumeration")) {
+  if ((want == "auto" || want == "device") &&
+      epoxy_has_egl_extension(EGL_NO_DISPLAY, "EGL_EXT_device_enumeration")) {
     EGLDeviceEXT devices[16];
     EGLint count = 0;
     if (eglQueryDevicesEXT(16, devices, &count)) {
@@ -252,14 +259,16 @@ Renderer::Renderer(const RendererOptions& options) : options_(options), impl_(ne
   // 2) Mesa's surfaceless platform (llvmpipe without a GPU).
   if (impl_->context == EGL_NO_CONTEXT && (want == "auto" || want == "surfaceless") &&
       epoxy_has_egl_extension(EGL_NO_DISPLAY, "EGL_MESA_platform_surfaceless")) {
-    EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+    EGLDisplay d =
+        eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     if (TryContext(d, &impl_->context)) {
       impl_->display = d;
       impl_->egl_path = "EGL_MESA_platform_surfaceless";
     }
   }
   if (impl_->context == EGL_NO_CONTEXT) {
-    throw std::runtime_error("Renderer: no EGL display gives an OpenGL 3.3 core context (egl_device=" + want + ")");
+    throw std::runtime_error(
+        "Renderer: no EGL display gives an OpenGL 3.3 core context (egl_device=" + want + ")");
   }
   impl_->MakeCurrent();
 
@@ -312,7 +321,8 @@ Renderer::Renderer(const RendererOptions& options) : options_(options), impl_(ne
   const std::vector<uint8_t> bark = MakeBarkTexture(tex_size, options.texture_seed);
   glGenTextures(1, &impl_->texture);
   glBindTexture(GL_TEXTURE_2D, impl_->texture);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, tex_size, tex_size, 0, GL_RGBA, GL_UNSIGNED_BYTE, bark.data());
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, tex_size, tex_size, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+               bark.data());
   glGenerateMipmap(GL_TEXTURE_2D);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
@@ -346,19 +356,25 @@ int Renderer::AddMesh(const Mesh& mesh) {
   glBindVertexArray(g.vao);
   glGenBuffers(1, &g.vbo);
   glBindBuffer(GL_ARRAY_BUFFER, g.vbo);
-  glBufferData(GL_ARRAY_BUFFER, mesh.vertices.size() * sizeof(Vertex), mesh.vertices.data(), GL_STATIC_DRAW);
+  glBufferData(GL_ARRAY_BUFFER, mesh.vertices.size() * sizeof(Vertex), mesh.vertices.data(),
+               GL_STATIC_DRAW);
   glGenBuffers(1, &g.ibo);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ibo);
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, mesh.indices.size() * sizeof(uint32_t), mesh.indices.data(), GL_STATIC_DRAW);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, mesh.indices.size() * sizeof(uint32_t), mesh.indices.data(),
+               GL_STATIC_DRAW);
   const GLsizei stride = sizeof(Vertex);
-  const struct { GLuint loc; GLint size; size_t offset; } attribs[] = {
-      {0, 3, offsetof(Vertex, position)}, {1, 3, offsetof(Vertex, normal)},
-      {2, 2, offsetof(Vertex, uv)},       {3, 3, offsetof(Vertex, color)},
-      {4, 1, offsetof(Vertex, tex_mix)},  {5, 4, offsetof(Vertex, sway1)},
-      {6, 4, offsetof(Vertex, sway2)}};
+  const struct {
+    GLuint loc;
+    GLint size;
+    size_t offset;
+  } attribs[] = {{0, 3, offsetof(Vertex, position)}, {1, 3, offsetof(Vertex, normal)},
+                 {2, 2, offsetof(Vertex, uv)},       {3, 3, offsetof(Vertex, color)},
+                 {4, 1, offsetof(Vertex, tex_mix)},  {5, 4, offsetof(Vertex, sway1)},
+                 {6, 4, offsetof(Vertex, sway2)}};
   for (const auto& a : attribs) {
     glEnableVertexAttribArray(a.loc);
-    glVertexAttribPointer(a.loc, a.size, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(a.offset));
+    glVertexAttribPointer(a.loc, a.size, GL_FLOAT, GL_FALSE, stride,
+                          reinterpret_cast<const void*>(a.offset));
   }
   glBindVertexArray(0);
   g.count = static_cast<GLsizei>(mesh.indices.size());
@@ -385,13 +401,6 @@ void Renderer::SetModelPose(int handle, const Eigen::Isometry3d& wMo) {
   impl_->meshes[handle].model = wMo.matrix().cast<float>();
 }
 
-void Renderer::SetVisible(int handle, bool visible) {
-  if (handle < 0 || handle >= static_cast<int>(impl_->meshes.size())) {
-    throw std::out_of_range("Renderer::SetVisible: bad handle");
-  }
-  impl_->meshes[handle].visible = visible;
-}
-
 void Renderer::SetWind(double amplitude, double frequency, double time) {
   const double w = std::fmod(2.0 * M_PI * frequency * time, 2.0 * M_PI);
   impl_->wind = Eigen::Vector3f(static_cast<float>(amplitude), static_cast<float>(std::sin(w)),
@@ -402,7 +411,8 @@ void Renderer::Render(const Eigen::Isometry3d& wMc, RenderOutput* out) {
   impl_->MakeCurrent();
   const CameraIntrinsics& cam = options_.camera;
   glBindFramebuffer(GL_FRAMEBUFFER, impl_->fbo);
-  const GLfloat sky[4] = {options_.sky_color[0], options_.sky_color[1], options_.sky_color[2], 1.0f};
+  const GLfloat sky[4] = {options_.sky_color[0], options_.sky_color[1], options_.sky_color[2],
+                          1.0f};
   const GLfloat zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
   const GLfloat one = 1.0f;
   glClearBufferfv(GL_COLOR, 0, sky);
@@ -424,7 +434,6 @@ void Renderer::Render(const Eigen::Isometry3d& wMc, RenderOutput* out) {
   glBindTexture(GL_TEXTURE_2D, impl_->texture);
   glUniform1i(impl_->loc_bark, 0);
   for (const Impl::GpuMesh& g : impl_->meshes) {
-    if (!g.visible) continue;
     glUniformMatrix4fv(impl_->loc_model, 1, GL_FALSE, g.model.data());
     glBindVertexArray(g.vao);
     glDrawElements(GL_TRIANGLES, g.count, GL_UNSIGNED_INT, nullptr);

@@ -35,9 +35,12 @@ void GetDouble(const ros::NodeHandle& pnh, const std::string& key, double* value
   if (!pnh.hasParam(key)) return;
   XmlRpc::XmlRpcValue v;
   pnh.getParam(key, v);
-  if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble) *value = static_cast<double>(v);
-  else if (v.getType() == XmlRpc::XmlRpcValue::TypeInt) *value = static_cast<int>(v);
-  else Bad(key, "must be a number");
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble)
+    *value = static_cast<double>(v);
+  else if (v.getType() == XmlRpc::XmlRpcValue::TypeInt)
+    *value = static_cast<int>(v);
+  else
+    Bad(key, "must be a number");
 }
 
 void GetVector3(const ros::NodeHandle& pnh, const std::string& key, Eigen::Vector3d* value) {
@@ -57,9 +60,11 @@ void GetFloat3(const ros::NodeHandle& pnh, const std::string& key, Eigen::Vector
 
 void LoadConfig(const ros::NodeHandle& pnh, NodeConfig* node, SimConfig* sim) {
   Get(pnh, "mode", &node->mode);
-  if (node->mode != "lockstep" && node->mode != "realtime") Bad("mode", "must be lockstep | realtime, got " + node->mode);
+  if (node->mode != "lockstep" && node->mode != "realtime")
+    Bad("mode", "must be lockstep | realtime, got " + node->mode);
   GetDouble(pnh, "lockstep_timeout", &node->lockstep_timeout);
-  if (!(node->lockstep_timeout > 0)) Bad("lockstep_timeout", "must be > 0 s, got " + std::to_string(node->lockstep_timeout));
+  if (!(node->lockstep_timeout > 0))
+    Bad("lockstep_timeout", "must be > 0 s, got " + std::to_string(node->lockstep_timeout));
   Get(pnh, "lockstep_answer_topic", &node->answer_topic);
   if (node->answer_topic.empty()) Bad("lockstep_answer_topic", "must name a topic");
   GetDouble(pnh, "camera_latency", &node->camera_latency);
@@ -72,7 +77,8 @@ void LoadConfig(const ros::NodeHandle& pnh, NodeConfig* node, SimConfig* sim) {
   sim->seed = static_cast<uint32_t>(seed);
 
   const std::vector<std::string>& names = ArmModel::JointNames();
-  if (!pnh.hasParam("start_joint_positions")) Bad("start_joint_positions", "is required (a map joint name -> rad)");
+  if (!pnh.hasParam("start_joint_positions"))
+    Bad("start_joint_positions", "is required (a map joint name -> rad)");
   for (size_t i = 0; i < names.size(); ++i) {
     const std::string key = "start_joint_positions/" + names[i];
     if (!pnh.hasParam(key)) Bad(key, "is missing");
@@ -101,7 +107,8 @@ void LoadConfig(const ros::NodeHandle& pnh, NodeConfig* node, SimConfig* sim) {
   // Joint limits: ~joint_limits is pruning_description/config/ur5e_joint_limits.yaml.
   for (size_t i = 0; i < names.size(); ++i) {
     const std::string base = "joint_limits/joints/" + names[i] + "/";
-    if (!pnh.hasParam(base + "max_velocity")) Bad(base + "max_velocity", "missing: load ur5e_joint_limits.yaml into ~joint_limits");
+    if (!pnh.hasParam(base + "max_velocity"))
+      Bad(base + "max_velocity", "missing: load ur5e_joint_limits.yaml into ~joint_limits");
     JointLimit& l = sim->joint_limits[i];
     GetDouble(pnh, base + "min_position", &l.min_position);
     GetDouble(pnh, base + "max_position", &l.max_position);
@@ -194,9 +201,11 @@ SimNode::SimNode(ros::NodeHandle nh, const NodeConfig& node_config, const SimCon
   clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
   joint_pub_ = nh_.advertise<sensor_msgs::JointState>("/joint_states", kRecordedQueue);
   color_pub_ = nh_.advertise<sensor_msgs::Image>("/camera/color/image_raw", 2);
-  color_info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("/camera/color/camera_info", kRecordedQueue);
+  color_info_pub_ =
+      nh_.advertise<sensor_msgs::CameraInfo>("/camera/color/camera_info", kRecordedQueue);
   depth_pub_ = nh_.advertise<sensor_msgs::Image>("/camera/aligned_depth_to_color/image_raw", 2);
-  depth_info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("/camera/aligned_depth_to_color/camera_info", 2);
+  depth_info_pub_ =
+      nh_.advertise<sensor_msgs::CameraInfo>("/camera/aligned_depth_to_color/camera_info", 2);
   points_pub_ = nh_.advertise<pruning_msgs::PruningPoints>("/sim/pruning_points", 1, true);
   contacts_pub_ = nh_.advertise<pruning_msgs::Contacts>("/sim/contacts", kRecordedQueue);
   status_pub_ = nh_.advertise<pruning_msgs::SimStatus>("/sim/status", kRecordedQueue);
@@ -204,19 +213,24 @@ SimNode::SimNode(ros::NodeHandle nh, const NodeConfig& node_config, const SimCon
   // As ur_robot_driver: the speed scaling state controller publishes in the root namespace,
   // the hardware interface whether the robot program runs (latched).
   speed_scaling_pub_ = nh_.advertise<std_msgs::Float64>("/speed_scaling_factor", 10);
-  program_running_pub_ = nh_.advertise<std_msgs::Bool>("/ur_hardware_interface/robot_program_running", 1, true);
-  command_sub_ = nh_.subscribe("/scaled_pos_joint_traj_controller/command", 10, &SimNode::OnCommand, this,
-                               ros::TransportHints().tcpNoDelay());
-  answer_sub_ = nh_.subscribe(config_.answer_topic, 10, &SimNode::OnAnswer, this, ros::TransportHints().tcpNoDelay());
+  program_running_pub_ =
+      nh_.advertise<std_msgs::Bool>("/ur_hardware_interface/robot_program_running", 1, true);
+  command_sub_ = nh_.subscribe("/scaled_pos_joint_traj_controller/command", 10, &SimNode::OnCommand,
+                               this, ros::TransportHints().tcpNoDelay());
+  answer_sub_ = nh_.subscribe(config_.answer_topic, 10, &SimNode::OnAnswer, this,
+                              ros::TransportHints().tcpNoDelay());
   // The pendant's speed slider and its play / stop buttons, for tests and experiments.
   speed_scaling_sub_ = nh_.subscribe("/sim/set_speed_scaling", 1, &SimNode::OnSpeedScaling, this);
-  program_running_sub_ = nh_.subscribe("/sim/set_robot_program_running", 1, &SimNode::OnProgramRunning, this);
+  program_running_sub_ =
+      nh_.subscribe("/sim/set_robot_program_running", 1, &SimNode::OnProgramRunning, this);
   reset_srv_ = nh_.advertiseService("/sim/reset", &SimNode::OnReset, this);
   list_srv_ = nh_.advertiseService("/sim/list_pruning_points", &SimNode::OnList, this);
   resume_srv_ = nh_.advertiseService("/sim/resume", &SimNode::OnResume, this);
   ROS_INFO_STREAM_NAMED("pruning_sim", "pruning_sim: " << sim_->renderer().Description() << ", "
-                        << sim_->renderer().triangle_count() << " triangles, mode " << config_.mode
-                        << ", camera latency " << config_.camera_latency << " s");
+                                                       << sim_->renderer().triangle_count()
+                                                       << " triangles, mode " << config_.mode
+                                                       << ", camera latency "
+                                                       << config_.camera_latency << " s");
   std_msgs::Bool running;
   running.data = program_running_;
   program_running_pub_.publish(running);
@@ -227,7 +241,8 @@ void SimNode::PublishPruningPoints() {
   pruning_msgs::PruningPoints msg;
   msg.header.stamp = Stamp(sim_->time());
   msg.header.frame_id = "world";
-  for (const PruningPointGt& p : sim_->orchard().pruning_points) msg.points.push_back(ToPruningPoint(p));
+  for (const PruningPointGt& p : sim_->orchard().pruning_points)
+    msg.points.push_back(ToPruningPoint(p));
   points_pub_.publish(msg);
 }
 
@@ -270,8 +285,9 @@ void SimNode::Publish(PendingFrame&& frame) {
   color_pub_.publish(frame.color);
   contacts_pub_.publish(ToContacts(sim_->contacts(), now));
   if (!sim_->contacts().empty()) {
-    ROS_WARN_STREAM_THROTTLE_NAMED(2.0, "pruning_sim", "contact: " << sim_->contacts().front().robot_link
-                                   << " touches " << sim_->contacts().front().world_object);
+    ROS_WARN_STREAM_THROTTLE_NAMED(2.0, "pruning_sim",
+                                   "contact: " << sim_->contacts().front().robot_link << " touches "
+                                               << sim_->contacts().front().world_object);
   }
   const ExecutorCounters& c = sim_->controller().counters();
   pruning_msgs::SimStatus status;
@@ -289,7 +305,8 @@ void SimNode::Publish(PendingFrame&& frame) {
   status.trajectories_rejected = static_cast<uint32_t>(c.trajectories_rejected);
   status.points_dropped = static_cast<uint32_t>(c.points_dropped);
   const uint64_t ticks = c.ticks - std::min(c.ticks, ticks_at_last_publish_);
-  const uint64_t moving = c.ticks_setpoint_moving - std::min(c.ticks_setpoint_moving, moving_ticks_at_last_publish_);
+  const uint64_t moving =
+      c.ticks_setpoint_moving - std::min(c.ticks_setpoint_moving, moving_ticks_at_last_publish_);
   status.setpoint_moving_fraction = ticks ? static_cast<double>(moving) / ticks : 0.0;
   status.max_setpoint_acceleration = c.max_setpoint_acceleration;
   ticks_at_last_publish_ = c.ticks;
@@ -303,13 +320,15 @@ void SimNode::OnCommand(const trajectory_msgs::JointTrajectory::ConstPtr& msg) {
     sim_->AdvanceTo(std::max(sim_->time(), std::min(RealtimeNow(), NextEventTime())));
   }
   if (!program_running_) {
-    ROS_WARN_STREAM_THROTTLE_NAMED(1.0, "pruning_sim", "ignoring command: the robot program is not running");
+    ROS_WARN_STREAM_THROTTLE_NAMED(1.0, "pruning_sim",
+                                   "ignoring command: the robot program is not running");
     return;
   }
   if (!msg->header.stamp.isZero() && msg->header.stamp <= reset_stamp_) {
     // Sent before the last /sim/reset (a simulator-only event): it answers the old world.
-    ROS_WARN_STREAM_THROTTLE_NAMED(1.0, "pruning_sim", "ignoring command stamped "
-                                   << msg->header.stamp << ", before the last reset");
+    ROS_WARN_STREAM_THROTTLE_NAMED(
+        1.0, "pruning_sim",
+        "ignoring command stamped " << msg->header.stamp << ", before the last reset");
     return;
   }
   TrajectoryCommand command;
@@ -333,7 +352,8 @@ void SimNode::OnAnswer(const pruning_msgs::ServoState::ConstPtr& msg) {
 
 void SimNode::OnSpeedScaling(const std_msgs::Float64::ConstPtr& msg) {
   if (!(msg->data >= 0.0 && msg->data <= 1.0)) {
-    ROS_WARN_STREAM_NAMED("pruning_sim", "/sim/set_speed_scaling: " << msg->data << " is not in [0, 1]: ignored");
+    ROS_WARN_STREAM_NAMED("pruning_sim",
+                          "/sim/set_speed_scaling: " << msg->data << " is not in [0, 1]: ignored");
     return;
   }
   sim_->SetSpeedScaling(msg->data);
@@ -352,7 +372,8 @@ bool SimNode::OnReset(pruning_msgs::ResetSim::Request& req, pruning_msgs::ResetS
   Eigen::VectorXd q = sim_->config().start_q;
   std::string error;
   if ((!req.joint_names.empty() || !req.joint_positions.empty()) &&
-      !JointPositionsByName(req.joint_names, req.joint_positions, ArmModel::JointNames(), q, &q, &error)) {
+      !JointPositionsByName(req.joint_names, req.joint_positions, ArmModel::JointNames(), q, &q,
+                            &error)) {
     res.success = false;
     res.message = "reset refused: " + error;
     return true;
@@ -381,7 +402,8 @@ bool SimNode::OnReset(pruning_msgs::ResetSim::Request& req, pruning_msgs::ResetS
 
 bool SimNode::OnResume(std_srvs::Trigger::Request& /*req*/, std_srvs::Trigger::Response& res) {
   res.success = paused_ || pause_after_ > 0;
-  res.message = paused_ ? "resumed" : (pause_after_ > 0 ? "resumed before the pause" : "not paused");
+  res.message =
+      paused_ ? "resumed" : (pause_after_ > 0 ? "resumed before the pause" : "not paused");
   paused_ = false;
   pause_after_ = 0;
   wall_start_ = ros::WallTime::now();  // realtime: the wall clock runs on from here
@@ -406,15 +428,18 @@ double SimNode::RealtimeNow() const {
 void SimNode::WaitForAnswer(uint64_t frame) {
   ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
   const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(config_.lockstep_timeout);
-  auto answered = [this] { return answer_seen_ && (!answer_needs_command_ || commands_since_publish_ > 0); };
+  auto answered = [this] {
+    return answer_seen_ && (!answer_needs_command_ || commands_since_publish_ > 0);
+  };
   while (ros::ok() && !answered() && !world_changed_ && ros::WallTime::now() < deadline) {
     queue->callAvailable(ros::WallDuration(0.0005));
   }
   if (!answered() && !world_changed_ && ros::ok()) {
     ++missed_;
-    ROS_WARN_STREAM_THROTTLE_NAMED(5.0, "pruning_sim", "lockstep: no answer on " << config_.answer_topic
-                                   << " to frame " << frame << " within " << config_.lockstep_timeout
-                                   << " s (" << missed_ << " missed)");
+    ROS_WARN_STREAM_THROTTLE_NAMED(
+        5.0, "pruning_sim",
+        "lockstep: no answer on " << config_.answer_topic << " to frame " << frame << " within "
+                                  << config_.lockstep_timeout << " s (" << missed_ << " missed)");
   }
 }
 
@@ -439,10 +464,12 @@ void SimNode::Run() {
       continue;
     }
     const double event_time = NextEventTime();
-    const bool capture_first = pending_.empty() || event_time < pending_.front().publish_time - 1e-9;
+    const bool capture_first =
+        pending_.empty() || event_time < pending_.front().publish_time - 1e-9;
     if (!lockstep) {
       while (ros::ok() && RealtimeNow() < event_time) {
-        queue->callAvailable(ros::WallDuration(std::min(0.002, std::max(0.0, event_time - RealtimeNow()))));
+        queue->callAvailable(
+            ros::WallDuration(std::min(0.002, std::max(0.0, event_time - RealtimeNow()))));
       }
     }
     if (world_changed_) continue;  // a reset during the wait: the events start again
@@ -457,9 +484,12 @@ void SimNode::Run() {
     const uint64_t published = frame.frame;
     Publish(std::move(frame));
     ++published_since_reset_;
-    if (lockstep) WaitForAnswer(published);
-    else queue->callAvailable(ros::WallDuration(0.0));
-    if (pause_after_ > 0 && published_since_reset_ >= pause_after_ && !world_changed_) paused_ = true;
+    if (lockstep)
+      WaitForAnswer(published);
+    else
+      queue->callAvailable(ros::WallDuration(0.0));
+    if (pause_after_ > 0 && published_since_reset_ >= pause_after_ && !world_changed_)
+      paused_ = true;
   }
 }
 

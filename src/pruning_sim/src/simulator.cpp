@@ -36,53 +36,69 @@ void ValidateSimConfig(const SimConfig& c) {
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string(e.what()) + " (pruning_sim.yaml)");
   }
-  Check(c.camera.width > 0 && c.camera.height > 0, "camera/image_width,image_height", "must be > 0", c.camera.width);
+  Check(c.camera.width > 0 && c.camera.height > 0, "camera/image_width,image_height", "must be > 0",
+        c.camera.width);
   Check(c.camera.fx > 0 && c.camera.fy > 0, "camera/fx,fy", "must be > 0", c.camera.fx);
-  Check(c.depth.min_z > 0 && c.depth.max_z > c.depth.min_z, "camera/depth/min_z,max_z", "need 0 < min_z < max_z", c.depth.min_z);
+  Check(c.depth.min_z > 0 && c.depth.max_z > c.depth.min_z, "camera/depth/min_z,max_z",
+        "need 0 < min_z < max_z", c.depth.min_z);
   Check(c.depth.baseline > 0, "camera/depth/baseline", "must be > 0", c.depth.baseline);
   Check(c.depth.subpixel >= 0, "camera/depth/subpixel", "must be >= 0", c.depth.subpixel);
-  Check(c.depth.noise_factor >= 0, "camera/depth/noise_factor", "must be >= 0", c.depth.noise_factor);
+  Check(c.depth.noise_factor >= 0, "camera/depth/noise_factor", "must be >= 0",
+        c.depth.noise_factor);
   Check(c.depth.depth_unit > 0, "camera/depth/depth_unit", "must be > 0", c.depth.depth_unit);
-  Check(c.depth.max_z / c.depth.depth_unit <= 65535.0, "camera/depth/max_z", "must fit 16 bits of depth_unit", c.depth.max_z);
+  Check(c.depth.max_z / c.depth.depth_unit <= 65535.0, "camera/depth/max_z",
+        "must fit 16 bits of depth_unit", c.depth.max_z);
   Check(c.joint_limits.size() == 6, "joint_limits", "needs the 6 UR joints", c.joint_limits.size());
   for (const JointLimit& l : c.joint_limits) {
-    Check(l.max_position > l.min_position, "joint_limits/*/max_position", "must be > min_position", l.max_position);
+    Check(l.max_position > l.min_position, "joint_limits/*/max_position", "must be > min_position",
+          l.max_position);
     Check(l.max_velocity > 0, "joint_limits/*/max_velocity", "must be > 0", l.max_velocity);
-    Check(l.max_acceleration > 0, "joint_limits/*/max_acceleration", "must be > 0", l.max_acceleration);
+    Check(l.max_acceleration > 0, "joint_limits/*/max_acceleration", "must be > 0",
+          l.max_acceleration);
   }
-  Check(c.velocity_scale > 0 && c.velocity_scale <= 1.0, "controller/velocity_scale", "must be in (0, 1]", c.velocity_scale);
-  Check(c.acceleration_scale > 0 && c.acceleration_scale <= 1.0, "controller/acceleration_scale", "must be in (0, 1]", c.acceleration_scale);
+  Check(c.velocity_scale > 0 && c.velocity_scale <= 1.0, "controller/velocity_scale",
+        "must be in (0, 1]", c.velocity_scale);
+  Check(c.acceleration_scale > 0 && c.acceleration_scale <= 1.0, "controller/acceleration_scale",
+        "must be in (0, 1]", c.acceleration_scale);
   Check(c.joint_servo.lookahead_time >= 0.03 && c.joint_servo.lookahead_time <= 0.2,
-        "controller/servoj_lookahead_time", "must be in [0.03, 0.2] s (ur_robot_driver's range)", c.joint_servo.lookahead_time);
+        "controller/servoj_lookahead_time", "must be in [0.03, 0.2] s (ur_robot_driver's range)",
+        c.joint_servo.lookahead_time);
   Check(c.joint_servo.gain >= 100 && c.joint_servo.gain <= 2000, "controller/servoj_gain",
         "must be in [100, 2000] (ur_robot_driver's range)", c.joint_servo.gain);
-  Check(c.speed_scaling >= 0 && c.speed_scaling <= 1, "controller/speed_scaling", "must be in [0, 1]", c.speed_scaling);
-  Check(c.wind.amplitude >= 0 && c.wind.amplitude <= 0.5, "wind/amplitude", "must be in [0, 0.5] m", c.wind.amplitude);
-  Check(c.wind.frequency >= 0 && c.wind.frequency <= 10, "wind/frequency", "must be in [0, 10] Hz", c.wind.frequency);
+  Check(c.speed_scaling >= 0 && c.speed_scaling <= 1, "controller/speed_scaling",
+        "must be in [0, 1]", c.speed_scaling);
+  Check(c.wind.amplitude >= 0 && c.wind.amplitude <= 0.5, "wind/amplitude", "must be in [0, 0.5] m",
+        c.wind.amplitude);
+  Check(c.wind.frequency >= 0 && c.wind.frequency <= 10, "wind/frequency", "must be in [0, 10] Hz",
+        c.wind.frequency);
   const OccluderParams& o = c.occluder;
   Check(o.length > 0, "occluder/length", "must be > 0", o.length);
   Check(o.diameter > 0, "occluder/diameter", "must be > 0", o.diameter);
   Check(o.sweep >= 0, "occluder/sweep", "must be >= 0", o.sweep);
   Check(o.period > 0, "occluder/period", "must be > 0", o.period);
   Check(c.calibration_board.inner_columns >= 1 && c.calibration_board.inner_rows >= 1,
-        "calibration_board/inner_columns,inner_rows", "must be >= 1", c.calibration_board.inner_columns);
-  Check(c.calibration_board.square > 0 && c.calibration_board.square < 0.5, "calibration_board/square",
-        "must be in (0, 0.5) m", c.calibration_board.square);
-  Check(c.approach.corridor_radius > 0 && c.approach.corridor_radius <= 0.1, "approach/corridor_radius",
-        "must be in (0, 0.1]", c.approach.corridor_radius);
-  Check(c.approach.centring_samples >= 1 && c.approach.centring_samples <= 100, "approach/centring_samples",
-        "must be in [1, 100]", c.approach.centring_samples);
+        "calibration_board/inner_columns,inner_rows", "must be >= 1",
+        c.calibration_board.inner_columns);
+  Check(c.calibration_board.square > 0 && c.calibration_board.square < 0.5,
+        "calibration_board/square", "must be in (0, 0.5) m", c.calibration_board.square);
+  Check(c.approach.corridor_radius > 0 && c.approach.corridor_radius <= 0.1,
+        "approach/corridor_radius", "must be in (0, 0.1]", c.approach.corridor_radius);
+  Check(c.approach.centring_samples >= 1 && c.approach.centring_samples <= 100,
+        "approach/centring_samples", "must be in [1, 100]", c.approach.centring_samples);
   Check(c.approach.end_margin > c.approach.corridor_radius && c.approach.end_margin <= 0.5,
-        "approach/end_margin", "must be > approach/corridor_radius and <= 0.5", c.approach.end_margin);
-  Check(c.approach.stop_depth > 0.0 && c.approach.stop_depth <= 1.0, "approach/stop_depth", "must be in (0, 1]",
-        c.approach.stop_depth);
-  Check(c.approach.advance_samples >= 1 && c.approach.advance_samples <= 100, "approach/advance_samples",
-        "must be in [1, 100]", c.approach.advance_samples);
-  Check(c.renderer.near_clip > 0 && c.renderer.far_clip > c.renderer.near_clip, "renderer/near_clip,far_clip",
-        "need 0 < near_clip < far_clip", c.renderer.near_clip);
-  Check(c.renderer.near_clip < c.depth.min_z, "renderer/near_clip", "must be < camera/depth/min_z", c.renderer.near_clip);
+        "approach/end_margin", "must be > approach/corridor_radius and <= 0.5",
+        c.approach.end_margin);
+  Check(c.approach.stop_depth > 0.0 && c.approach.stop_depth <= 1.0, "approach/stop_depth",
+        "must be in (0, 1]", c.approach.stop_depth);
+  Check(c.approach.advance_samples >= 1 && c.approach.advance_samples <= 100,
+        "approach/advance_samples", "must be in [1, 100]", c.approach.advance_samples);
+  Check(c.renderer.near_clip > 0 && c.renderer.far_clip > c.renderer.near_clip,
+        "renderer/near_clip,far_clip", "need 0 < near_clip < far_clip", c.renderer.near_clip);
+  Check(c.renderer.near_clip < c.depth.min_z, "renderer/near_clip", "must be < camera/depth/min_z",
+        c.renderer.near_clip);
   const std::string& d = c.renderer.egl_device;
-  Check(d == "auto" || d == "device" || d == "surfaceless", "renderer/egl_device", "must be auto | device | surfaceless", d);
+  Check(d == "auto" || d == "device" || d == "surfaceless", "renderer/egl_device",
+        "must be auto | device | surfaceless", d);
 }
 
 Simulator::Simulator(const SimConfig& config, const std::string& urdf_xml) : config_(config) {
@@ -97,7 +113,8 @@ Simulator::Simulator(const SimConfig& config, const std::string& urdf_xml) : con
   // The servo tick nearest the UR's 2 ms that divides the camera period (1/30 s: 17 ticks of
   // 1.96 ms): every frame, and every trial whenever it starts, sees the same tick phase.
   const double ticks_per_frame = std::max(1.0, std::round(config_.dt / TrajectoryExecutor::kTick));
-  executor_.reset(new TrajectoryExecutor(limits, config_.joint_servo, config_.dt / ticks_per_frame));
+  executor_.reset(
+      new TrajectoryExecutor(limits, config_.joint_servo, config_.dt / ticks_per_frame));
   executor_->SetSpeedScaling(config_.speed_scaling);
   time_ = capture_time(frame_);
   renderer_.reset(new Renderer(config_.renderer));
@@ -131,7 +148,8 @@ void Simulator::Reset(uint32_t seed, const Eigen::VectorXd& q, double start_time
     Appearance bark;
     bark.color = Eigen::Vector3f(0.55f, 0.45f, 0.37f);
     const SwayMode none;
-    AppendTube({-half, Eigen::Vector3d(0.01, 0, 0), half}, {0.5 * o.diameter, 0.45 * o.diameter, 0.35 * o.diameter},
+    AppendTube({-half, Eigen::Vector3d(0.01, 0, 0), half},
+               {0.5 * o.diameter, 0.45 * o.diameter, 0.35 * o.diameter},
                {{none, none}, {none, none}, {none, none}}, config_.orchard.tube_sides, bark, &mesh);
     occluder_mesh_ = renderer_->AddMesh(mesh);
     CollisionCylinder c;
@@ -148,7 +166,8 @@ void Simulator::Reset(uint32_t seed, const Eigen::VectorXd& q, double start_time
     Eigen::Isometry3d wMo = Eigen::Isometry3d::Identity();
     wMo.linear() = (Eigen::AngleAxisd(b.rpy.z(), Eigen::Vector3d::UnitZ()) *
                     Eigen::AngleAxisd(b.rpy.y(), Eigen::Vector3d::UnitY()) *
-                    Eigen::AngleAxisd(b.rpy.x(), Eigen::Vector3d::UnitX())).toRotationMatrix();
+                    Eigen::AngleAxisd(b.rpy.x(), Eigen::Vector3d::UnitX()))
+                       .toRotationMatrix();
     wMo.translation() = b.xyz;
     renderer_->SetModelPose(renderer_->AddMesh(board), wMo);
   }
@@ -157,7 +176,8 @@ void Simulator::Reset(uint32_t seed, const Eigen::VectorXd& q, double start_time
   UpdateDynamic();
 }
 
-CommandVerdict Simulator::ReceiveTrajectory(const TrajectoryCommand& command, std::string* message) {
+CommandVerdict Simulator::ReceiveTrajectory(const TrajectoryCommand& command,
+                                            std::string* message) {
   return executor_->Receive(command, time_, message);
 }
 
@@ -176,13 +196,15 @@ Eigen::Isometry3d Simulator::OccluderPose() const {
   const OccluderParams& o = config_.occluder;
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.linear() = Eigen::AngleAxisd(o.tilt, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  t.translation() = Eigen::Vector3d(o.x_center + o.sweep * std::sin(2.0 * M_PI * trial_time() / o.period), o.y, o.z_center);
+  t.translation() = Eigen::Vector3d(
+      o.x_center + o.sweep * std::sin(2.0 * M_PI * trial_time() / o.period), o.y, o.z_center);
   return t;
 }
 
 void Simulator::UpdateDynamic() {
   renderer_->SetWind(config_.wind.amplitude, config_.wind.frequency, trial_time());
-  if (config_.wind.amplitude > 0) collision_->ApplyWind(config_.wind.amplitude, config_.wind.frequency, trial_time());
+  if (config_.wind.amplitude > 0)
+    collision_->ApplyWind(config_.wind.amplitude, config_.wind.frequency, trial_time());
   if (occluder_mesh_ >= 0) {
     const Eigen::Isometry3d pose = OccluderPose();
     renderer_->SetModelPose(occluder_mesh_, pose);
@@ -232,7 +254,8 @@ std::vector<PruningPointView> Simulator::ProjectPruningPoints(const CaptureState
       view.in_view = InImage(cam, view.u, view.v);
     }
     if (view.in_view && !capture.depth.empty()) {
-      const int i = static_cast<int>(std::lround(view.u)), j = static_cast<int>(std::lround(view.v));
+      const int i = static_cast<int>(std::lround(view.u)),
+                j = static_cast<int>(std::lround(view.v));
       const float d = capture.depth[static_cast<size_t>(j) * cam.width + i];
       // The surface seen at the point is the branch's own front face (about one radius nearer).
       view.visible = d <= 0.0f || d >= pc.z() - (0.5 * p.diameter + 0.02);
@@ -246,10 +269,12 @@ std::vector<PruningPointView> Simulator::ProjectPruningPoints(const CaptureState
       const Eigen::Vector3d c1 = view.position - pc.z() * axis;
       view.approach_clear = true;
       for (int k = 0; k <= config_.approach.centring_samples && view.approach_clear; ++k) {
-        const Eigen::Vector3d camera = c0 + (c1 - c0) * (double(k) / config_.approach.centring_samples);
+        const Eigen::Vector3d camera =
+            c0 + (c1 - c0) * (double(k) / config_.approach.centring_samples);
         const Eigen::Vector3d towards = (view.position - camera).normalized();
-        view.approach_clear = collision_->SweepClear(
-            camera, view.position - config_.approach.end_margin * towards, config_.approach.corridor_radius);
+        view.approach_clear =
+            collision_->SweepClear(camera, view.position - config_.approach.end_margin * towards,
+                                   config_.approach.corridor_radius);
       }
       view.arm_clear = view.approach_clear && ArmApproachClear(capture.wMc, view);
       moved_robot = moved_robot || view.approach_clear;
@@ -261,7 +286,8 @@ std::vector<PruningPointView> Simulator::ProjectPruningPoints(const CaptureState
   return out;
 }
 
-bool Simulator::ArmApproachClear(const Eigen::Isometry3d& wMc0, const PruningPointView& view) const {
+bool Simulator::ArmApproachClear(const Eigen::Isometry3d& wMc0,
+                                 const PruningPointView& view) const {
   const ApproachCheckParams& a = config_.approach;
   const std::string& target_branch = view.point.branch_name;
   // The camera poses of the approach ProjectPruningPoints assumes: orientation held, centring
@@ -271,8 +297,10 @@ bool Simulator::ArmApproachClear(const Eigen::Isometry3d& wMc0, const PruningPoi
   const Eigen::Vector3d c1 = view.position - view.depth * axis;
   const Eigen::Vector3d c2 = view.position - a.stop_depth * axis;
   std::vector<Eigen::Vector3d> cameras;
-  for (int k = 0; k <= a.centring_samples; ++k) cameras.push_back(c0 + (c1 - c0) * (double(k) / a.centring_samples));
-  for (int k = 1; k <= a.advance_samples; ++k) cameras.push_back(c1 + (c2 - c1) * (double(k) / a.advance_samples));
+  for (int k = 0; k <= a.centring_samples; ++k)
+    cameras.push_back(c0 + (c1 - c0) * (double(k) / a.centring_samples));
+  for (int k = 1; k <= a.advance_samples; ++k)
+    cameras.push_back(c1 + (c2 - c1) * (double(k) / a.advance_samples));
   Eigen::VectorXd q = executor_->position();
   bool clear = true;
   for (const Eigen::Vector3d& camera : cameras) {
@@ -284,7 +312,8 @@ bool Simulator::ArmApproachClear(const Eigen::Isometry3d& wMc0, const PruningPoi
     }
     collision_->UpdateRobot(arm_->LinkPoses(q));
     for (const ContactInfo& c : collision_->Query()) {
-      const bool shear = std::find(a.shear_links.begin(), a.shear_links.end(), c.robot_link) != a.shear_links.end();
+      const bool shear = std::find(a.shear_links.begin(), a.shear_links.end(), c.robot_link) !=
+                         a.shear_links.end();
       if (!(shear && c.world_object == target_branch)) clear = false;
     }
     if (!clear) break;

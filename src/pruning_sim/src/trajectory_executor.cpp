@@ -20,11 +20,13 @@ TrajectoryExecutor::TrajectoryExecutor(const std::vector<JointLimit>& limits,
                                        const JointServoParams& servo, double tick)
     : limits_(limits), tick_period_(tick) {
   if (limits.empty()) throw std::invalid_argument("TrajectoryExecutor: no joints");
-  if (!(tick > 0.0 && tick <= 0.01)) throw std::invalid_argument("TrajectoryExecutor: tick must be in (0, 10] ms");
+  if (!(tick > 0.0 && tick <= 0.01))
+    throw std::invalid_argument("TrajectoryExecutor: tick must be in (0, 10] ms");
   for (const JointLimit& l : limits) {
     if (!(l.max_position > l.min_position) || !(l.max_velocity > 0) || !(l.max_acceleration > 0)) {
       throw std::invalid_argument(
-          "TrajectoryExecutor: need min < max position and positive velocity and acceleration limits");
+          "TrajectoryExecutor: need min < max position and positive velocity and acceleration "
+          "limits");
     }
   }
   // The driver accepts lookahead_time in [0.03, 0.2] s and gain in [100, 2000]; 0 lookahead
@@ -42,10 +44,12 @@ TrajectoryExecutor::TrajectoryExecutor(const std::vector<JointLimit>& limits,
 void TrajectoryExecutor::Reset(const Eigen::VectorXd& q) {
   const int n = static_cast<int>(limits_.size());
   if (q.size() != n || !q.allFinite()) {
-    throw std::invalid_argument("TrajectoryExecutor::Reset: needs " + std::to_string(n) + " finite positions");
+    throw std::invalid_argument("TrajectoryExecutor::Reset: needs " + std::to_string(n) +
+                                " finite positions");
   }
   q_ = q;
-  for (int i = 0; i < n; ++i) q_[i] = std::clamp(q_[i], limits_[i].min_position, limits_[i].max_position);
+  for (int i = 0; i < n; ++i)
+    q_[i] = std::clamp(q_[i], limits_[i].min_position, limits_[i].max_position);
   v_ = Eigen::VectorXd::Zero(n);
   hold_q_ = setpoint_ = previous_setpoint_ = q_;
   setpoint_velocity_ = Eigen::VectorXd::Zero(n);
@@ -68,17 +72,23 @@ void TrajectoryExecutor::SetSpeedScaling(double factor) {
 
 std::string TrajectoryExecutor::Validate(const TrajectoryCommand& command) const {
   const int n = static_cast<int>(limits_.size());
-  if (!std::isfinite(command.start_time) || command.start_time < 0.0) return "start time is not a valid time";
+  if (!std::isfinite(command.start_time) || command.start_time < 0.0)
+    return "start time is not a valid time";
   double previous = -1.0;
   for (size_t k = 0; k < command.points.size(); ++k) {
     const TrajectoryPointCommand& p = command.points[k];
     const std::string point = "point " + std::to_string(k) + ": ";
-    if (!SizeOk(p.positions, n, false)) return point + "needs " + std::to_string(n) + " finite positions";
-    if (!SizeOk(p.velocities, n, true)) return point + "velocities must be empty or " + std::to_string(n) + " finite values";
-    if (!SizeOk(p.accelerations, n, true)) return point + "accelerations must be empty or " + std::to_string(n) + " finite values";
-    if (p.accelerations.size() > 0 && p.velocities.size() == 0) return point + "accelerations need velocities";
+    if (!SizeOk(p.positions, n, false))
+      return point + "needs " + std::to_string(n) + " finite positions";
+    if (!SizeOk(p.velocities, n, true))
+      return point + "velocities must be empty or " + std::to_string(n) + " finite values";
+    if (!SizeOk(p.accelerations, n, true))
+      return point + "accelerations must be empty or " + std::to_string(n) + " finite values";
+    if (p.accelerations.size() > 0 && p.velocities.size() == 0)
+      return point + "accelerations need velocities";
     // ros_control's isTimeStrictlyIncreasing: the message is invalid otherwise.
-    if (!std::isfinite(p.time_from_start) || p.time_from_start < 0.0 || p.time_from_start <= previous) {
+    if (!std::isfinite(p.time_from_start) || p.time_from_start < 0.0 ||
+        p.time_from_start <= previous) {
       return point + "time_from_start must be >= 0 and strictly increasing";
     }
     previous = p.time_from_start;
@@ -143,7 +153,8 @@ CommandVerdict TrajectoryExecutor::Receive(const TrajectoryCommand& command, dou
   }
   segments_ = std::move(segments);
   ++counters_.trajectories_accepted;
-  *message = first ? "dropped the first " + std::to_string(first) + " point(s), as they occur before the current time"
+  *message = first ? "dropped the first " + std::to_string(first) +
+                         " point(s), as they occur before the current time"
                    : "accepted";
   return CommandVerdict::kAccepted;
 }
@@ -188,7 +199,8 @@ void TrajectoryExecutor::Sample(double t, Eigen::VectorXd* q, Eigen::VectorXd* v
       const double T2 = T * T, T3 = T2 * T, T4 = T3 * T, T5 = T4 * T;
       c[2] = 0.5 * s0.a[j];
       c[3] = (20 * dq - (8 * s1.v[j] + 12 * s0.v[j]) * T - (3 * s0.a[j] - s1.a[j]) * T2) / (2 * T3);
-      c[4] = (-30 * dq + (14 * s1.v[j] + 16 * s0.v[j]) * T + (3 * s0.a[j] - 2 * s1.a[j]) * T2) / (2 * T4);
+      c[4] = (-30 * dq + (14 * s1.v[j] + 16 * s0.v[j]) * T + (3 * s0.a[j] - 2 * s1.a[j]) * T2) /
+             (2 * T4);
       c[5] = (12 * dq - 6 * (s1.v[j] + s0.v[j]) * T - (s0.a[j] - s1.a[j]) * T2) / (2 * T5);
     }
     (*q)[j] = c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))));
@@ -204,11 +216,14 @@ void TrajectoryExecutor::Tick() {
   previous_setpoint_ = setpoint_;
   Sample(trajectory_time_, &setpoint_, &unused_v, &unused_a);
   const Eigen::VectorXd setpoint_velocity = (setpoint_ - previous_setpoint_) / tick_period_;
-  const double setpoint_acceleration = ((setpoint_velocity - setpoint_velocity_) / tick_period_).cwiseAbs().maxCoeff();
-  counters_.max_setpoint_acceleration = std::max(counters_.max_setpoint_acceleration, setpoint_acceleration);
+  const double setpoint_acceleration =
+      ((setpoint_velocity - setpoint_velocity_) / tick_period_).cwiseAbs().maxCoeff();
+  counters_.max_setpoint_acceleration =
+      std::max(counters_.max_setpoint_acceleration, setpoint_acceleration);
   setpoint_velocity_ = setpoint_velocity;
   ++counters_.ticks;
-  if ((setpoint_ - previous_setpoint_).cwiseAbs().maxCoeff() > 1e-9) ++counters_.ticks_setpoint_moving;
+  if ((setpoint_ - previous_setpoint_).cwiseAbs().maxCoeff() > 1e-9)
+    ++counters_.ticks_setpoint_moving;
 
   for (int i = 0; i < q_.size(); ++i) {
     const JointLimit& l = limits_[i];
@@ -216,7 +231,8 @@ void TrajectoryExecutor::Tick() {
     const double a_h = l.max_acceleration * tick_period_;
     // The servo's lag, never faster than the braking speed that still stops at the setpoint.
     double speed = lag_ > 0.0 ? std::abs(e) / lag_ : std::abs(e) / tick_period_;
-    const double braking = std::sqrt(2.0 * l.max_acceleration * std::abs(e) + 0.25 * a_h * a_h) - 0.5 * a_h;
+    const double braking =
+        std::sqrt(2.0 * l.max_acceleration * std::abs(e) + 0.25 * a_h * a_h) - 0.5 * a_h;
     speed = std::min({speed, braking, std::abs(e) / tick_period_, l.max_velocity});
     const double v_des = std::copysign(speed, e);
     v_[i] += std::clamp(v_des - v_[i], -a_h, a_h);

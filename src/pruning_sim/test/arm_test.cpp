@@ -26,11 +26,11 @@ TEST(ArmModelTest, StartPoseLooksAtTheRow) {
   EXPECT_GE(arm.CollisionParts({}).size(), 10u);
 }
 
-
 TEST(ArmModelTest, SolvePoseFindsTheJointsOfAReachablePoseAndRefusesAnUnreachableOne) {
   const ArmModel arm(Urdf());
   Eigen::VectorXd goal_q = DefaultStartPose();
-  goal_q << goal_q[0] + 0.2, goal_q[1] - 0.15, goal_q[2] + 0.1, goal_q[3] - 0.1, goal_q[4] + 0.1, goal_q[5];
+  goal_q << goal_q[0] + 0.2, goal_q[1] - 0.15, goal_q[2] + 0.1, goal_q[3] - 0.1, goal_q[4] + 0.1,
+      goal_q[5];
   const Eigen::Isometry3d goal = arm.LinkPose("camera_color_optical_frame", goal_q);
   Eigen::VectorXd q;
   ASSERT_TRUE(arm.SolvePose("camera_color_optical_frame", goal, DefaultStartPose(), &q));

@@ -43,8 +43,10 @@ class SimNodeCheck(unittest.TestCase):
         cls.points = []
         for topic, cls_type in TOPICS.items():
             rospy.Subscriber(topic, cls_type, cls.on_msg, callback_args=topic, queue_size=50)
-        rospy.Subscriber('/clock', Clock, lambda m: cls.clock.append(m.clock.to_nsec()), queue_size=100)
-        rospy.Subscriber('/sim/pruning_points', PruningPoints, lambda m: cls.points.append(m), queue_size=5)
+        rospy.Subscriber('/clock', Clock, lambda m: cls.clock.append(m.clock.to_nsec()),
+                         queue_size=100)
+        rospy.Subscriber('/sim/pruning_points', PruningPoints, lambda m: cls.points.append(m),
+                         queue_size=5)
         cls.command_pub = rospy.Publisher('/scaled_pos_joint_traj_controller/command',
                                           JointTrajectory, queue_size=10)
         cls.state_pub = rospy.Publisher('/servo/state', ServoState, queue_size=10)
@@ -83,7 +85,8 @@ class SimNodeCheck(unittest.TestCase):
                                            time_from_start=rospy.Duration(DT))]
         self.command_pub.publish(msg)
         state = ServoState()
-        state.header.stamp = rospy.Time(int(image_stamp_ns // 1000000000), int(image_stamp_ns % 1000000000))
+        state.header.stamp = rospy.Time(int(image_stamp_ns // 1000000000),
+                                        int(image_stamp_ns % 1000000000))
         state.command_sent = True
         self.state_pub.publish(state)
 
@@ -97,9 +100,11 @@ class SimNodeCheck(unittest.TestCase):
         # Frames are published camera_latency after their capture; the joint states then.
         latency = rospy.get_param('/pruning_sim/camera_latency')
         latency_ns = int(round(latency * 1e9))
-        self.assertTrue(self.wait_for(lambda: self.color_arrivals[0][1] in self.by_topic['/sim/status'], 2.0))
+        self.assertTrue(self.wait_for(
+            lambda: self.color_arrivals[0][1] in self.by_topic['/sim/status'], 2.0))
         with self.lock:
-            self.assertAlmostEqual(self.by_topic['/sim/status'][self.color_arrivals[0][1]].camera_latency, latency)
+            self.assertAlmostEqual(
+                self.by_topic['/sim/status'][self.color_arrivals[0][1]].camera_latency, latency)
         # Before any command the arm stands at the configured start pose.
         start = rospy.get_param('/pruning_sim/start_joint_positions')
         self.assertTrue(self.wait_for(
@@ -148,8 +153,10 @@ class SimNodeCheck(unittest.TestCase):
         with self.lock:
             for stamp in stamps[:-1]:
                 for topic in TOPICS:
-                    published = stamp + (latency_ns if topic in ('/joint_states', '/sim/contacts') else 0)
-                    self.assertIsNotNone(self.at(topic, published), '%s lacks stamp %d' % (topic, published))
+                    published = stamp + (latency_ns if topic in ('/joint_states', '/sim/contacts')
+                                         else 0)
+                    self.assertIsNotNone(self.at(topic, published),
+                                         '%s lacks stamp %d' % (topic, published))
             self.assertGreaterEqual(max(self.clock), stamps[-1] + latency_ns - 100000)
             color = self.by_topic['/camera/color/image_raw'][stamps[-1]]
             depth = self.by_topic['/camera/aligned_depth_to_color/image_raw'][stamps[-1]]
@@ -162,10 +169,13 @@ class SimNodeCheck(unittest.TestCase):
         self.assertEqual([t.frame for t in truths],
                          [self.by_topic['/sim/status'][stamp].frame for stamp in stamps])
         for truth in truths:
-            c, t, q = truth.camera_pose.position, truth.tcp_pose.position, truth.camera_pose.orientation
-            forward = (2 * (q.x * q.z + q.y * q.w), 2 * (q.y * q.z - q.x * q.w), 1 - 2 * (q.x * q.x + q.y * q.y))
+            c, t, q = (truth.camera_pose.position, truth.tcp_pose.position,
+                       truth.camera_pose.orientation)
+            forward = (2 * (q.x * q.z + q.y * q.w), 2 * (q.y * q.z - q.x * q.w),
+                       1 - 2 * (q.x * q.x + q.y * q.y))
             for axis in range(3):
-                self.assertAlmostEqual((t.x, t.y, t.z)[axis], (c.x, c.y, c.z)[axis] + 0.20 * forward[axis], places=6)
+                self.assertAlmostEqual((t.x, t.y, t.z)[axis],
+                                       (c.x, c.y, c.z)[axis] + 0.20 * forward[axis], places=6)
         self.assertGreater(max(t.max_joint_speed for t in truths), 0.01)
         self.assertEqual((color.width, color.height, color.encoding), (640, 480, 'rgb8'))
         self.assertEqual((depth.width, depth.height, depth.encoding), (640, 480, '16UC1'))
@@ -176,7 +186,8 @@ class SimNodeCheck(unittest.TestCase):
         self.assertGreater(valid, 1000)
         self.assertEqual(status.mode, 'lockstep')
         self.assertGreaterEqual(status.missed_commands, 1)  # the misses above, none since
-        self.assertEqual(status.missed_commands, self.by_topic['/sim/status'][current].missed_commands)
+        self.assertEqual(status.missed_commands,
+                         self.by_topic['/sim/status'][current].missed_commands)
         pan = js.position[js.name.index('shoulder_pan_joint')]
         self.assertGreater(pan, q0[0] + 0.01, 'the arm did not follow the command')
         self.assertLessEqual(pan, target[0] + 1e-6)
@@ -199,8 +210,8 @@ class SimNodeCheck(unittest.TestCase):
                 js = self.at('/joint_states', stamps[-1] + latency_ns)
             self.assertEqual(status.points_dropped, 5)
             self.assertEqual(status.trajectories_dropped, 5)
-            self.assertAlmostEqual(js.position[js.name.index('shoulder_pan_joint')], pan, delta=0.002,
-                                   msg='a dropped command moved the arm')
+            self.assertAlmostEqual(js.position[js.name.index('shoulder_pan_joint')], pan,
+                                   delta=0.002, msg='a dropped command moved the arm')
 
         rospy.wait_for_service('/sim/list_pruning_points', 10.0)
         listed = rospy.ServiceProxy('/sim/list_pruning_points', ListPruningPoints)(True)
@@ -233,8 +244,9 @@ class SimNodeCheck(unittest.TestCase):
         self.assertAlmostEqual(after_reset[0] * 1e-9, 100.0, places=6)
         resumed = rospy.ServiceProxy('/sim/resume', Trigger)()
         self.assertTrue(resumed.success, resumed.message)
-        self.assertTrue(self.wait_for(lambda: len([s for _, s in self.color_arrivals if s >= 100e9]) > 2, 8.0),
-                        'no frame after /sim/resume')
+        self.assertTrue(
+            self.wait_for(lambda: len([s for _, s in self.color_arrivals if s >= 100e9]) > 2, 8.0),
+            'no frame after /sim/resume')
         self.assertFalse(reset_sim(seed=5, start_time=50.0).success, 'the clock must not run back')
         bad = reset_sim(seed=5, joint_names=['no_such_joint'], joint_positions=[0.0])
         self.assertFalse(bad.success)

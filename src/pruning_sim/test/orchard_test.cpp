@@ -27,7 +27,8 @@ TEST(OrchardTest, SameSeedGivesSameWorld) {
   }
   const Mesh ma = a.BuildMesh(), mb = b.BuildMesh();
   ASSERT_EQ(ma.vertices.size(), mb.vertices.size());
-  EXPECT_EQ(0, std::memcmp(ma.vertices.data(), mb.vertices.data(), ma.vertices.size() * sizeof(Vertex)));
+  EXPECT_EQ(
+      0, std::memcmp(ma.vertices.data(), mb.vertices.data(), ma.vertices.size() * sizeof(Vertex)));
   EXPECT_EQ(ma.indices, mb.indices);
 
   const Orchard c = GenerateOrchard(params, 43);
@@ -58,7 +59,8 @@ TEST(OrchardTest, TallSpindleFacts) {
         EXPECT_LE(2 * b.radii.front(), params.lateral_diameter_max + 1e-9);
         EXPECT_GT(b.radii.front(), b.radii.back());  // tapered
         double length = 0.0;
-        for (size_t k = 1; k < b.points.size(); ++k) length += (b.points[k] - b.points[k - 1]).norm();
+        for (size_t k = 1; k < b.points.size(); ++k)
+          length += (b.points[k] - b.points[k - 1]).norm();
         EXPECT_GE(length, params.lateral_length_min);  // measured from the leader axis
         EXPECT_LE(length, params.lateral_length_max + 0.04);
       } else {

@@ -29,8 +29,10 @@ Appearance Flat(float r, float g, float b) {
 TEST_F(RendererTest, MarkerRendersAtItsProjectedPixel) {
   const CameraIntrinsics cam;
   // Points in the optical frame (camera at the world origin), some at fractional pixels.
-  const Eigen::Vector3d points[] = {{0.0, 0.0, 1.0},       {0.1234, -0.0567, 0.8},
-                                    {-0.31, 0.2222, 1.7},  {0.0071, 0.0033, 0.3},
+  const Eigen::Vector3d points[] = {{0.0, 0.0, 1.0},
+                                    {0.1234, -0.0567, 0.8},
+                                    {-0.31, 0.2222, 1.7},
+                                    {0.0071, 0.0033, 0.3},
                                     {0.52, -0.33, 1.2}};
   RenderOutput out;
   double worst = 0.0;
@@ -40,7 +42,8 @@ TEST_F(RendererTest, MarkerRendersAtItsProjectedPixel) {
     // A disk of 12 px radius: the centroid of the pixel centres it covers estimates its
     // centre to a small fraction of a pixel (a square would quantise it to whole pixels).
     const double radius_px = 12.0;
-    AppendDisk(p, Eigen::Vector3d(0, 0, -1), radius_px * p.z() / cam.fx, 96, Flat(1, 0, 0), &marker);
+    AppendDisk(p, Eigen::Vector3d(0, 0, -1), radius_px * p.z() / cam.fx, 96, Flat(1, 0, 0),
+               &marker);
     renderer_->AddMesh(marker);
     renderer_->Render(Eigen::Isometry3d::Identity(), &out);
     double su = 0, sv = 0;
@@ -75,7 +78,8 @@ TEST_F(RendererTest, D435DepthModelMatchesNoiseAndRange) {
   const DepthModel model;
   const double z = 1.5;
   Mesh wall;
-  AppendSquare(Eigen::Vector3d(0, 0, z), Eigen::Vector3d(0, 0, -1), 1.0, Flat(0.5, 0.5, 0.5), &wall);
+  AppendSquare(Eigen::Vector3d(0, 0, z), Eigen::Vector3d(0, 0, -1), 1.0, Flat(0.5, 0.5, 0.5),
+               &wall);
   renderer_->AddMesh(wall);
   RenderOutput out;
   renderer_->Render(Eigen::Isometry3d::Identity(), &out);

@@ -123,7 +123,8 @@ TEST(SimulatorTest, OccluderHidesPointsAndWindMovesThem) {
   windy.Render(&out, nullptr);
   const std::vector<PruningPointView> b = windy.ProjectPruningPoints();
   double moved = 0;
-  for (size_t i = 0; i < a.size(); ++i) moved = std::max(moved, (a[i].position - b[i].position).norm());
+  for (size_t i = 0; i < a.size(); ++i)
+    moved = std::max(moved, (a[i].position - b[i].position).norm());
   EXPECT_GT(moved, 1e-5);
   EXPECT_LT(moved, 0.05);
 }
@@ -189,7 +190,9 @@ TEST(SimulatorTest, ShearDrivenIntoABranchReportsTheContact) {
   const PruningPointView* best = nullptr;
   const std::vector<PruningPointView> views = sim.ProjectPruningPoints();
   for (const PruningPointView& v : views) {
-    if (v.visible && (!best || std::hypot(v.u - cam.cx, v.v - cam.cy) < std::hypot(best->u - cam.cx, best->v - cam.cy))) best = &v;
+    if (v.visible && (!best || std::hypot(v.u - cam.cx, v.v - cam.cy) <
+                                   std::hypot(best->u - cam.cx, best->v - cam.cy)))
+      best = &v;
   }
   ASSERT_NE(best, nullptr);
   // Put the shear's cutting point 2 cm beyond the branch axis (through the branch).
@@ -201,7 +204,8 @@ TEST(SimulatorTest, ShearDrivenIntoABranchReportsTheContact) {
   ASSERT_LT((sim.arm().LinkPose("pruner_tcp", q).translation() - goal).norm(), 1e-4);
   sim.SetJointTarget(q);
   const std::string& branch = best->point.branch_name;
-  EXPECT_EQ(branch, "tree_" + std::to_string(best->point.tree_id) + "/branch_" + std::to_string(best->point.branch_id));
+  EXPECT_EQ(branch, "tree_" + std::to_string(best->point.tree_id) + "/branch_" +
+                        std::to_string(best->point.branch_id));
   bool touched = false;
   for (int k = 0; k < 300 && !touched; ++k) {
     sim.Step();
@@ -219,7 +223,8 @@ TEST(SimulatorTest, BadConfigurationNamesTheKey) {
     ValidateSimConfig(config);
     FAIL() << "negative velocity_scale accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("controller/velocity_scale"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("controller/velocity_scale"), std::string::npos)
+        << e.what();
   }
   config = SimConfig();
   config.renderer.egl_device = "glx";

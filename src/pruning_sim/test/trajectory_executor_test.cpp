@@ -44,7 +44,9 @@ TrajectoryCommand Command(double stamp, std::vector<TrajectoryPointCommand> poin
 class ExecutorTest : public ::testing::Test {
  protected:
   ExecutorTest() : executor(Limits(), NoLag()) { executor.Reset(All(0.0)); }
-  CommandVerdict Send(const TrajectoryCommand& c, double now) { return executor.Receive(c, now, &message); }
+  CommandVerdict Send(const TrajectoryCommand& c, double now) {
+    return executor.Receive(c, now, &message);
+  }
   TrajectoryExecutor executor;
   std::string message;
 };
@@ -62,7 +64,8 @@ TEST_F(ExecutorTest, StampZeroStartsOnArrival) {
 TEST_F(ExecutorTest, PointsInThePastAreDroppedAndCounted) {
   executor.AdvanceTo(1.0);
   // Stamped with an image 50 ms old: the point due at 1.0 - 0.05 + 0.033 has passed.
-  EXPECT_EQ(Send(Command(0.95, {Point(0.033, 0.1), Point(0.066, 0.2)}), 1.0), CommandVerdict::kAccepted);
+  EXPECT_EQ(Send(Command(0.95, {Point(0.033, 0.1), Point(0.066, 0.2)}), 1.0),
+            CommandVerdict::kAccepted);
   EXPECT_EQ(executor.counters().points_dropped, 1u);
   EXPECT_NE(message.find("dropped the first 1"), std::string::npos) << message;
   executor.AdvanceTo(1.016);
@@ -122,7 +125,8 @@ TEST_F(ExecutorTest, SegmentsAreLinesCubicsOrQuinticsByWhatThePointsCarry) {
   const double t0 = executor.time();
   executor.AdvanceTo(t0 + 0.25);
   const double u = 0.25;
-  EXPECT_NEAR(executor.setpoint()[0], 10 * std::pow(u, 3) - 15 * std::pow(u, 4) + 6 * std::pow(u, 5), 1e-9);
+  EXPECT_NEAR(executor.setpoint()[0],
+              10 * std::pow(u, 3) - 15 * std::pow(u, 4) + 6 * std::pow(u, 5), 1e-9);
 }
 
 TEST_F(ExecutorTest, SpeedScalingRunsTheTrajectoryClockSlower) {
@@ -171,7 +175,8 @@ TEST(ExecutorLimitsTest, VelocityAccelerationAndPositionLimitsHold) {
     executor.AdvanceTo(k * TrajectoryExecutor::kTick);
     for (int i = 0; i < 6; ++i) {
       EXPECT_LE(std::abs(executor.velocity()[i]), 1.0 + 1e-12);
-      EXPECT_LE(std::abs(executor.velocity()[i] - v_previous[i]), 3.0 * TrajectoryExecutor::kTick + 1e-12);
+      EXPECT_LE(std::abs(executor.velocity()[i] - v_previous[i]),
+                3.0 * TrajectoryExecutor::kTick + 1e-12);
       EXPECT_LE(executor.position()[i], limits[i].max_position + 1e-12);
     }
     v_previous = executor.velocity();
@@ -205,7 +210,8 @@ TEST_F(ExecutorTest, ContinuousCommandsKeepTheSetpointMoving) {
   const double dt = 1.0 / 30.0, v = 0.3;
   double now = 0.0, q = 0.0;
   for (int k = 0; k < 30; ++k) {
-    TrajectoryPointCommand next = Point(dt, q + v * dt), tail = Point(dt + 0.1, q + v * dt + v * 0.05);
+    TrajectoryPointCommand next = Point(dt, q + v * dt),
+                           tail = Point(dt + 0.1, q + v * dt + v * 0.05);
     next.velocities = All(v);
     tail.velocities = All(0.0);
     EXPECT_EQ(Send(Command(now, {next, tail}), now), CommandVerdict::kAccepted);

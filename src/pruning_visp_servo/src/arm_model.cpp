@@ -5,9 +5,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <kdl_parser/kdl_parser.hpp>
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
+#include <kdl_parser/kdl_parser.hpp>
 
 namespace pruning_visp_servo {
 

@@ -22,8 +22,8 @@
 namespace pruning_visp_servo {
 namespace {
 
-constexpr double kTolerance = 1e-5;   // trac_ik protocol [m] and [rad]
-constexpr double kTimeoutS = 0.005;   // trac_ik protocol
+constexpr double kTolerance = 1e-5;  // trac_ik protocol [m] and [rad]
+constexpr double kTimeoutS = 0.005;  // trac_ik protocol
 
 using Clock = std::chrono::steady_clock;
 // A solver under test: target, seed -> (solved, q).
@@ -37,8 +37,8 @@ bool WithinTolerance(const ArmModel& arm, const Eigen::Isometry3d& target, const
 }
 
 void Run(const std::string& name, const ArmModel& arm,
-         const std::vector<Eigen::Isometry3d>& targets,
-         const std::vector<Vector6d>& seeds, double check_tolerance, const SolveFunction& solve) {
+         const std::vector<Eigen::Isometry3d>& targets, const std::vector<Vector6d>& seeds,
+         double check_tolerance, const SolveFunction& solve) {
   int solved = 0;
   double total_s = 0.0, worst_s = 0.0;
   for (size_t k = 0; k < targets.size(); ++k) {
@@ -75,9 +75,11 @@ int Main(int argc, char** argv) {
     }
     targets.push_back(arm->Fk(q));
   }
-  std::printf("trac_ik protocol on the UR5e (chain base_link -> camera_color_optical_frame): "
-              "%d random reachable poses, seed = mid-limits, tolerance %.0e m / rad, "
-              "timeout %.0f ms\n", samples, kTolerance, 1e3 * kTimeoutS);
+  std::printf(
+      "trac_ik protocol on the UR5e (chain base_link -> camera_color_optical_frame): "
+      "%d random reachable poses, seed = mid-limits, tolerance %.0e m / rad, "
+      "timeout %.0f ms\n",
+      samples, kTolerance, 1e3 * kTimeoutS);
 
   KDL::ChainFkSolverPos_recursive kdl_fk(arm->chain());
   KDL::ChainIkSolverVel_pinv kdl_vel(arm->chain());
@@ -147,11 +149,12 @@ int Main(int argc, char** argv) {
       });
 
   // --- Per control cycle: a small camera step from the current configuration.
-  std::printf("\nper-control-cycle IK: %d random configurations "
-              "(|sin q3|, |sin q5| > 0.2, wrist centre > d4 + 5 cm from the base axis), "
-              "camera step (3 mm, -2 mm, 3 mm) in the optical frame, orientation held, "
-              "seed = current q\n",
-              cycle_samples);
+  std::printf(
+      "\nper-control-cycle IK: %d random configurations "
+      "(|sin q3|, |sin q5| > 0.2, wrist centre > d4 + 5 cm from the base axis), "
+      "camera step (3 mm, -2 mm, 3 mm) in the optical frame, orientation held, "
+      "seed = current q\n",
+      cycle_samples);
   std::vector<Eigen::Isometry3d> cycle_targets;
   std::vector<Vector6d> cycle_seeds;
   std::uniform_real_distribution<double> angle(-2.5, 2.5);
@@ -194,14 +197,16 @@ int Main(int argc, char** argv) {
     }
     std::sort(times.begin(), times.end());
     const double p99 = times[std::min(times.size() - 1, static_cast<size_t>(0.99 * times.size()))];
-    std::printf("  paper solver, %-26s  solved %6.2f %%  mean %8.1f us  p99 %8.1f us  mean iterations %.1f\n",
-                variant == 0   ? "finite-diff J"
-                : variant == 1 ? "analytic J"
-                : variant == 2 ? "analytic J, alpha = 1 (!)"
-                : variant == 3 ? "finite-diff J, predictor"
-                               : "analytic J, predictor",
-                100.0 * solved / cycle_samples, 1e6 * total_s / cycle_samples, 1e6 * p99,
-                static_cast<double>(iterations) / cycle_samples);
+    std::printf(
+        "  paper solver, %-26s  solved %6.2f %%  mean %8.1f us  p99 %8.1f us  mean iterations "
+        "%.1f\n",
+        variant == 0   ? "finite-diff J"
+        : variant == 1 ? "analytic J"
+        : variant == 2 ? "analytic J, alpha = 1 (!)"
+        : variant == 3 ? "finite-diff J, predictor"
+                       : "analytic J, predictor",
+        100.0 * solved / cycle_samples, 1e6 * total_s / cycle_samples, 1e6 * p99,
+        static_cast<double>(iterations) / cycle_samples);
   }
   {
     // Every configuration, singular ones included, with the servo's settings (finite-difference
@@ -233,11 +238,13 @@ int Main(int argc, char** argv) {
       needs_big_jump += result.ok() && !small;  // exact, but only with > 0.15 rad of a joint
     }
     std::sort(times.begin(), times.end());
-    std::printf("  every configuration (singular ones too): paper solver %6.2f %%, with the closed-form "
-                "fallback %6.2f %% (%.2f %% exact only beyond 0.15 rad a cycle)  p99 %8.1f us  max %8.1f us\n",
-                100.0 * paper_solved / cycle_samples, 100.0 * with_fallback / cycle_samples,
-                100.0 * needs_big_jump / cycle_samples,
-                1e6 * times[static_cast<size_t>(0.99 * (times.size() - 1))], 1e6 * times.back());
+    std::printf(
+        "  every configuration (singular ones too): paper solver %6.2f %%, with the closed-form "
+        "fallback %6.2f %% (%.2f %% exact only beyond 0.15 rad a cycle)  p99 %8.1f us  max %8.1f "
+        "us\n",
+        100.0 * paper_solved / cycle_samples, 100.0 * with_fallback / cycle_samples,
+        100.0 * needs_big_jump / cycle_samples,
+        1e6 * times[static_cast<size_t>(0.99 * (times.size() - 1))], 1e6 * times.back());
   }
   {
     long iterations = 0;
@@ -255,10 +262,11 @@ int Main(int argc, char** argv) {
       result = fast.Refine(cycle_targets[k], cycle_seeds[k]);
       total_refine_s += std::chrono::duration<double>(Clock::now() - start).count();
     }
-    std::printf("  fast solver (closed form + Newton)         solved %6.2f %%  mean %8.1f us  "
-                "(Newton alone from q: %.1f us)\n",
-                100.0 * solved / cycle_samples, 1e6 * total_s / cycle_samples,
-                1e6 * total_refine_s / cycle_samples);
+    std::printf(
+        "  fast solver (closed form + Newton)         solved %6.2f %%  mean %8.1f us  "
+        "(Newton alone from q: %.1f us)\n",
+        100.0 * solved / cycle_samples, 1e6 * total_s / cycle_samples,
+        1e6 * total_refine_s / cycle_samples);
   }
   return 0;
 }

@@ -54,8 +54,7 @@ LawOutput PaperLaw::Compute(const LawInput& input) {
   return out;
 }
 
-CameraStep PaperLaw::StepFor(double error_u, double error_v, double forward_step,
-                             double dt) const {
+CameraStep PaperLaw::StepFor(double error_u, double error_v, double forward_step, double dt) const {
   const double limit = params_.max_lateral_step;
   // Optical x (right): a target right of the centre (e_u < 0) moves the camera right (+x).
   const double step_x = std::clamp(-params_.gain_lateral * error_u, -limit, limit);
@@ -86,8 +85,8 @@ void IbvsLaw::SetDesiredDepth(double desired_depth) {
   task_->depth_desired.buildFrom(0.0, 0.0, desired_depth, 0.0);
 }
 
-IbvsLaw::IbvsLaw(const IbvsParams& params, const CameraIntrinsics& intrinsics,
-                 double desired_depth, double depth_memory)
+IbvsLaw::IbvsLaw(const IbvsParams& params, const CameraIntrinsics& intrinsics, double desired_depth,
+                 double depth_memory)
     : task_(new Task()),
       params_(params),
       intrinsics_(intrinsics),
@@ -102,12 +101,18 @@ IbvsLaw::IbvsLaw(const IbvsParams& params, const CameraIntrinsics& intrinsics,
   for (vpServo* servo : {&task_->servo, &task_->align}) {
     servo->setServo(vpServo::EYEINHAND_CAMERA);
     switch (params_.interaction) {
-      case InteractionMatrixType::kCurrent: servo->setInteractionMatrixType(vpServo::CURRENT); break;
-      case InteractionMatrixType::kDesired: servo->setInteractionMatrixType(vpServo::DESIRED); break;
-      case InteractionMatrixType::kMean: servo->setInteractionMatrixType(vpServo::MEAN); break;
+      case InteractionMatrixType::kCurrent:
+        servo->setInteractionMatrixType(vpServo::CURRENT);
+        break;
+      case InteractionMatrixType::kDesired:
+        servo->setInteractionMatrixType(vpServo::DESIRED);
+        break;
+      case InteractionMatrixType::kMean:
+        servo->setInteractionMatrixType(vpServo::MEAN);
+        break;
     }
-    servo->setLambda(vpAdaptiveGain(params_.gain_at_zero, params_.gain_at_infinity,
-                                    params_.gain_slope_at_zero));
+    servo->setLambda(
+        vpAdaptiveGain(params_.gain_at_zero, params_.gain_at_infinity, params_.gain_slope_at_zero));
     servo->addFeature(task_->point, task_->point_desired);
   }
   task_->servo.addFeature(task_->depth, task_->depth_desired);

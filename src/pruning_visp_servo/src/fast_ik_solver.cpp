@@ -105,9 +105,7 @@ IkResult FastIkSolver::Solve(const Eigen::Isometry3d& rootMtarget, const Vector6
   IkResult failure = StartResult(rootMtarget, seed);
   if (failure.status == IkStatus::kInvalidInput) return failure;
   const auto start = std::chrono::steady_clock::now();
-  {
-    failure.SetResiduals(PoseError(rootMtarget, Fk(arm_->ClampToLimits(seed))));
-  }
+  { failure.SetResiduals(PoseError(rootMtarget, Fk(arm_->ClampToLimits(seed)))); }
   const Eigen::Isometry3d dhbaseMdhtool = rootMdhbase_.inverse() * rootMtarget * tipMdhtool_;
   std::array<Vector6d, 8> solutions;
   const int count = UrAnalyticIk(options_.dh, dhbaseMdhtool, seed[5], &solutions);

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include <opencv2/calib3d.hpp>
-#include <opencv2/imgproc.hpp>
 #include <visp3/core/vpHomogeneousMatrix.h>
 #include <visp3/vision/vpHandEyeCalibration.h>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace pruning_visp_servo {
 namespace {
@@ -34,10 +34,12 @@ Eigen::Isometry3d FromVisp(const vpHomogeneousMatrix& m) {
 std::optional<Eigen::Isometry3d> DetectChessboard(const std::vector<uint8_t>& rgb,
                                                   const CameraIntrinsics& intrinsics,
                                                   const ChessboardSpec& board) {
-  if (!intrinsics.Valid() || rgb.size() != static_cast<size_t>(intrinsics.width) * intrinsics.height * 3) {
+  if (!intrinsics.Valid() ||
+      rgb.size() != static_cast<size_t>(intrinsics.width) * intrinsics.height * 3) {
     return std::nullopt;
   }
-  const cv::Mat colour(intrinsics.height, intrinsics.width, CV_8UC3, const_cast<uint8_t*>(rgb.data()));
+  const cv::Mat colour(intrinsics.height, intrinsics.width, CV_8UC3,
+                       const_cast<uint8_t*>(rgb.data()));
   cv::Mat gray;
   cv::cvtColor(colour, gray, cv::COLOR_RGB2GRAY);
   const cv::Size pattern(board.inner_columns, board.inner_rows);
@@ -51,12 +53,15 @@ std::optional<Eigen::Isometry3d> DetectChessboard(const std::vector<uint8_t>& rg
   std::vector<cv::Point3f> object;
   for (int row = 0; row < board.inner_rows; ++row) {
     for (int column = 0; column < board.inner_columns; ++column) {
-      object.emplace_back(static_cast<float>(column * board.square), static_cast<float>(row * board.square), 0.0f);
+      object.emplace_back(static_cast<float>(column * board.square),
+                          static_cast<float>(row * board.square), 0.0f);
     }
   }
-  const cv::Mat K = (cv::Mat_<double>(3, 3) << intrinsics.fx, 0, intrinsics.cx, 0, intrinsics.fy, intrinsics.cy, 0, 0, 1);
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << intrinsics.fx, 0, intrinsics.cx, 0, intrinsics.fy,
+                     intrinsics.cy, 0, 0, 1);
   cv::Mat rvec, tvec;
-  if (!cv::solvePnP(object, corners, K, cv::Mat(), rvec, tvec, false, cv::SOLVEPNP_ITERATIVE)) return std::nullopt;
+  if (!cv::solvePnP(object, corners, K, cv::Mat(), rvec, tvec, false, cv::SOLVEPNP_ITERATIVE))
+    return std::nullopt;
   cv::Mat rotation;
   cv::Rodrigues(rvec, rotation);
   Eigen::Isometry3d cMo = Eigen::Isometry3d::Identity();
@@ -71,7 +76,8 @@ HandEyeResult CalibrateHandEye(const std::vector<Eigen::Isometry3d>& rMe,
                                const std::vector<Eigen::Isometry3d>& cMo) {
   HandEyeResult result;
   if (rMe.size() != cMo.size() || rMe.size() < 3) {
-    result.message = "hand-eye calibration needs 3 views or more (end effector and board poses in pairs)";
+    result.message =
+        "hand-eye calibration needs 3 views or more (end effector and board poses in pairs)";
     return result;
   }
   std::vector<vpHomogeneousMatrix> visp_rMe, visp_cMo;
@@ -81,7 +87,8 @@ HandEyeResult CalibrateHandEye(const std::vector<Eigen::Isometry3d>& rMe,
   }
   vpHomogeneousMatrix eMc;
   if (vpHandEyeCalibration::calibrate(visp_cMo, visp_rMe, eMc) != 0) {
-    result.message = "vpHandEyeCalibration failed: the views must be rotated about two axes or more";
+    result.message =
+        "vpHandEyeCalibration failed: the views must be rotated about two axes or more";
     return result;
   }
   result.eMc = FromVisp(eMc);
@@ -93,9 +100,11 @@ HandEyeResult CalibrateHandEye(const std::vector<Eigen::Isometry3d>& rMe,
     mean += rMo.back().translation() / static_cast<double>(rMe.size());
   }
   for (const Eigen::Isometry3d& pose : rMo) {
-    result.board_spread_translation = std::max(result.board_spread_translation, (pose.translation() - mean).norm());
-    result.board_spread_rotation = std::max(
-        result.board_spread_rotation, Eigen::AngleAxisd(rMo.front().linear().transpose() * pose.linear()).angle());
+    result.board_spread_translation =
+        std::max(result.board_spread_translation, (pose.translation() - mean).norm());
+    result.board_spread_rotation =
+        std::max(result.board_spread_rotation,
+                 Eigen::AngleAxisd(rMo.front().linear().transpose() * pose.linear()).angle());
   }
   result.ok = true;
   result.message = "calibrated from " + std::to_string(rMe.size()) + " views";

@@ -45,9 +45,13 @@ bool LoadConfig(const ros::NodeHandle& pnh, CalibrationConfig* c, std::string* e
     *error = "~" + key + " (" + kConfigFile + "): " + rule;
     return false;
   };
-  if (c->board.inner_columns < 3 || c->board.inner_rows < 3) return bad("board/inner_columns, inner_rows", "must be >= 3");
-  if (c->board.inner_columns == c->board.inner_rows) return bad("board/inner_rows", "must differ from inner_columns (a square board has no orientation)");
-  if (!(c->board.square > 0.0 && c->board.square < 0.5)) return bad("board/square", "must be in (0, 0.5) m");
+  if (c->board.inner_columns < 3 || c->board.inner_rows < 3)
+    return bad("board/inner_columns, inner_rows", "must be >= 3");
+  if (c->board.inner_columns == c->board.inner_rows)
+    return bad("board/inner_rows",
+               "must differ from inner_columns (a square board has no orientation)");
+  if (!(c->board.square > 0.0 && c->board.square < 0.5))
+    return bad("board/square", "must be in (0, 0.5) m");
   if (c->output.empty() || c->output[0] != '/') return bad("output", "must be an absolute path");
   if (c->min_views < 3) return bad("min_views", "must be >= 3");
   return true;
@@ -56,7 +60,8 @@ bool LoadConfig(const ros::NodeHandle& pnh, CalibrationConfig* c, std::string* e
 Eigen::Isometry3d ToEigen(const geometry_msgs::Transform& t) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.translation() << t.translation.x, t.translation.y, t.translation.z;
-  pose.linear() = Eigen::Quaterniond(t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z).toRotationMatrix();
+  pose.linear() =
+      Eigen::Quaterniond(t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z).toRotationMatrix();
   return pose;
 }
 
@@ -101,9 +106,11 @@ class HandEyeCalibrationNode {
       return true;
     }
     if ((image->encoding != "rgb8" && image->encoding != "bgr8") ||
-        static_cast<int>(image->width) != intrinsics->width || static_cast<int>(image->height) != intrinsics->height ||
-        image->step < image->width * 3 || image->data.size() < static_cast<size_t>(image->step) * image->height) {
-      res.message = "the image must be rgb8 or bgr8 of the camera_info's size, got " + image->encoding;
+        static_cast<int>(image->width) != intrinsics->width ||
+        static_cast<int>(image->height) != intrinsics->height || image->step < image->width * 3 ||
+        image->data.size() < static_cast<size_t>(image->step) * image->height) {
+      res.message =
+          "the image must be rgb8 or bgr8 of the camera_info's size, got " + image->encoding;
       return true;
     }
     std::vector<uint8_t> rgb(static_cast<size_t>(image->width) * image->height * 3);
@@ -124,17 +131,20 @@ class HandEyeCalibrationNode {
     }
     geometry_msgs::TransformStamped rMe;
     try {
-      rMe = buffer_.lookupTransform(config_.base_frame, config_.tool_frame, image->header.stamp, ros::Duration(1.0));
+      rMe = buffer_.lookupTransform(config_.base_frame, config_.tool_frame, image->header.stamp,
+                                    ros::Duration(1.0));
     } catch (const tf2::TransformException& e) {
-      res.message = std::string("no ") + config_.base_frame + " -> " + config_.tool_frame + " at the image's time: " + e.what();
+      res.message = std::string("no ") + config_.base_frame + " -> " + config_.tool_frame +
+                    " at the image's time: " + e.what();
       return true;
     }
     rMe_.push_back(ToEigen(rMe.transform));
     cMo_.push_back(*cMo);
     res.success = true;
     std::ostringstream os;
-    os << "view " << rMe_.size() << ": board " << std::fixed << std::setprecision(3) << cMo->translation().norm()
-       << " m away; " << std::max(0, config_.min_views - static_cast<int>(rMe_.size())) << " more needed";
+    os << "view " << rMe_.size() << ": board " << std::fixed << std::setprecision(3)
+       << cMo->translation().norm() << " m away; "
+       << std::max(0, config_.min_views - static_cast<int>(rMe_.size())) << " more needed";
     res.message = os.str();
     ROS_INFO_STREAM("hand_eye_calibration: " << res.message);
     return true;
@@ -143,7 +153,8 @@ class HandEyeCalibrationNode {
   bool OnSolve(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
     res.success = false;
     if (static_cast<int>(rMe_.size()) < config_.min_views) {
-      res.message = std::to_string(rMe_.size()) + " views, ~min_views is " + std::to_string(config_.min_views);
+      res.message = std::to_string(rMe_.size()) + " views, ~min_views is " +
+                    std::to_string(config_.min_views);
       return true;
     }
     const HandEyeResult result = CalibrateHandEye(rMe_, cMo_);
@@ -158,19 +169,21 @@ class HandEyeCalibrationNode {
     out << std::setprecision(9) << "# Written by pruning_visp_servo's hand_eye_calibration on "
         << std::put_time(std::gmtime(&now), "%F %T UTC") << " from " << rMe_.size() << " views.\n"
         << "# The board's pose in " << config_.base_frame << " agreed over the views to "
-        << 1e3 * result.board_spread_translation << " mm and " << result.board_spread_rotation * 180.0 / M_PI
+        << 1e3 * result.board_spread_translation << " mm and "
+        << result.board_spread_rotation * 180.0 / M_PI
         << " deg. Use: generate_urdf --camera-calibration THIS_FILE\n"
         << "camera_color_optical_frame_in_tool0:\n"
         << "  xyz: [" << xyz.x() << ", " << xyz.y() << ", " << xyz.z() << "]  # [m]\n"
-        << "  rpy: [" << ypr[2] << ", " << ypr[1] << ", " << ypr[0] << "]  # [rad], R = Rz(y) Ry(p) Rx(r)\n";
+        << "  rpy: [" << ypr[2] << ", " << ypr[1] << ", " << ypr[0]
+        << "]  # [rad], R = Rz(y) Ry(p) Rx(r)\n";
     if (!out) {
       res.message = "cannot write " + config_.output;
       return true;
     }
     res.success = true;
     std::ostringstream os;
-    os << result.message << ", board spread " << std::setprecision(3) << 1e3 * result.board_spread_translation
-       << " mm: written to " << config_.output;
+    os << result.message << ", board spread " << std::setprecision(3)
+       << 1e3 * result.board_spread_translation << " mm: written to " << config_.output;
     res.message = os.str();
     ROS_INFO_STREAM("hand_eye_calibration: " << res.message);
     return true;

@@ -46,8 +46,10 @@ double JointStepScale(const Vector6d& step, const Vector6d& previous_step, doubl
   double a = 0.0, b = std::max(0.0, velocity_high);
   for (int iteration = 0; iteration < 100 && b - a > 1e-12; ++iteration) {
     const double m1 = a + (b - a) / 3.0, m2 = b - (b - a) / 3.0;
-    if (excess(m1) <= excess(m2)) b = m2;
-    else a = m1;
+    if (excess(m1) <= excess(m2))
+      b = m2;
+    else
+      a = m1;
   }
   return 0.5 * (a + b);
 }

@@ -67,8 +67,7 @@ bool FromDepthImage(const sensor_msgs::Image& image, double depth_unit, DepthIma
 }
 
 bool JointPositionsByName(const sensor_msgs::JointState& state,
-                          const std::vector<std::string>& names, Vector6d* q,
-                          std::string* error) {
+                          const std::vector<std::string>& names, Vector6d* q, std::string* error) {
   if (state.name.size() != state.position.size()) {
     *error = "joint_states has " + std::to_string(state.name.size()) + " names and " +
              std::to_string(state.position.size()) + " positions";

@@ -28,12 +28,10 @@ bool FromDepthImage(const sensor_msgs::Image& image, double depth_unit, DepthIma
 
 // Positions of `names` looked up by name (never by order); false (missing name) otherwise.
 bool JointPositionsByName(const sensor_msgs::JointState& state,
-                          const std::vector<std::string>& names, Vector6d* q,
-                          std::string* error);
+                          const std::vector<std::string>& names, Vector6d* q, std::string* error);
 
 // The estimate of query `id`, nullopt when the message does not carry it.
-std::optional<TargetObservation> FindTarget(const pruning_msgs::TrackedPoints& points,
-                                            uint32_t id);
+std::optional<TargetObservation> FindTarget(const pruning_msgs::TrackedPoints& points, uint32_t id);
 
 // The cycle's command as ur_robot_driver's scaled JointTrajectoryController executes it as
 // meant (docs/controller.md): stamped 0, "start on arrival" (never the image's stamp, which is in

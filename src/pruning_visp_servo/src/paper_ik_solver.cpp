@@ -11,11 +11,16 @@ namespace pruning_visp_servo {
 
 std::string ToString(IkStatus status) {
   switch (status) {
-    case IkStatus::kConverged: return "converged";
-    case IkStatus::kMaxIterations: return "max_iterations";
-    case IkStatus::kTimeout: return "timeout";
-    case IkStatus::kNoSolution: return "no_solution";
-    case IkStatus::kInvalidInput: return "invalid_input";
+    case IkStatus::kConverged:
+      return "converged";
+    case IkStatus::kMaxIterations:
+      return "max_iterations";
+    case IkStatus::kTimeout:
+      return "timeout";
+    case IkStatus::kNoSolution:
+      return "no_solution";
+    case IkStatus::kInvalidInput:
+      return "invalid_input";
   }
   return "unknown";
 }

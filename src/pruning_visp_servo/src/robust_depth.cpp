@@ -42,9 +42,9 @@ DepthEstimate RobustDepthAt(const DepthImage& image, double u, double v,
     }
   }
   estimate.valid_pixels = static_cast<int>(values.size());
-  const double fraction =
-      estimate.window_pixels > 0 ? static_cast<double>(values.size()) / estimate.window_pixels
-                                 : 0.0;
+  const double fraction = estimate.window_pixels > 0
+                              ? static_cast<double>(values.size()) / estimate.window_pixels
+                              : 0.0;
   estimate.mostly_empty = fraction < params.min_valid_fraction;
   if (estimate.mostly_empty) {
     estimate.reason = "too few valid depth pixels at the target (" +
@@ -81,8 +81,8 @@ double EstimateBranchRadius(const DepthImage& image, double u, double v, double 
   for (int d = 0; d < 4; ++d) {
     const double step_length = d < 2 ? 1.0 : std::sqrt(2.0);
     // A run longer than twice the widest branch's silhouette is along the branch.
-    const int limit = static_cast<int>(
-        std::ceil(2.0 * params.max_branch_radius * fx / z / step_length));
+    const int limit =
+        static_cast<int>(std::ceil(2.0 * params.max_branch_radius * fx / z / step_length));
     int pixels = 1;  // the pixel (u, v) itself
     bool unbounded = false;
     for (const int sign : {1, -1}) {

@@ -112,10 +112,11 @@ void ServoController::Hold(double now, CycleOutput* out) const {
 }
 
 bool ServoController::SolveIk(const Eigen::Isometry3d& baseMcamera, const Vector6d& q,
-                              Vector6d* q_command, int* iterations, std::string* reason, bool* too_far) {
+                              Vector6d* q_command, int* iterations, std::string* reason,
+                              bool* too_far) {
   *too_far = false;
   IkResult result = params_.ik_solver == IkSolverType::kFast ? fast_ik_->Solve(baseMcamera, q)
-                                                              : paper_ik_.Solve(baseMcamera, q);
+                                                             : paper_ik_.Solve(baseMcamera, q);
   if (!result.ok() && params_.ik_solver == IkSolverType::kPaper && fast_ik_ &&
       result.status != IkStatus::kInvalidInput) {
     // Near a singularity the damped iteration crawls; the closed form does not.
@@ -128,12 +129,12 @@ bool ServoController::SolveIk(const Eigen::Isometry3d& baseMcamera, const Vector
   }
   *iterations = result.iterations;
   if (!result.ok()) {
-    *reason = std::string(result.status == IkStatus::kTimeout ? "IK wall-clock watchdog (machine overloaded?): "
-                                                             : "IK ") +
-              ToString(result.status) + " after " + std::to_string(result.iterations) +
-              " iterations" +
-              Format(", residual %.2g m / %.2g rad", result.position_residual,
-                     result.rotation_residual);
+    *reason =
+        std::string(result.status == IkStatus::kTimeout
+                        ? "IK wall-clock watchdog (machine overloaded?): "
+                        : "IK ") +
+        ToString(result.status) + " after " + std::to_string(result.iterations) + " iterations" +
+        Format(", residual %.2g m / %.2g rad", result.position_residual, result.rotation_residual);
     return false;
   }
   const double jump = (result.q - q).cwiseAbs().maxCoeff();
@@ -159,8 +160,7 @@ void ServoController::UpdateBranchRadius(const DepthImage& image, double u, doub
   std::vector<double> sorted(branch_radii_.begin(), branch_radii_.end());
   std::sort(sorted.begin(), sorted.end());
   const size_t middle = sorted.size() / 2;
-  branch_radius_ =
-      sorted.size() % 2 ? sorted[middle] : 0.5 * (sorted[middle - 1] + sorted[middle]);
+  branch_radius_ = sorted.size() % 2 ? sorted[middle] : 0.5 * (sorted[middle - 1] + sorted[middle]);
 }
 
 CycleObservation ServoController::Observe(const CycleInput& input, CycleOutput* out,
@@ -200,8 +200,8 @@ CycleObservation ServoController::Observe(const CycleInput& input, CycleOutput* 
   } else if (!(seen->confidence >= params_.min_confidence)) {
     o.unseen_reason = Format("tracker confidence %.2f < safety/min_confidence %.2f",
                              seen->confidence, params_.min_confidence);
-  } else if (!std::isfinite(seen->u) || !std::isfinite(seen->v) || seen->u < 0.0 ||
-             seen->v < 0.0 || seen->u >= intrinsics_.width || seen->v >= intrinsics_.height) {
+  } else if (!std::isfinite(seen->u) || !std::isfinite(seen->v) || seen->u < 0.0 || seen->v < 0.0 ||
+             seen->u >= intrinsics_.width || seen->v >= intrinsics_.height) {
     o.unseen_reason = "tracked pixel is NaN or outside the image";
   } else {
     o.target_seen = true;
@@ -210,8 +210,7 @@ CycleObservation ServoController::Observe(const CycleInput& input, CycleOutput* 
     out->pixel_error = std::hypot(out->error_u, out->error_v);
     o.pixel_error = out->pixel_error;
     if (input.depth) {
-      const DepthEstimate estimate = RobustDepthAt(*input.depth, seen->u, seen->v,
-                                                   params_.depth);
+      const DepthEstimate estimate = RobustDepthAt(*input.depth, seen->u, seen->v, params_.depth);
       o.depth_valid = estimate.valid;
       o.depth = estimate.depth;
       o.depth_mostly_empty = estimate.mostly_empty;
@@ -273,8 +272,8 @@ bool ServoController::SolveStep(const Eigen::Isometry3d& baseMcamera, const Vect
 }
 
 double ServoController::CommandMove(const CycleInput& input, const Vector6d& base,
-                                  const Vector6d& q_solution, const Vector6d& previous_step,
-                                  CycleOutput* out) {
+                                    const Vector6d& q_solution, const Vector6d& previous_step,
+                                    CycleOutput* out) {
   const double dt = params_.control_period;
   const Vector6d joint_step = q_solution - base;
   const double scale = JointStepScale(joint_step, previous_step, dt, params_.joint_motion);
@@ -284,9 +283,8 @@ double ServoController::CommandMove(const CycleInput& input, const Vector6d& bas
   // Then the arm brakes as fast as the joint acceleration limit allows (at least over a period).
   const Vector6d velocity = last_joint_step_ / dt;
   const double max_acceleration = params_.joint_motion.max_acceleration;
-  const double braking = max_acceleration > 0.0
-                             ? std::max(dt, velocity.cwiseAbs().maxCoeff() / max_acceleration)
-                             : dt;
+  const double braking =
+      max_acceleration > 0.0 ? std::max(dt, velocity.cwiseAbs().maxCoeff() / max_acceleration) : dt;
   last_command_ = q_command;
   last_was_move_ = true;
   planned_stop_ = q_command + 0.5 * braking * velocity;
@@ -378,7 +376,7 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   std::string ik_reason;
   if (!SolveStep(*reference_, base, law_output.hold_orientation, &step, &shortened,
                  &baseMcamera_next, &q_solution, &ik_reason, &out.ik_iterations)) {
-    state_machine_.ReportIkFailure(input.now, ik_reason);
+    state_machine_.ReportIkFailure(ik_reason);
     out.phase = state_machine_.phase();
     out.reason = state_machine_.reason();
     return out;

@@ -55,9 +55,7 @@ class ParamReader {
     }
   }
 
-  static std::string Name(const std::string& key) {
-    return "~" + key + " (" + kConfigFile + ")";
-  }
+  static std::string Name(const std::string& key) { return "~" + key + " (" + kConfigFile + ")"; }
 
  private:
   const ros::NodeHandle& nh_;
@@ -152,8 +150,8 @@ ServoNode::ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmModel> arm,
       "scaled_pos_joint_traj_controller/command", 100);
   state_pub_ = nh_.advertise<pruning_msgs::ServoState>("servo/state", 1000);
   info_sub_ = nh_.subscribe("camera/color/camera_info", 1, &ServoNode::OnCameraInfo, this);
-  depth_sub_ = nh_.subscribe("camera/aligned_depth_to_color/image_raw", 5, &ServoNode::OnDepth,
-                             this);
+  depth_sub_ =
+      nh_.subscribe("camera/aligned_depth_to_color/image_raw", 5, &ServoNode::OnDepth, this);
   joints_sub_ = nh_.subscribe("joint_states", 10, &ServoNode::OnJointStates, this);
   // Under simulated time, /clock also on this node's own queue: roscpp updates ros::Time on a
   // thread of its own, which a loaded machine can starve while this queue delivers the joint
@@ -165,7 +163,8 @@ ServoNode::ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmModel> arm,
   speed_scaling_sub_ = nh_.subscribe("speed_scaling_factor", 1, &ServoNode::OnSpeedScaling, this);
   program_sub_ = nh_.subscribe("ur_hardware_interface/robot_program_running", 1,
                                &ServoNode::OnProgramRunning, this);
-  safety_sub_ = nh_.subscribe("ur_hardware_interface/safety_mode", 1, &ServoNode::OnSafetyMode, this);
+  safety_sub_ =
+      nh_.subscribe("ur_hardware_interface/safety_mode", 1, &ServoNode::OnSafetyMode, this);
   start_srv_ = nh_.advertiseService("servo/start", &ServoNode::OnStart, this);
   abort_srv_ = nh_.advertiseService("servo/abort", &ServoNode::OnAbort, this);
   watchdog_ = nh_.createTimer(ros::Duration(0.1), &ServoNode::OnWatchdog, this);
@@ -173,8 +172,7 @@ ServoNode::ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmModel> arm,
                                           &ServoNode::OnDepthWaitTimeout, this,
                                           /*oneshot=*/true, /*autostart=*/false);
   ROS_INFO_NAMED(kLogger, "visp_servo: chain %s -> %s, law %s, IK %s, stop at %.3f m",
-                 params.base_frame.c_str(), params.camera_frame.c_str(),
-                 params.control_law.c_str(),
+                 params.base_frame.c_str(), params.camera_frame.c_str(), params.control_law.c_str(),
                  params.ik_solver == IkSolverType::kFast ? "fast" : "paper", params.stop_depth);
 }
 
@@ -263,8 +261,8 @@ void ServoNode::RunCycle(const pruning_msgs::TrackedPoints& msg) {
 }
 
 void ServoNode::PublishState(const CycleOutput& output, const ros::Time& stamp) {
-  state_pub_.publish(ToServoState(output, stamp, controller_.target_id(), controller_.law(),
-                                  arm_->joint_names()));
+  state_pub_.publish(
+      ToServoState(output, stamp, controller_.target_id(), controller_.law(), arm_->joint_names()));
 }
 
 void ServoNode::OnDepth(const sensor_msgs::Image::ConstPtr& msg) {
@@ -309,8 +307,8 @@ void ServoNode::OnJointStates(const sensor_msgs::JointState::ConstPtr& msg) {
 
 void ServoNode::OnSpeedScaling(const std_msgs::Float64::ConstPtr& msg) {
   if (!(msg->data >= 0.0 && msg->data <= 1.0)) {
-    ROS_WARN_THROTTLE_NAMED(2.0, kLogger, "visp_servo: speed_scaling_factor %g not in [0, 1]: ignored",
-                            msg->data);
+    ROS_WARN_THROTTLE_NAMED(
+        2.0, kLogger, "visp_servo: speed_scaling_factor %g not in [0, 1]: ignored", msg->data);
     return;
   }
   speed_scaling_ = msg->data;
@@ -319,22 +317,26 @@ void ServoNode::OnSpeedScaling(const std_msgs::Float64::ConstPtr& msg) {
 void ServoNode::OnProgramRunning(const std_msgs::Bool::ConstPtr& msg) {
   program_running_ = msg->data;
   if (!program_running_ &&
-      controller_.Fault("the robot program stopped (ur_hardware_interface/robot_program_running)")) {
+      controller_.Fault(
+          "the robot program stopped (ur_hardware_interface/robot_program_running)")) {
     ROS_ERROR_NAMED(kLogger, "visp_servo: FAULT: %s", controller_.reason().c_str());
   }
 }
 
 void ServoNode::OnSafetyMode(const topic_tools::ShapeShifter::ConstPtr& msg) {
   if (msg->getDataType() != "ur_dashboard_msgs/SafetyMode" || msg->size() != 1) {
-    ROS_WARN_THROTTLE_NAMED(5.0, kLogger, "visp_servo: ur_hardware_interface/safety_mode is a %s of %u bytes, "
-                            "not a ur_dashboard_msgs/SafetyMode: ignored", msg->getDataType().c_str(), msg->size());
+    ROS_WARN_THROTTLE_NAMED(5.0, kLogger,
+                            "visp_servo: ur_hardware_interface/safety_mode is a %s of %u bytes, "
+                            "not a ur_dashboard_msgs/SafetyMode: ignored",
+                            msg->getDataType().c_str(), msg->size());
     return;
   }
   uint8_t mode = 0;
   ros::serialization::OStream stream(&mode, 1);
   msg->write(stream);
   safety_problem_ = SafetyModeAllowsMotion(mode) ? "" : "safety mode " + SafetyModeName(mode);
-  if (!safety_problem_.empty() && controller_.Fault(safety_problem_ + " (ur_hardware_interface/safety_mode)")) {
+  if (!safety_problem_.empty() &&
+      controller_.Fault(safety_problem_ + " (ur_hardware_interface/safety_mode)")) {
     ROS_ERROR_NAMED(kLogger, "visp_servo: FAULT: %s", controller_.reason().c_str());
   }
 }
@@ -358,7 +360,9 @@ bool ServoNode::OnStart(pruning_msgs::StartServo::Request& request,
   }
   if (!program_running_) {
     response.success = false;
-    response.message = "the robot program is not running (ur_hardware_interface/robot_program_running): cannot start";
+    response.message =
+        "the robot program is not running (ur_hardware_interface/robot_program_running): cannot "
+        "start";
     return true;
   }
   if (!safety_problem_.empty()) {

@@ -30,8 +30,8 @@ namespace pruning_visp_servo {
 bool LoadServoParams(const ros::NodeHandle& private_nh, ServoParams* params,
                      std::vector<std::string>* errors);
 
-// Wires the topics (docs/controller.md, "Topics") to the controller; answers every TrackedPoints message
-// with one ServoState stamped like it and, during a run, one JointTrajectory stamped now.
+// Wires the topics (docs/controller.md, "Topics") to the controller; answers every TrackedPoints
+// message with one ServoState stamped like it and, during a run, one JointTrajectory stamped now.
 class ServoNode {
  public:
   ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmModel> arm, const ServoParams& params);
@@ -68,7 +68,7 @@ class ServoNode {
   Vector6d q_ = Vector6d::Zero();
   ros::Time joints_stamp_;
   ros::Time latest_clock_;  // the newest /clock this node's own queue delivered (simulated time)
-  std::deque<DepthImage> depth_buffer_;  // newest at the back
+  std::deque<DepthImage> depth_buffer_;                        // newest at the back
   std::deque<pruning_msgs::TrackedPoints::ConstPtr> pending_;  // waiting for their depth
   ros::WallTimer depth_wait_timer_;
   double speed_scaling_ = 1.0;   // 1 until the driver says otherwise

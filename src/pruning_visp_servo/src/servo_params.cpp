@@ -64,9 +64,9 @@ bool ParseJacobianType(const std::string& name, JacobianType* type) {
 
 std::vector<std::string> ValidateServoParams(const ServoParams& p) {
   Checker check;
-  check.Rule(IsControlLaw(p.control_law), "control_law",
-             "must be a registered law (" + ControlLawNameList() + "), got '" + p.control_law +
-                 "'");
+  check.Rule(
+      IsControlLaw(p.control_law), "control_law",
+      "must be a registered law (" + ControlLawNameList() + "), got '" + p.control_law + "'");
   check.InRange("control_period", p.control_period, 1e-3, 1.0);
   check.InRange("stop_depth", p.stop_depth, 0.05, 2.0);
   check.InRange("stop_depth_tolerance", p.stop_depth_tolerance, 0.0, 0.05);
@@ -107,11 +107,10 @@ std::vector<std::string> ValidateServoParams(const ServoParams& p) {
   check.InRange("depth/branch_depth_band", p.depth.branch_depth_band, 1e-3, 0.1);
   check.InRange("depth/max_branch_radius", p.depth.max_branch_radius, 1e-3, 0.1);
   check.InRange("depth/branch_max_z", p.depth.branch_max_z, 0.05, 2.0);
-  check.Rule(p.depth.branch_samples >= 1 && p.depth.branch_samples <= 1000,
-             "depth/branch_samples", "must be in [1, 1000]");
+  check.Rule(p.depth.branch_samples >= 1 && p.depth.branch_samples <= 1000, "depth/branch_samples",
+             "must be in [1, 1000]");
   if (p.compensate_branch_radius) {
-    check.Rule(p.stop_depth - p.depth.max_branch_radius >= p.depth.min_z,
-               "depth/max_branch_radius",
+    check.Rule(p.stop_depth - p.depth.max_branch_radius >= p.depth.min_z, "depth/max_branch_radius",
                "stop_depth - depth/max_branch_radius must be >= depth/min_z "
                "(stop/compensate_branch_radius: the compensated stop must be seen)");
   }

@@ -15,12 +15,18 @@ std::string Seconds(double seconds) {
 
 std::string ToString(Phase phase) {
   switch (phase) {
-    case Phase::kIdle: return "IDLE";
-    case Phase::kAligning: return "ALIGNING";
-    case Phase::kApproaching: return "APPROACHING";
-    case Phase::kReached: return "REACHED";
-    case Phase::kLost: return "LOST";
-    case Phase::kFault: return "FAULT";
+    case Phase::kIdle:
+      return "IDLE";
+    case Phase::kAligning:
+      return "ALIGNING";
+    case Phase::kApproaching:
+      return "APPROACHING";
+    case Phase::kReached:
+      return "REACHED";
+    case Phase::kLost:
+      return "LOST";
+    case Phase::kFault:
+      return "FAULT";
   }
   return "UNKNOWN";
 }
@@ -67,7 +73,7 @@ bool ServoStateMachine::Watchdog(double now) {
   return false;
 }
 
-void ServoStateMachine::ReportIkFailure(double /*now*/, const std::string& reason) {
+void ServoStateMachine::ReportIkFailure(const std::string& reason) {
   ++ik_failures_;
   if (ik_failures_ >= params_.max_ik_failures) {
     Fault("IK failed " + std::to_string(ik_failures_) + " cycles in a row: " + reason);
@@ -138,13 +144,12 @@ Verdict ServoStateMachine::Update(const CycleObservation& o) {
   if (o.depth_valid && o.depth <= stop_depth + params_.stop_depth_tolerance) {
     ++settle_cycles_;
     const bool centred = o.pixel_error <= params_.reach_pixel_tolerance_px;
-    if (!stop_rule_.wait_for_centring || centred ||
-        settle_cycles_ >= params_.reach_settle_cycles ||
+    if (!stop_rule_.wait_for_centring || centred || settle_cycles_ >= params_.reach_settle_cycles ||
         o.depth < stop_depth - params_.stop_depth_tolerance) {
       phase_ = Phase::kReached;
       char text[160];
-      std::snprintf(text, sizeof(text), "stop depth reached: %.3f m, pixel error %.1f px",
-                    o.depth, o.pixel_error);
+      std::snprintf(text, sizeof(text), "stop depth reached: %.3f m, pixel error %.1f px", o.depth,
+                    o.pixel_error);
       reason_ = text;
       if (o.branch_radius > 0.0) {
         std::snprintf(text, sizeof(text), " (branch radius %.1f mm compensated)",

@@ -67,15 +67,13 @@ int UrAnalyticIk(const UrDhParameters& dh, const Eigen::Isometry3d& baseMtool0, 
       const Eigen::Isometry3d t56 = DhLink(theta6, dh.d6, 0.0, kAlpha[5]);
       const Eigen::Isometry3d t14 = t01.inverse() * baseMtool0 * (t45 * t56).inverse();
       const double px = t14.translation().x(), py = t14.translation().y();
-      const double c3 =
-          (px * px + py * py - dh.a2 * dh.a2 - dh.a3 * dh.a3) / (2.0 * dh.a2 * dh.a3);
+      const double c3 = (px * px + py * py - dh.a2 * dh.a2 - dh.a3 * dh.a3) / (2.0 * dh.a2 * dh.a3);
       if (c3 > 1.0 + 1e-9 || c3 < -1.0 - 1e-9) continue;  // out of reach for this branch
       const double theta3_base = std::acos(std::clamp(c3, -1.0, 1.0));
       const double theta234 = std::atan2(t14.linear()(1, 0), t14.linear()(0, 0));
       for (double theta3 : {theta3_base, -theta3_base}) {
-        const double theta2 =
-            std::atan2(py, px) -
-            std::atan2(dh.a3 * std::sin(theta3), dh.a2 + dh.a3 * std::cos(theta3));
+        const double theta2 = std::atan2(py, px) - std::atan2(dh.a3 * std::sin(theta3),
+                                                              dh.a2 + dh.a3 * std::cos(theta3));
         const double theta4 = theta234 - theta2 - theta3;
         Vector6d& q = (*solutions)[count++];
         q << Wrap(theta1), Wrap(theta2), Wrap(theta3), Wrap(theta4), Wrap(theta5), Wrap(theta6);

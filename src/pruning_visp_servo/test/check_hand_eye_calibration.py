@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
-"""rostest checker of hand_eye_calibration_node against the simulator (tests/hand_eye_calibration.test):
-jogs the arm to views of the simulator's chessboard, captures each, solves, and compares the
-written camera mount with the URDF's tool0 -> camera_color_optical_frame."""
+"""rostest checker of hand_eye_calibration_node against the simulator
+(tests/hand_eye_calibration.test): jogs the arm to views of the simulator's chessboard, captures
+each, solves, and compares the written camera mount with the URDF's tool0 ->
+camera_color_optical_frame."""
 import math
-import os
 import subprocess
 import time
 import unittest
@@ -40,7 +40,8 @@ class HandEyeCalibrationCheck(unittest.TestCase):
     def setUp(self):
         self.joints = None
         rospy.Subscriber('/joint_states', JointState, self.on_joints)
-        self.command = rospy.Publisher('/scaled_pos_joint_traj_controller/command', JointTrajectory, queue_size=1)
+        self.command = rospy.Publisher('/scaled_pos_joint_traj_controller/command',
+                                       JointTrajectory, queue_size=1)
         self.buffer = tf2_ros.Buffer()
         self.listener = tf2_ros.TransformListener(self.buffer)
         for name in ('capture', 'solve'):
@@ -56,7 +57,8 @@ class HandEyeCalibrationCheck(unittest.TestCase):
         while self.command.get_num_connections() == 0 and time.time() < deadline:
             time.sleep(0.05)
         trajectory = JointTrajectory(joint_names=JOINTS)
-        trajectory.points = [JointTrajectoryPoint(positions=list(q), time_from_start=rospy.Duration(1.0))]
+        trajectory.points = [JointTrajectoryPoint(positions=list(q),
+                                                  time_from_start=rospy.Duration(1.0))]
         self.command.publish(trajectory)
         while time.time() < deadline:
             if self.joints and max(abs(self.joints[j] - v) for j, v in zip(JOINTS, q)) < 1e-5:
@@ -87,13 +89,15 @@ class HandEyeCalibrationCheck(unittest.TestCase):
         output = rospy.get_param('~output')
         with open(output) as stream:
             measured = yaml.safe_load(stream)['camera_color_optical_frame_in_tool0']
-        truth = self.buffer.lookup_transform('tool0', 'camera_color_optical_frame', rospy.Time(0), rospy.Duration(5.0))
+        truth = self.buffer.lookup_transform('tool0', 'camera_color_optical_frame', rospy.Time(0),
+                                             rospy.Duration(5.0))
         t = truth.transform.translation
         position_error = np.linalg.norm(np.array(measured['xyz']) - np.array([t.x, t.y, t.z]))
-        rotation = rotation_from_rpy(*measured['rpy']).T @ rotation_from_quaternion(truth.transform.rotation)
+        rotation = (rotation_from_rpy(*measured['rpy']).T
+                    @ rotation_from_quaternion(truth.transform.rotation))
         angle_error = math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(rotation) - 1) / 2))))
-        rospy.loginfo('hand-eye in the simulator: %.3f mm, %.3f deg (%s)', 1e3 * position_error, angle_error,
-                      response.message)
+        rospy.loginfo('hand-eye in the simulator: %.3f mm, %.3f deg (%s)', 1e3 * position_error,
+                      angle_error, response.message)
         self.assertLess(position_error, 3e-3)
         self.assertLess(angle_error, 1.0)
         # The stack uses it: the URDF generator takes the file.

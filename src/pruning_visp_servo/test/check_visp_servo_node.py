@@ -5,7 +5,6 @@ during a run only (plus a few holds after it), one JointTrajectory that a real
 JointTrajectoryController executes as meant: stamped 0, points ahead of time with their
 velocities; that good input moves the arm and bad input only ever holds it, never back to
 the measured joints; and that the driver's speed scaling and robot-program topics count."""
-import math
 import os
 import subprocess
 import sys
@@ -51,7 +50,8 @@ class VispServoNodeCheck(unittest.TestCase):
                                         queue_size=5)
         cls.joint_pub = rospy.Publisher('/joint_states', JointState, queue_size=5)
         cls.points_pub = rospy.Publisher('/tracker/points', TrackedPoints, queue_size=5)
-        cls.scaling_pub = rospy.Publisher('/speed_scaling_factor', Float64, queue_size=1, latch=True)
+        cls.scaling_pub = rospy.Publisher('/speed_scaling_factor', Float64, queue_size=1,
+                                          latch=True)
         cls.program_pub = rospy.Publisher('/ur_hardware_interface/robot_program_running', Bool,
                                           queue_size=1, latch=True)
         rospy.Subscriber('/scaled_pos_joint_traj_controller/command', JointTrajectory,
@@ -196,8 +196,8 @@ class VispServoNodeCheck(unittest.TestCase):
             ('no point', dict(point=None)),
             ('a stale frame', dict(point=self.point(),
                                    stamp=rospy.Time.now() - rospy.Duration(2.0))),
-            ('a frame stamped in the future', dict(point=self.point(),
-                                                    stamp=rospy.Time.now() + rospy.Duration(100.0))),
+            ('a frame stamped in the future',
+             dict(point=self.point(), stamp=rospy.Time.now() + rospy.Duration(100.0))),
         ]
         for what, kwargs in bad:
             self.assert_hold(self.command_of(**kwargs), stop, what)
@@ -210,8 +210,8 @@ class VispServoNodeCheck(unittest.TestCase):
         # Speed scaling 0.5 (the driver's topic): the controller's clock runs at half speed.
         self.scaling_pub.publish(Float64(0.5))
         rospy.sleep(0.2)
-        stop = self.assert_moves(self.command_of(point=self.point()), 'a frame at speed scaling 0.5',
-                                 scaling=0.5)
+        stop = self.assert_moves(self.command_of(point=self.point()),
+                                 'a frame at speed scaling 0.5', scaling=0.5)
         self.scaling_pub.publish(Float64(1.0))
         rospy.sleep(0.2)
         # Depth 0 (no data) is not used: a centred target does not advance, nor crash.
@@ -266,8 +266,8 @@ class VispServoNodeCheck(unittest.TestCase):
         # has the type name and md5sum of the driver's.
         safety_type = genpy.dynamic.generate_dynamic(
             'ur_dashboard_msgs/SafetyMode', SAFETY_MODE_DEFINITION)['ur_dashboard_msgs/SafetyMode']
-        safety_pub = rospy.Publisher('/ur_hardware_interface/safety_mode', safety_type, queue_size=1,
-                                     latch=True)
+        safety_pub = rospy.Publisher('/ur_hardware_interface/safety_mode', safety_type,
+                                     queue_size=1, latch=True)
         deadline = rospy.Time.now() + rospy.Duration(10.0)
         while safety_pub.get_num_connections() == 0 and rospy.Time.now() < deadline:
             rospy.sleep(0.05)

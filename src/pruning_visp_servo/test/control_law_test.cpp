@@ -5,12 +5,11 @@
 
 #include <gtest/gtest.h>
 
-#include "pruning_visp_servo/control_law.h"
 #include "cylinder_depth.h"
+#include "pruning_visp_servo/control_law.h"
 
 namespace pruning_visp_servo {
 namespace {
-
 
 // Pixel and depth of a point given in the camera frame.
 void Project(const CameraIntrinsics& k, const Eigen::Vector3d& cP, double* u, double* v) {

@@ -37,7 +37,8 @@ std::vector<uint8_t> Downsample2x2(const std::vector<uint8_t>& large, int width,
       for (int c = 0; c < 3; ++c) {
         int sum = 0;
         for (int dv = 0; dv < 2; ++dv) {
-          for (int du = 0; du < 2; ++du) sum += large[((2 * v + dv) * 2 * width + 2 * u + du) * 3 + c];
+          for (int du = 0; du < 2; ++du)
+            sum += large[((2 * v + dv) * 2 * width + 2 * u + du) * 3 + c];
         }
         small[(v * width + u) * 3 + c] = static_cast<uint8_t>((sum + 2) / 4);
       }
@@ -76,18 +77,21 @@ TEST(HandEyeCalibrationTest, RecoversTheCameraMountFromRenderedChessboardViews) 
   // tilted by up to 20 degrees about two axes and rolled by up to 30 degrees about its optical
   // axis (the rotations the calibration needs), always looking at the board's centre; the arm
   // gets there by the closed-form IK.
-  const auto chain = ArmModel::FromUrdfFile(PRUNING_URDF_PATH, "base_link", "camera_color_optical_frame");
+  const auto chain =
+      ArmModel::FromUrdfFile(PRUNING_URDF_PATH, "base_link", "camera_color_optical_frame");
   FastIkSolver ik(chain, FastIkOptions());
   const Eigen::Isometry3d wMb = arm.LinkPose("base_link", q0);
-  const Eigen::Vector3d centre = wMo * Eigen::Vector3d(0.5 * (board.inner_columns - 1) * board.square,
-                                                       0.5 * (board.inner_rows - 1) * board.square, 0.0);
+  const Eigen::Vector3d centre =
+      wMo * Eigen::Vector3d(0.5 * (board.inner_columns - 1) * board.square,
+                            0.5 * (board.inner_rows - 1) * board.square, 0.0);
   std::vector<Eigen::VectorXd> views;
   for (int k = 0; k < 24; ++k) {
     const double a = 2.0 * M_PI * k / 24.0;
-    const Eigen::Matrix3d tilt = (Eigen::AngleAxisd(0.35 * std::cos(a), Eigen::Vector3d::UnitX()) *
-                                  Eigen::AngleAxisd(0.35 * std::sin(a), Eigen::Vector3d::UnitY()) *
-                                  Eigen::AngleAxisd(0.5 * std::sin(2 * a + 0.5), Eigen::Vector3d::UnitZ()))
-                                     .toRotationMatrix();
+    const Eigen::Matrix3d tilt =
+        (Eigen::AngleAxisd(0.35 * std::cos(a), Eigen::Vector3d::UnitX()) *
+         Eigen::AngleAxisd(0.35 * std::sin(a), Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(0.5 * std::sin(2 * a + 0.5), Eigen::Vector3d::UnitZ()))
+            .toRotationMatrix();
     Eigen::Isometry3d wMc = Eigen::Isometry3d::Identity();
     wMc.linear() = wMc0.linear() * tilt;
     wMc.translation() = centre - (0.42 + 0.04 * std::sin(3 * a)) * wMc.linear().col(2);
@@ -100,12 +104,14 @@ TEST(HandEyeCalibrationTest, RecoversTheCameraMountFromRenderedChessboardViews) 
   for (const Eigen::VectorXd& q : views) {
     const Eigen::Isometry3d wMc = arm.LinkPose("camera_color_optical_frame", q);
     renderer.Render(wMc, &out);
-    const auto detected = DetectChessboard(Downsample2x2(out.rgb, d435.width, d435.height), intrinsics, board);
+    const auto detected =
+        DetectChessboard(Downsample2x2(out.rgb, d435.width, d435.height), intrinsics, board);
     ASSERT_TRUE(detected.has_value()) << "board not found in a view";
     // The detection against the rendered truth.
     const Eigen::Isometry3d truth = wMc.inverse() * wMo;
     EXPECT_LT((detected->translation() - truth.translation()).norm(), 1e-3);
-    EXPECT_LT(Eigen::AngleAxisd(truth.linear().transpose() * detected->linear()).angle(), 0.5 * M_PI / 180.0);
+    EXPECT_LT(Eigen::AngleAxisd(truth.linear().transpose() * detected->linear()).angle(),
+              0.5 * M_PI / 180.0);
     rMe.push_back(arm.LinkPose("base_link", q).inverse() * arm.LinkPose("tool0", q));
     cMo.push_back(*detected);
   }
@@ -113,20 +119,24 @@ TEST(HandEyeCalibrationTest, RecoversTheCameraMountFromRenderedChessboardViews) 
   ASSERT_TRUE(result.ok) << result.message;
   const Eigen::Isometry3d eMc_truth = arm.LinkPose("tool0", q0).inverse() * wMc0;
   const double position_error = (result.eMc.translation() - eMc_truth.translation()).norm();
-  const double angle_error = Eigen::AngleAxisd(eMc_truth.linear().transpose() * result.eMc.linear()).angle();
-  std::printf("hand-eye: %zu views, mount error %.3f mm, %.4f deg, board spread %.3f mm\n", rMe.size(),
-              1e3 * position_error, angle_error * 180.0 / M_PI, 1e3 * result.board_spread_translation);
+  const double angle_error =
+      Eigen::AngleAxisd(eMc_truth.linear().transpose() * result.eMc.linear()).angle();
+  std::printf("hand-eye: %zu views, mount error %.3f mm, %.4f deg, board spread %.3f mm\n",
+              rMe.size(), 1e3 * position_error, angle_error * 180.0 / M_PI,
+              1e3 * result.board_spread_translation);
   EXPECT_LT(position_error, 1e-3);
   EXPECT_LT(angle_error, 0.1 * M_PI / 180.0);
   EXPECT_LT(result.board_spread_translation, 2e-3);
 }
 
 TEST(HandEyeCalibrationTest, TooFewViewsOrNoBoardAreRefused) {
-  EXPECT_FALSE(CalibrateHandEye({Eigen::Isometry3d::Identity()}, {Eigen::Isometry3d::Identity()}).ok);
+  EXPECT_FALSE(
+      CalibrateHandEye({Eigen::Isometry3d::Identity()}, {Eigen::Isometry3d::Identity()}).ok);
   const CameraIntrinsics intrinsics = ServoIntrinsics(pruning_sim::CameraIntrinsics());
   const std::vector<uint8_t> grey(640 * 480 * 3, 128);
   EXPECT_FALSE(DetectChessboard(grey, intrinsics, ChessboardSpec()).has_value());
-  EXPECT_FALSE(DetectChessboard(std::vector<uint8_t>(10), intrinsics, ChessboardSpec()).has_value());
+  EXPECT_FALSE(
+      DetectChessboard(std::vector<uint8_t>(10), intrinsics, ChessboardSpec()).has_value());
 }
 
 }  // namespace

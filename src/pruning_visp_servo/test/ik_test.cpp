@@ -68,7 +68,9 @@ TEST_F(IkTest, FiniteDifferenceAndAnalyticJacobiansAgree) {
     const Matrix6d numeric = solver.FiniteDifferenceJacobian(q);
     const Matrix6d analytic = solver.AnalyticJacobian(q);
     EXPECT_LT((numeric - analytic).cwiseAbs().maxCoeff(), 1e-5)
-        << "q = " << q.transpose() << "\nnumeric\n" << numeric << "\nanalytic\n" << analytic;
+        << "q = " << q.transpose() << "\nnumeric\n"
+        << numeric << "\nanalytic\n"
+        << analytic;
   }
 }
 
@@ -86,8 +88,8 @@ TEST_F(IkTest, PaperSolverConvergesFromNearbySeeds) {
       const IkResult result = solver.Solve(target, seed);
       ASSERT_TRUE(result.ok()) << "status " << ToString(result.status) << " after "
                                << result.iterations << " iterations, residuals "
-                               << result.position_residual << " m "
-                               << result.rotation_residual << " rad";
+                               << result.position_residual << " m " << result.rotation_residual
+                               << " rad";
       EXPECT_LT(result.position_residual, 1e-4);
       EXPECT_LT(result.rotation_residual, 1e-3);
       EXPECT_LE(result.iterations, 1000);

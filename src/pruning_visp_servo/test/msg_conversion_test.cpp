@@ -15,8 +15,9 @@ const std::vector<std::string> kNames = {"shoulder_pan_joint", "shoulder_lift_jo
 
 TEST(MsgConversionTest, JointsAreMappedByNameNotOrder) {
   sensor_msgs::JointState state;
-  state.name = {"wrist_3_joint", "elbow_joint", "finger", "shoulder_pan_joint", "wrist_1_joint",
-                "shoulder_lift_joint", "wrist_2_joint"};  // alphabetical-ish, with an extra
+  state.name = {
+      "wrist_3_joint", "elbow_joint",         "finger",       "shoulder_pan_joint",
+      "wrist_1_joint", "shoulder_lift_joint", "wrist_2_joint"};  // alphabetical-ish, with an extra
   state.position = {6.0, 3.0, 99.0, 1.0, 4.0, 2.0, 5.0};
   Vector6d q;
   std::string error;

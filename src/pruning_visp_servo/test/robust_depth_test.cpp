@@ -3,8 +3,8 @@
 
 #include <gtest/gtest.h>
 
-#include "pruning_visp_servo/robust_depth.h"
 #include "cylinder_depth.h"
+#include "pruning_visp_servo/robust_depth.h"
 
 namespace pruning_visp_servo {
 namespace {
@@ -23,10 +23,10 @@ void Set(DepthImage* image, int row, int col, float z) {
 
 TEST(RobustDepthTest, MedianIgnoresOutliersAndHoles) {
   DepthImage image = Constant(0.5f);
-  Set(&image, 20, 30, 3.0f);   // background through a gap
-  Set(&image, 21, 31, 0.0f);   // no data
-  Set(&image, 19, 29, NAN);    // invalid
-  Set(&image, 22, 32, 0.1f);   // nearer than min-Z: not data
+  Set(&image, 20, 30, 3.0f);  // background through a gap
+  Set(&image, 21, 31, 0.0f);  // no data
+  Set(&image, 19, 29, NAN);   // invalid
+  Set(&image, 22, 32, 0.1f);  // nearer than min-Z: not data
   const DepthEstimate estimate = RobustDepthAt(image, 30.5, 20.5, RobustDepthParams());
   ASSERT_TRUE(estimate.valid) << estimate.reason;
   EXPECT_NEAR(estimate.depth, 0.5, 1e-6);
@@ -77,7 +77,6 @@ TEST(RobustDepthTest, EvenCountTakesTheMiddleMean) {
   EXPECT_NEAR(RobustDepthAt(image, 2.0, 0.0, params).depth, 0.5, 1e-6);
 }
 
-
 // Branch radius at the projection of the cylinder's axis point cP0 (the tracked pixel).
 double RadiusAtAxisPoint(const DepthImage& image, const CameraIntrinsics& k,
                          const Eigen::Vector3d& cP0, const RobustDepthParams& params) {
@@ -94,15 +93,14 @@ TEST(BranchRadiusTest, TiltedCylinderGivesItsRadius) {
     for (const double tilt_deg : {30.0, 0.0, 90.0, -60.0, 45.0}) {
       const double tilt = tilt_deg * M_PI / 180.0;
       // Surface at 0.20 m on the optical axis, then 3 cm off it.
-      for (const Eigen::Vector3d& cP0 : {Eigen::Vector3d(0.0, 0.0, 0.20 + kRadius),
-                                         Eigen::Vector3d(0.03, -0.02, 0.25)}) {
+      for (const Eigen::Vector3d& cP0 :
+           {Eigen::Vector3d(0.0, 0.0, 0.20 + kRadius), Eigen::Vector3d(0.03, -0.02, 0.25)}) {
         DepthImage image;
         RenderCylinder(k, cP0, Eigen::Vector3d(std::cos(tilt), std::sin(tilt), 0.0), kRadius,
                        background, &image);
         const double radius = RadiusAtAxisPoint(image, k, cP0, RobustDepthParams());
-        EXPECT_NEAR(radius, kRadius, 1e-3)
-            << "tilt " << tilt_deg << " deg, background " << background << ", axis point "
-            << cP0.transpose();
+        EXPECT_NEAR(radius, kRadius, 1e-3) << "tilt " << tilt_deg << " deg, background "
+                                           << background << ", axis point " << cP0.transpose();
       }
     }
   }
@@ -125,21 +123,21 @@ TEST(BranchRadiusTest, WideSurfaceOrBorderGivesNoEstimate) {
   const CameraIntrinsics k = D435();
   // A wall: every direction runs past any branch width.
   const DepthImage wall = Constant(0.25f, k.width, k.height);
-  EXPECT_TRUE(std::isnan(EstimateBranchRadius(wall, 320.0, 240.0, 0.25, k.fx,
-                                              RobustDepthParams())));
+  EXPECT_TRUE(
+      std::isnan(EstimateBranchRadius(wall, 320.0, 240.0, 0.25, k.fx, RobustDepthParams())));
   // A branch whose silhouette reaches the image border.
   DepthImage image;
-  RenderCylinder(k, Eigen::Vector3d(0.0, 0.0, 0.2), Eigen::Vector3d(1.0, 0.0, 0.0), 0.008,
-                 2.0f, &image);
-  EXPECT_TRUE(std::isnan(EstimateBranchRadius(image, 2.0, 240.0, 0.192, k.fx,
-                                              RobustDepthParams())));
+  RenderCylinder(k, Eigen::Vector3d(0.0, 0.0, 0.2), Eigen::Vector3d(1.0, 0.0, 0.0), 0.008, 2.0f,
+                 &image);
+  EXPECT_TRUE(
+      std::isnan(EstimateBranchRadius(image, 2.0, 240.0, 0.192, k.fx, RobustDepthParams())));
   // No data at the pixel, bad inputs.
-  EXPECT_TRUE(std::isnan(EstimateBranchRadius(image, 320.0, 10.0, 0.192, k.fx,
-                                              RobustDepthParams())));
-  EXPECT_TRUE(std::isnan(EstimateBranchRadius(image, NAN, 240.0, 0.192, k.fx,
-                                              RobustDepthParams())));
-  EXPECT_TRUE(std::isnan(EstimateBranchRadius(image, 320.0, 240.0, 0.192, 0.0,
-                                              RobustDepthParams())));
+  EXPECT_TRUE(
+      std::isnan(EstimateBranchRadius(image, 320.0, 10.0, 0.192, k.fx, RobustDepthParams())));
+  EXPECT_TRUE(
+      std::isnan(EstimateBranchRadius(image, NAN, 240.0, 0.192, k.fx, RobustDepthParams())));
+  EXPECT_TRUE(
+      std::isnan(EstimateBranchRadius(image, 320.0, 240.0, 0.192, 0.0, RobustDepthParams())));
 }
 
 }  // namespace

@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include "pruning_visp_servo/servo_controller.h"
 #include "cylinder_depth.h"
+#include "pruning_visp_servo/servo_controller.h"
 
 namespace pruning_visp_servo {
 namespace {
@@ -68,8 +68,7 @@ class ServoControllerTest : public ::testing::Test {
     CycleInput input = Frame(bP, q, t);
     if (branch_radius_ > 0.0) {
       const Eigen::Isometry3d cMb = arm_->Fk(q).inverse();
-      RenderCylinder(intrinsics_, cMb * bP, cMb.linear() * bAxis_, branch_radius_, 2.0f,
-                     &depth_);
+      RenderCylinder(intrinsics_, cMb * bP, cMb.linear() * bAxis_, branch_radius_, 2.0f, &depth_);
     }
     return input;
   }
@@ -203,14 +202,13 @@ TEST_F(ServoControllerTest, JointStepsRampUpWithinTheAccelerationLimit) {
   int moved = 0;
   for (int cycle = 0; cycle < 40; ++cycle) {
     const CycleOutput out = controller->Step(Frame(bP, q, cycle * kDt));
-    if (!out.moved) {  // a hold (e.g. the IK's wall-clock budget on a loaded machine):
+    if (!out.moved) {           // a hold (e.g. the IK's wall-clock budget on a loaded machine):
       previous_step.setZero();  // the arm rests, and the ramp starts again from zero
       continue;
     }
     ++moved;
     const Vector6d step = out.q_command - q;
-    EXPECT_LE((step - previous_step).cwiseAbs().maxCoeff(), max_change + 1e-9)
-        << "cycle " << cycle;
+    EXPECT_LE((step - previous_step).cwiseAbs().maxCoeff(), max_change + 1e-9) << "cycle " << cycle;
     EXPECT_LE(step.cwiseAbs().maxCoeff(), params.joint_motion.max_velocity * kDt + 1e-9);
     if (moved == 1) {
       EXPECT_NEAR(step.cwiseAbs().maxCoeff(), max_change, 1e-9) << "the first step is scaled";
@@ -426,7 +424,9 @@ TEST_F(ServoControllerTest, NearASingularityTheStepIsShortenedBeforeTheIkFails) 
   const CycleOutput refused = Started(tiny, PaperLaw::kName)->Step(Frame(bP, q0_, 0.0));
   ASSERT_FALSE(refused.moved);
   double eighth_jump = 0.0;
-  ASSERT_EQ(std::sscanf(refused.reason.c_str(), "IK failed (holding): IK solution jumps %lf", &eighth_jump), 1)
+  ASSERT_EQ(std::sscanf(refused.reason.c_str(), "IK failed (holding): IK solution jumps %lf",
+                        &eighth_jump),
+            1)
       << refused.reason;
   const double full_jump = 8.0 * eighth_jump;
   // A limit between half and the whole of the full step's jump: the servo moves, shortened.
@@ -477,7 +477,8 @@ TEST_F(ServoControllerTest, IdleAndAbortHold) {
 
 TEST_F(ServoControllerTest, CommandsChainFromTheLastCommandAndHonourSpeedScaling) {
   ServoParams params;
-  params.joint_motion = JointMotionLimits{0.0, 0.0};  // no time scaling: the law's steps as they are
+  params.joint_motion =
+      JointMotionLimits{0.0, 0.0};  // no time scaling: the law's steps as they are
   auto full = Started(params, PaperLaw::kName);
   auto half = Started(params, PaperLaw::kName);
   const Eigen::Vector3d bP = TargetAhead(0.1, 0.0, 0.5);
@@ -492,7 +493,8 @@ TEST_F(ServoControllerTest, CommandsChainFromTheLastCommandAndHonourSpeedScaling
   // The arm lags (the measured joints stay at q0): the next step starts at the last command.
   const CycleOutput a2 = full->Step(Frame(bP, q0_, kDt));
   ASSERT_TRUE(a2.moved);
-  EXPECT_NEAR((a2.q_command - a.q_command).norm(), (a.q_command - q0_).norm(), 0.5 * (a.q_command - q0_).norm());
+  EXPECT_NEAR((a2.q_command - a.q_command).norm(), (a.q_command - q0_).norm(),
+              0.5 * (a.q_command - q0_).norm());
   // A slowed arm still gets there: near the stop, at speed scaling 0.2, steps shrink below the
   // IK's tolerance (0.1 mm), and the integrated reference must keep them adding up.
   {
@@ -543,7 +545,8 @@ TEST_F(ServoControllerTest, AMoveAfterAHoldStartsWhereTheBrakingArmIs) {
   ASSERT_TRUE(resumed.moved) << resumed.reason;
   // One period into the braking segment the arm still moves at velocity (1 - dt / braking):
   // the new move may change that by the acceleration limit, no more.
-  const double braking = std::max(kDt, velocity.cwiseAbs().maxCoeff() / params.joint_motion.max_acceleration);
+  const double braking =
+      std::max(kDt, velocity.cwiseAbs().maxCoeff() / params.joint_motion.max_acceleration);
   const Vector6d braking_velocity = velocity * (1.0 - kDt / braking);
   EXPECT_LE((resumed.velocity - braking_velocity).cwiseAbs().maxCoeff(),
             params.joint_motion.max_acceleration * kDt + 1e-6);

@@ -345,4 +345,3 @@ def make_tracker(options, checkpoint="", device="auto", num_threads=0, frame_buf
         set_cpu_threads(num_threads)
     model = load_model(find_checkpoint(checkpoint), device)
     return CoTracker3Tracker(model, options, frame_buffer_size, device)
-

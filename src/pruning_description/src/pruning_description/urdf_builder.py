@@ -205,7 +205,8 @@ def camera_mount(kinematics):
         return tuple(kinematics["camera_mount_xyz"]), (0.0, -HALF_PI, 0.0)
     tool0_m_optical = _pose(calibration["xyz"], calibration["rpy"])
     tool0_m_camera_link = tool0_m_optical @ np.linalg.inv(CAMERA_LINK_M_OPTICAL)
-    return tuple(float(v) for v in tool0_m_camera_link[:3, 3]), rpy_from_matrix(tool0_m_camera_link[:3, :3])
+    return (tuple(float(v) for v in tool0_m_camera_link[:3, 3]),
+            rpy_from_matrix(tool0_m_camera_link[:3, :3]))
 
 
 def _add_camera_and_shear(writer, kinematics):
@@ -217,7 +218,8 @@ def _add_camera_and_shear(writer, kinematics):
                 material="d435_black")
     writer.fixed("camera_bracket-camera_link", "camera_bracket", "camera_link", mount, mount_rpy)
     writer.link("camera_color_frame")
-    writer.fixed("camera_link-color", "camera_link", "camera_color_frame", (0, D435_COLOR_OFFSET_Y, 0))
+    writer.fixed("camera_link-color", "camera_link", "camera_color_frame",
+                 (0, D435_COLOR_OFFSET_Y, 0))
     writer.link("camera_color_optical_frame")
     writer.fixed("color-color_optical", "camera_color_frame", "camera_color_optical_frame",
                  rpy=OPTICAL_RPY)
@@ -234,7 +236,8 @@ def _add_camera_and_shear(writer, kinematics):
                  (0, 0, tcp_distance))
 
     # The shear: a motor body on the tool axis and a blade from its tip to pruner_tcp.
-    tcp_in_tool0 = (_pose(mount, mount_rpy) @ CAMERA_LINK_M_OPTICAL @ np.array([0.0, 0.0, tcp_distance, 1.0]))[:3]
+    tcp_in_tool0 = (_pose(mount, mount_rpy) @ CAMERA_LINK_M_OPTICAL
+                    @ np.array([0.0, 0.0, tcp_distance, 1.0]))[:3]
     body_length = 0.10
     body_tip = np.array([0.0, 0.0, body_length])
     blade = tcp_in_tool0 - body_tip
@@ -272,8 +275,8 @@ def _kinematics(tcp_distance, kinematics_path, camera_calibration_path=None):
         calibration = load_yaml(camera_calibration_path).get("camera_color_optical_frame_in_tool0")
         if not (isinstance(calibration, dict) and len(calibration.get("xyz", [])) == 3
                 and len(calibration.get("rpy", [])) == 3):
-            raise ValueError("%s: needs camera_color_optical_frame_in_tool0: {xyz: [3 m], rpy: [3 rad]}"
-                             % camera_calibration_path)
+            raise ValueError("%s: needs camera_color_optical_frame_in_tool0: "
+                             "{xyz: [3 m], rpy: [3 rad]}" % camera_calibration_path)
         kinematics["camera_calibration"] = calibration
     if tcp_distance is not None:
         kinematics["tcp_distance"] = tcp_distance

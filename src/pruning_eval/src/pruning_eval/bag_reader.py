@@ -140,7 +140,8 @@ def _target(topics, target_id):
     for message in reversed(topics[PRUNING_POINTS]):
         for point in message.points:
             if point.id == target_id:
-                return np.array([point.position.x, point.position.y, point.position.z]), point.branch_name
+                return (np.array([point.position.x, point.position.y, point.position.z]),
+                        point.branch_name)
     if topics[TRIAL_START]:
         p = topics[TRIAL_START][0].target_position
         return np.array([p.x, p.y, p.z]), ""
@@ -171,7 +172,8 @@ class _Run:
 def _run_of(path, topics):
     """The run a trial bag holds."""
     if not topics[SERVO_STATE]:
-        raise BagProblem("%s holds no %s message: not a trial bag, or cut short" % (path, SERVO_STATE))
+        raise BagProblem("%s holds no %s message: not a trial bag, or cut short"
+                         % (path, SERVO_STATE))
     if not topics[CAMERA_INFO]:
         raise BagProblem("%s holds no %s message" % (path, CAMERA_INFO))
     start = topics[TRIAL_START][0] if topics[TRIAL_START] else None
@@ -197,10 +199,12 @@ def _rest_frame(run):
     trial start's rule), or None when the bag ends before."""
     rule = run.start
     if rule is None or rule.rest_frames < 1:
-        raise BagProblem("the trial start message holds no rest rule (recorded by an older trial manager)")
+        raise BagProblem("the trial start message holds no rest rule "
+                         "(recorded by an older trial manager)")
     t_stop = _ns(run.terminal.header)
     after = [run.truth[stamp] for stamp in sorted(run.truth) if stamp >= t_stop]
-    index = metrics.rest_index([m.max_joint_speed for m in after], rule.rest_speed, rule.rest_frames)
+    index = metrics.rest_index([m.max_joint_speed for m in after], rule.rest_speed,
+                               rule.rest_frames)
     return None if index is None else after[index]
 
 
@@ -226,15 +230,16 @@ def _check_counts(path, topics, run, t_end):
     cycles = [s.cycles for s in run.states if t_start <= _ns(s.header) <= t_stop]
     skipped = [(a, b) for a, b in zip(cycles, cycles[1:]) if b != a + 1]
     if skipped:
-        gaps.append("%s: cycles %s" % (SERVO_STATE, ", ".join("%d->%d" % pair for pair in skipped[:5])))
+        gaps.append("%s: cycles %s"
+                    % (SERVO_STATE, ", ".join("%d->%d" % pair for pair in skipped[:5])))
     status = sorted((m for m in topics[SIM_STATUS] if t_start <= _ns(m.header) <= t_end),
                     key=lambda m: m.frame)
     if not status:
         raise BagProblem("%s: no %s message during the run" % (path, SIM_STATUS))
     frames = [m.frame for m in status]
     if frames != list(range(frames[0], frames[0] + len(frames))):
-        gaps.append("%s: %d of frames %d-%d" % (SIM_STATUS, frames[-1] - frames[0] + 1 - len(frames),
-                                                 frames[0], frames[-1]))
+        gaps.append("%s: %d of frames %d-%d"
+                    % (SIM_STATUS, frames[-1] - frames[0] + 1 - len(frames), frames[0], frames[-1]))
     captures = [_ns(m.header) for m in status]
     absent = [stamp for stamp in captures if stamp not in run.truth]
     if absent:
@@ -247,12 +252,14 @@ def _check_counts(path, topics, run, t_end):
     latency_ns = int(round(status[-1].camera_latency * 1e9))
     published = [stamp + latency_ns for stamp in captures]  # joint states and contacts go out then
     joint_stamps = [_ns(m.header) for m in topics[JOINT_STATES]]
-    for topic, stamps in ((JOINT_STATES, joint_stamps), (CONTACTS, [_ns(m.header) for m in topics[CONTACTS]])):
+    for topic, stamps in ((JOINT_STATES, joint_stamps),
+                          (CONTACTS, [_ns(m.header) for m in topics[CONTACTS]])):
         lost = _missing(published, stamps)
         if lost:
             gaps.append("%s: %d frames" % (topic, len(lost)))
     if gaps:
-        raise BagProblem("%s has gaps in the run (messages lost in recording): %s" % (path, "; ".join(gaps)))
+        raise BagProblem("%s has gaps in the run (messages lost in recording): %s"
+                         % (path, "; ".join(gaps)))
     tf_stamps = [_ns(t.header) for m in topics[TF] for t in m.transforms[:1]]
     return len(_missing(published, tf_stamps))
 
@@ -295,9 +302,11 @@ def analyse_bag(path, trial_index=0):
     t_end = _ns(rest_truth.header) if rest_truth is not None else max(run.truth)
     tf_gaps = _check_counts(path, topics, run, t_end)
 
-    trial = metrics.TrialMetrics(trial=start.trial_index if start else trial_index, bag=os.path.basename(path))
+    trial = metrics.TrialMetrics(trial=start.trial_index if start else trial_index,
+                                 bag=os.path.basename(path))
     if start:
-        trial.seed, trial.control_law, trial.tracker_backend = start.seed, start.control_law, start.tracker_backend
+        trial.seed, trial.control_law, trial.tracker_backend = (start.seed, start.control_law,
+                                                                start.tracker_backend)
     trial.target_id = target_id
     trial.outcome = verdict.outcome if verdict else PHASE_NAMES.get(terminal.phase, "UNKNOWN")
     trial.reason = verdict.reason if verdict else terminal.reason
@@ -305,9 +314,11 @@ def analyse_bag(path, trial_index=0):
     trial.duration_s = t_stop - t_start
     trial.final_depth = terminal.depth
 
-    trial.e_pos_stop_mm = 1000.0 * float(np.linalg.norm(_position(stop_truth.tcp_pose) - target_world))
+    trial.e_pos_stop_mm = 1000.0 * float(np.linalg.norm(
+        _position(stop_truth.tcp_pose) - target_world))
     if rest_truth is not None:
-        trial.e_pos_mm = 1000.0 * float(np.linalg.norm(_position(rest_truth.tcp_pose) - target_world))
+        trial.e_pos_mm = 1000.0 * float(np.linalg.norm(
+            _position(rest_truth.tcp_pose) - target_world))
         trial.rest_drift_mm = 1000.0 * float(np.linalg.norm(
             _position(rest_truth.tcp_pose) - _position(stop_truth.tcp_pose)))
         trial.time_to_rest_s = _stamp(rest_truth.header) - t_stop
@@ -317,11 +328,13 @@ def analyse_bag(path, trial_index=0):
     if forbidden:
         trial.collisions = " ".join(sorted(forbidden))
         trial.outcome = "COLLISION"
-        trial.reason = "touched %s (deepest %.1f mm)" % (", ".join(sorted(forbidden)), 1000.0 * max(forbidden.values()))
+        trial.reason = "touched %s (deepest %.1f mm)" % (", ".join(sorted(forbidden)),
+                                                         1000.0 * max(forbidden.values()))
 
     def true_pixel(stamp_ns):
         truth = run.truth.get(stamp_ns)
-        return None if truth is None else metrics.project(_in_frame(truth.camera_pose, target_world), fx, fy, cx, cy)
+        return None if truth is None else metrics.project(
+            _in_frame(truth.camera_pose, target_world), fx, fy, cx, cy)
 
     tracked = {}
     tracker_errors = []
@@ -385,7 +398,8 @@ def camera_sequence(path):
     for message in sorted(topics[CAMERA_PREVIEW], key=lambda m: _stamp(m.header)):
         stamp = _stamp(message.header)
         pose = run.truth.get(_ns(message.header))
-        truth = metrics.project(_in_frame(pose.camera_pose, run.target_world), *intrinsics) if pose else None
+        truth = (metrics.project(_in_frame(pose.camera_pose, run.target_world), *intrinsics)
+                 if pose else None)
         frames.append((stamp, bytes(message.data), truth))
     step = 1
     if len(frames) > 1 and len(tracked_stamps) > 1:
@@ -431,7 +445,8 @@ def controller_figures(path):
     last = during[-1]
     joints = sorted(topics[JOINT_STATES], key=lambda m: _stamp(m.header))
     joints = [m for m in joints if run.t_start <= _stamp(m.header) <= t_end + 1.0]
-    steps = [max(abs(a - b) for a, b in zip(m1.position, m0.position)) for m0, m1 in zip(joints, joints[1:])]
+    steps = [max(abs(a - b) for a, b in zip(m1.position, m0.position))
+             for m0, m1 in zip(joints, joints[1:])]
     return ControllerFigures(
         bag=path, camera_latency=last.camera_latency,
         speed_scaling_min=min(s.speed_scaling for s in during),
@@ -440,4 +455,3 @@ def controller_figures(path):
         moving_share=float(np.mean([s.setpoint_moving_fraction for s in during])),
         max_setpoint_acceleration=max(s.max_setpoint_acceleration for s in during),
         max_joint_step=max(steps) if steps else 0.0, frames=len(during))
-

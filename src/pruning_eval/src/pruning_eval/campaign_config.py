@@ -56,22 +56,27 @@ class CampaignConfig:
 
 def _number(params, key, default, kind, low=-math.inf, high=math.inf, strict_low=False):
     value = params.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or (kind is int and value != int(value)):
-        raise ConfigError("%s: must be %s, got %r" % (key, "an integer" if kind is int else "a number", value))
+    if (isinstance(value, bool) or not isinstance(value, (int, float))
+            or (kind is int and value != int(value))):
+        raise ConfigError("%s: must be %s, got %r"
+                          % (key, "an integer" if kind is int else "a number", value))
     value = kind(value)
     if not math.isfinite(value) or value > high or (value <= low if strict_low else value < low):
         raise ConfigError("%s: must be %s %g%s, got %r" % (
-            key, ">" if strict_low else ">=", low, "" if high == math.inf else " and <= %g" % high, value))
+            key, ">" if strict_low else ">=", low,
+            "" if high == math.inf else " and <= %g" % high, value))
     return value
 
 
 def _jitter(value):
     """start_pose_jitter: {joint name: half range [rad]} -> sorted ((name, half range), ...)."""
     if not isinstance(value, dict):
-        raise ConfigError("start_pose_jitter: must map joint names to half ranges [rad], got %r" % (value,))
+        raise ConfigError("start_pose_jitter: must map joint names to half ranges [rad], got %r"
+                          % (value,))
     for name, half in value.items():
         if isinstance(half, bool) or not isinstance(half, (int, float)) or not 0.0 <= half <= 0.5:
-            raise ConfigError("start_pose_jitter.%s: must be in [0, 0.5] rad, got %r" % (name, half))
+            raise ConfigError("start_pose_jitter.%s: must be in [0, 0.5] rad, got %r"
+                              % (name, half))
     return tuple(sorted((str(name), float(half)) for name, half in value.items()))
 
 
@@ -94,9 +99,10 @@ def load_campaign_config(params, source="trial_manager.yaml"):
     if not isinstance(run_dir, str) or not run_dir:
         raise ConfigError("run_dir: must name the results folder (results/<run>)")
     control_law = params.get("control_law", "")
-    if not isinstance(control_law, str) or not (control_law == "" or CONTROL_LAW_NAME.match(control_law)):
-        raise ConfigError("control_law: must be a control law's name (paper, ibvs, ...) or empty (the "
-                          "servo's own), got %r" % (control_law,))
+    if not isinstance(control_law, str) or not (
+            control_law == "" or CONTROL_LAW_NAME.match(control_law)):
+        raise ConfigError("control_law: must be a control law's name (paper, ibvs, ...) "
+                          "or empty (the servo's own), got %r" % (control_law,))
     selection = params.get("selection", {}) or {}
     if not isinstance(selection, dict):
         raise ConfigError("selection: must be a mapping")
@@ -110,7 +116,8 @@ def load_campaign_config(params, source="trial_manager.yaml"):
     shoulder = params.get("shoulder_position", list(CampaignConfig.shoulder_position))
     if not (isinstance(shoulder, (list, tuple)) and len(shoulder) == 3
             and all(isinstance(v, (int, float)) for v in shoulder)):
-        raise ConfigError("shoulder_position: must be [x, y, z] in metres (world), got %r" % (shoulder,))
+        raise ConfigError("shoulder_position: must be [x, y, z] in metres (world), got %r"
+                          % (shoulder,))
     trials = _number(params, "trials", 40, int, 1)
     config = CampaignConfig(
         run_dir=run_dir,
@@ -143,7 +150,8 @@ def load_campaign_config(params, source="trial_manager.yaml"):
         raise ConfigError("base_seed: base_seed + trials - 1 must be <= %d, got %d"
                           % (MAX_PRIMARY_SEED, config.base_seed + config.trials - 1))
     if config.min_reach >= config.max_reach:
-        raise ConfigError("min_reach (%g) must be < max_reach (%g)" % (config.min_reach, config.max_reach))
+        raise ConfigError("min_reach (%g) must be < max_reach (%g)"
+                          % (config.min_reach, config.max_reach))
     return config
 
 
@@ -151,7 +159,8 @@ def world_seeds(base_seed, trial_index, attempts):
     """The world seeds trial trial_index may use, in the order it tries them: its own seed
     base_seed + trial_index, then that seed's own fallbacks (see FALLBACK_SEEDS)."""
     primary = base_seed + trial_index
-    return [primary] + [FALLBACK_SEEDS + MAX_SEED_ATTEMPTS * primary + k for k in range(1, attempts)]
+    return [primary] + [FALLBACK_SEEDS + MAX_SEED_ATTEMPTS * primary + k
+                        for k in range(1, attempts)]
 
 
 def is_reachable(config, position):

@@ -77,7 +77,8 @@ def classify_contacts(contacts, target_branch, shear_links):
     allowed, forbidden = [], []
     for contact in contacts:
         link, world_object, _ = contact
-        (allowed if link in shear_links and world_object == target_branch else forbidden).append(contact)
+        (allowed if link in shear_links and world_object == target_branch
+         else forbidden).append(contact)
     return allowed, forbidden
 
 
@@ -125,8 +126,8 @@ def summarize(trials):
         "mean_ee_error_stop_mm": mean_ee_stop,
         "std_ee_error_stop_mm": std_ee_stop,
         "mean_rest_drift_mm": _mean_std(t.rest_drift_mm for t in reached)[0],
-        "max_rest_drift_mm": max((t.rest_drift_mm for t in reached if math.isfinite(t.rest_drift_mm)),
-                                 default=math.nan),
+        "max_rest_drift_mm": max((t.rest_drift_mm for t in reached
+                                  if math.isfinite(t.rest_drift_mm)), default=math.nan),
         "collisions": sum(1 for t in trials if t.collisions),
         "trials_with_shear_contact": sum(1 for t in trials if t.shear_contacts),
         "mean_tracker_error": _mean_std(t.mean_tracker_error for t in trials)[0],

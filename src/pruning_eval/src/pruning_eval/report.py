@@ -33,7 +33,8 @@ def find_bags(path):
 def analyse_bags(bag_paths, progress=True):
     """([(TrialMetrics, TrialSeries)], [problem text]) — a bad bag never stops the rest."""
     analysed, problems = [], []
-    for index, path in enumerate(tqdm(bag_paths, desc="analysing bags", unit="bag", disable=not progress)):
+    for index, path in enumerate(tqdm(bag_paths, desc="analysing bags", unit="bag",
+                                      disable=not progress)):
         try:
             analysed.append(bag_reader.analyse_bag(path, trial_index=index))
         except bag_reader.BagProblem as problem:
@@ -67,7 +68,8 @@ def plot_initial_positions(trials, path):
     reached = [t for t in trials if t.reached and math.isfinite(t.e_pos_mm)]
     if reached:
         scatter = axis.scatter([t.initial_u for t in reached], [t.initial_v for t in reached],
-                               c=[t.e_pos_mm for t in reached], cmap="viridis", s=40, edgecolors="k")
+                               c=[t.e_pos_mm for t in reached], cmap="viridis", s=40,
+                               edgecolors="k")
         figure.colorbar(scatter, ax=axis, label="final EE error [mm]")
     failed = [t for t in trials if not (t.reached and math.isfinite(t.e_pos_mm))]
     if failed:
@@ -159,8 +161,8 @@ def _json_safe(value):
 
 def write_report(run_path, out_dir=None, progress=True, title="Campaign"):
     """Analyses every bag under run_path and writes the report; returns the summary dict."""
-    out_dir = out_dir or os.path.join(run_path if os.path.isdir(run_path) else os.path.dirname(run_path),
-                                      "report")
+    out_dir = out_dir or os.path.join(
+        run_path if os.path.isdir(run_path) else os.path.dirname(run_path), "report")
     os.makedirs(out_dir, exist_ok=True)
     bags = find_bags(run_path)
     analysed, problems = analyse_bags(bags, progress=progress)
@@ -181,12 +183,14 @@ def write_report(run_path, out_dir=None, progress=True, title="Campaign"):
         figures["time_series"] = "error_depth_vs_time.png"
         plot_time_series(analysed, os.path.join(out_dir, figures["time_series"]))
         # The video shows the trial with the median EE error: a typical run, not the best.
-        ordered = sorted(analysed, key=lambda item: (not math.isfinite(item[0].e_pos_mm), item[0].e_pos_mm))
+        ordered = sorted(analysed, key=lambda item: (not math.isfinite(item[0].e_pos_mm),
+                                                     item[0].e_pos_mm))
         trial, series = ordered[len(ordered) // 2]
         if write_camera_video(trial, series, os.path.join(out_dir, "camera_view.gif")):
             figures["camera_view"] = "camera_view.gif"
     lines = ["# %s report" % title, "",
-             "%d bags found, %d analysed, %d skipped." % (len(bags), len(trials), len(problems)), "",
+             "%d bags found, %d analysed, %d skipped." % (len(bags), len(trials), len(problems)),
+             "",
              "## Table 1 (paper's metrics)", "",
              metrics.table1_markdown({title: summary, "Paper (Gazebo)": metrics.PAPER_TABLE1}),
              "Pixel errors are final |image centre - point| at the stop frame; EE error is "
@@ -199,7 +203,8 @@ def write_report(run_path, out_dir=None, progress=True, title="Campaign"):
              "have no /tf from robot_state_publisher (the figures do not use /tf)."
              % (summary["trials_with_shear_contact"], summary["tf_gaps"]), ""]
     if summary["outcomes"]:
-        lines += ["Outcomes: " + ", ".join("%s %d" % item for item in sorted(summary["outcomes"].items())), ""]
+        lines += ["Outcomes: " + ", ".join("%s %d" % item
+                                           for item in sorted(summary["outcomes"].items())), ""]
     if problems:
         lines += ["## Skipped bags", ""] + ["- " + problem for problem in problems] + [""]
     if figures:

@@ -12,7 +12,8 @@ import tempfile
 def write_atomically(path, text):
     directory = os.path.dirname(os.path.abspath(path))
     os.makedirs(directory, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=directory, prefix=".tmp-", suffix=os.path.basename(path))
+    handle, temporary = tempfile.mkstemp(dir=directory, prefix=".tmp-",
+                                         suffix=os.path.basename(path))
     try:
         with os.fdopen(handle, "w") as stream:
             stream.write(text)
@@ -46,7 +47,8 @@ class ResultsStore:
         return os.path.exists(self.trial_path(index))
 
     def save_trial(self, index, result):
-        write_atomically(self.trial_path(index), json.dumps(result, indent=2, sort_keys=True) + "\n")
+        write_atomically(self.trial_path(index),
+                         json.dumps(result, indent=2, sort_keys=True) + "\n")
 
     def load_trials(self):
         results = []

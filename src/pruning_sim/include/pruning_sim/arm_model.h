@@ -1,6 +1,6 @@
 // Kinematic UR5e (+ camera, shear) from the URDF: forward kinematics and link collision parts.
-#ifndef PRUNING_SIM_ARM_MODEL_H
-#define PRUNING_SIM_ARM_MODEL_H
+#ifndef PRUNING_SIM_ARM_MODEL_H_
+#define PRUNING_SIM_ARM_MODEL_H_
 
 #include <map>
 #include <memory>
@@ -17,7 +17,8 @@ struct CollisionPart {
   enum class Shape { kBox, kCylinder, kSphere };
   std::string link;
   Shape shape = Shape::kBox;
-  Eigen::Vector3d size = Eigen::Vector3d::Zero();  // box: full extents; cylinder: (r, r, length) along z; sphere: (r, r, r)
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();  // box: full extents; cylinder: (r, r, length)
+                                                   // along z; sphere: (r, r, r)
   Eigen::Isometry3d lMp = Eigen::Isometry3d::Identity();  // pose of the part in its link
 };
 
@@ -25,8 +26,8 @@ struct CollisionPart {
 struct JointLimit {
   double min_position = -2 * M_PI;  // [rad]
   double max_position = 2 * M_PI;
-  double max_velocity = M_PI;       // [rad/s]
-  double max_acceleration = 4.0;    // [rad/s^2]
+  double max_velocity = M_PI;     // [rad/s]
+  double max_acceleration = 4.0;  // [rad/s^2]
 };
 
 // Forward kinematics of every link of the URDF tree (root: its first link, e.g. world).
@@ -48,8 +49,8 @@ class ArmModel {
   // Joint positions that put `link` at the pose rMl (root frame), by damped least squares
   // from q_seed within the URDF position limits; false when they do not come within 0.1 mm
   // and 1 mrad. For the simulator's own planning checks (the servo has its own IK).
-  bool SolvePose(const std::string& link, const Eigen::Isometry3d& rMl, const Eigen::VectorXd& q_seed,
-                 Eigen::VectorXd* q) const;
+  bool SolvePose(const std::string& link, const Eigen::Isometry3d& rMl,
+                 const Eigen::VectorXd& q_seed, Eigen::VectorXd* q) const;
   // Collision parts of all links, except those in `exclude`.
   std::vector<CollisionPart> CollisionParts(const std::vector<std::string>& exclude) const;
 
@@ -65,4 +66,4 @@ std::string ReadFile(const std::string& path);
 
 }  // namespace pruning_sim
 
-#endif  // PRUNING_SIM_ARM_MODEL_H
+#endif  // PRUNING_SIM_ARM_MODEL_H_

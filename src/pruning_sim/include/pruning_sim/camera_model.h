@@ -5,8 +5,8 @@
 // (u, v) = (i, j), so u = fx * x / z + cx is the column index of the pixel whose centre the
 // ray hits, and pixel i covers u in [i - 0.5, i + 0.5). This is the OpenCV / ROS
 // camera_info convention. The optical frame is x right, y down, z forward.
-#ifndef PRUNING_SIM_CAMERA_MODEL_H
-#define PRUNING_SIM_CAMERA_MODEL_H
+#ifndef PRUNING_SIM_CAMERA_MODEL_H_
+#define PRUNING_SIM_CAMERA_MODEL_H_
 
 #include <cstdint>
 #include <vector>
@@ -17,8 +17,8 @@ namespace pruning_sim {
 
 // Intrinsics of the distortion-free colour camera (depth is aligned to it).
 struct CameraIntrinsics {
-  int width = 640;   // [px]
-  int height = 480;  // [px]
+  int width = 640;    // [px]
+  int height = 480;   // [px]
   double fx = 615.0;  // [px]
   double fy = 615.0;  // [px]
   double cx = 320.0;  // [px]
@@ -51,7 +51,8 @@ class DepthNoiser {
  public:
   DepthNoiser(const DepthModel& model, double fx, uint32_t seed);
 
-  void Apply(const std::vector<float>& depth_m, uint64_t frame, std::vector<uint16_t>* depth_out) const;
+  void Apply(const std::vector<float>& depth_m, uint64_t frame,
+             std::vector<uint16_t>* depth_out) const;
 
  private:
   DepthModel model_;
@@ -62,4 +63,4 @@ class DepthNoiser {
 
 }  // namespace pruning_sim
 
-#endif  // PRUNING_SIM_CAMERA_MODEL_H
+#endif  // PRUNING_SIM_CAMERA_MODEL_H_

@@ -1,6 +1,6 @@
 // Bullet btCollisionWorld of the robot's links against the orchard (trees, wires, posts, ground).
-#ifndef PRUNING_SIM_COLLISION_SCENE_H
-#define PRUNING_SIM_COLLISION_SCENE_H
+#ifndef PRUNING_SIM_COLLISION_SCENE_H_
+#define PRUNING_SIM_COLLISION_SCENE_H_
 
 #include <map>
 #include <memory>
@@ -46,8 +46,6 @@ class CollisionScene {
   // Contacts with penetration >= 0 (touching counts).
   std::vector<ContactInfo> Query();
 
-  size_t world_object_count() const;
-
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
@@ -55,4 +53,4 @@ class CollisionScene {
 
 }  // namespace pruning_sim
 
-#endif  // PRUNING_SIM_COLLISION_SCENE_H
+#endif  // PRUNING_SIM_COLLISION_SCENE_H_

@@ -1,6 +1,6 @@
 // Triangle meshes for the renderer: interleaved vertices with bark UVs and wind-sway modes.
-#ifndef PRUNING_SIM_MESH_H
-#define PRUNING_SIM_MESH_H
+#ifndef PRUNING_SIM_MESH_H_
+#define PRUNING_SIM_MESH_H_
 
 #include <cstdint>
 #include <vector>
@@ -20,11 +20,11 @@ struct SwayMode {
 struct Vertex {
   float position[3];
   float normal[3];
-  float uv[2];       // bark texture coordinates (1 unit = one texture tile)
-  float color[3];    // albedo (multiplied with the bark texture by tex_mix)
-  float tex_mix;     // 0: plain colour, 1: colour * bark texture
-  float sway1[4];    // own sway mode: direction xyz, phase
-  float sway2[4];    // parent's sway mode at the attachment point: direction xyz, phase
+  float uv[2];     // bark texture coordinates (1 unit = one texture tile)
+  float color[3];  // albedo (multiplied with the bark texture by tex_mix)
+  float tex_mix;   // 0: plain colour, 1: colour * bark texture
+  float sway1[4];  // own sway mode: direction xyz, phase
+  float sway2[4];  // parent's sway mode at the attachment point: direction xyz, phase
 };
 static_assert(sizeof(Vertex) == 20 * sizeof(float), "Vertex must be tightly packed");
 
@@ -32,8 +32,6 @@ static_assert(sizeof(Vertex) == 20 * sizeof(float), "Vertex must be tightly pack
 struct Mesh {
   std::vector<Vertex> vertices;
   std::vector<uint32_t> indices;
-
-  void Append(const Mesh& other);
 };
 
 // Appearance shared by all vertices of one primitive.
@@ -48,10 +46,6 @@ struct Appearance {
 void AppendTube(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& radii,
                 const std::vector<std::pair<SwayMode, SwayMode>>& sway, int sides,
                 const Appearance& appearance, Mesh* mesh);
-
-// Axis-aligned box centred at `centre` with full extents `size`.
-void AppendBox(const Eigen::Vector3d& centre, const Eigen::Vector3d& size,
-               const Appearance& appearance, Mesh* mesh);
 
 // Horizontal square at height z, centred at (cx, cy), side `size`, normal +z.
 void AppendGround(double cx, double cy, double z, double size, const Appearance& appearance,
@@ -76,4 +70,4 @@ Eigen::Vector3d SwayOffset(const SwayMode& own, const SwayMode& parent, double a
 
 }  // namespace pruning_sim
 
-#endif  // PRUNING_SIM_MESH_H
+#endif  // PRUNING_SIM_MESH_H_

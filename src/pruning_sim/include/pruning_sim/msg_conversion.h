@@ -1,11 +1,10 @@
 // The only place where ROS messages become pruning_sim core types and back.
-#ifndef PRUNING_SIM_MSG_CONVERSION_H
-#define PRUNING_SIM_MSG_CONVERSION_H
+#ifndef PRUNING_SIM_MSG_CONVERSION_H_
+#define PRUNING_SIM_MSG_CONVERSION_H_
 
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
 #include <pruning_msgs/Contacts.h>
 #include <pruning_msgs/GroundTruth.h>
 #include <pruning_msgs/PruningPoint.h>
@@ -14,6 +13,7 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
 #include <trajectory_msgs/JointTrajectory.h>
+#include <Eigen/Core>
 
 #include "pruning_sim/camera_model.h"
 #include "pruning_sim/collision_scene.h"
@@ -29,13 +29,15 @@ sensor_msgs::Image ToDepthImage(const std::vector<uint16_t>& depth, const Camera
                                 const ros::Time& stamp, const std::string& frame_id);
 sensor_msgs::CameraInfo ToCameraInfo(const CameraIntrinsics& camera, const ros::Time& stamp,
                                      const std::string& frame_id);
-sensor_msgs::JointState ToJointState(const std::vector<std::string>& names, const Eigen::VectorXd& q,
-                                     const Eigen::VectorXd& v, const ros::Time& stamp);
+sensor_msgs::JointState ToJointState(const std::vector<std::string>& names,
+                                     const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                     const ros::Time& stamp);
 pruning_msgs::PruningPoint ToPruningPoint(const PruningPointGt& point);
 pruning_msgs::PruningPoint ToPruningPoint(const PruningPointView& view);
 pruning_msgs::Contacts ToContacts(const std::vector<ContactInfo>& contacts, const ros::Time& stamp);
 // The ground truth of the frame `frame` captured at `stamp`.
-pruning_msgs::GroundTruth ToGroundTruth(const CaptureState& capture, uint64_t frame, const ros::Time& stamp);
+pruning_msgs::GroundTruth ToGroundTruth(const CaptureState& capture, uint64_t frame,
+                                        const ros::Time& stamp);
 
 // A JointTrajectory in the executor's joint order. Like ros_control's JointTrajectoryController
 // (allow_partial_joints_goal false) it needs every joint of `names`, by name in any order; false
@@ -53,4 +55,4 @@ bool JointPositionsByName(const std::vector<std::string>& joint_names,
 
 }  // namespace pruning_sim
 
-#endif  // PRUNING_SIM_MSG_CONVERSION_H
+#endif  // PRUNING_SIM_MSG_CONVERSION_H_

@@ -1,6 +1,6 @@
 // Seeded procedural tall-spindle apple orchard: trees, trellis, ground and pruning ground truth.
-#ifndef PRUNING_SIM_ORCHARD_H
-#define PRUNING_SIM_ORCHARD_H
+#ifndef PRUNING_SIM_ORCHARD_H_
+#define PRUNING_SIM_ORCHARD_H_
 
 #include <cstdint>
 #include <string>
@@ -15,52 +15,52 @@ namespace pruning_sim {
 
 // Shape of the generated orchard row (metres, radians). The row runs along world x.
 struct OrchardParams {
-  int num_trees = 5;                   // trees in the row
-  double row_y = 0.85;                 // world y of the trunks
-  double center_x = 0.10;              // world x of the middle tree's trunk
-  double spacing_min = 0.9;            // tree spacing in the row, uniform in [min, max]
+  int num_trees = 5;         // trees in the row
+  double row_y = 0.85;       // world y of the trunks
+  double center_x = 0.10;    // world x of the middle tree's trunk
+  double spacing_min = 0.9;  // tree spacing in the row, uniform in [min, max]
   double spacing_max = 1.2;
-  double leader_height_min = 2.8;      // leader (central trunk) height
+  double leader_height_min = 2.8;  // leader (central trunk) height
   double leader_height_max = 3.2;
-  double leader_base_diameter = 0.055; // at the ground
-  double leader_top_diameter = 0.012;  // at the tip
-  double first_lateral_min = 0.9;      // height of the lowest lateral
+  double leader_base_diameter = 0.055;  // at the ground
+  double leader_top_diameter = 0.012;   // at the tip
+  double first_lateral_min = 0.9;       // height of the lowest lateral
   double first_lateral_max = 1.1;
-  double lateral_gap_min = 0.08;       // vertical gap between successive laterals
+  double lateral_gap_min = 0.08;  // vertical gap between successive laterals
   double lateral_gap_max = 0.16;
-  double lateral_diameter_min = 0.010; // lateral diameter at the leader
+  double lateral_diameter_min = 0.010;  // lateral diameter at the leader
   double lateral_diameter_max = 0.025;
   double lateral_length_min = 0.30;
   double lateral_length_max = 0.80;
-  double along_row_fraction = 0.75;    // share of laterals trained along the row (+-x)
-  int max_sub_branches = 3;            // per lateral, uniform in [0, max]
-  double stub_length = 0.05;           // renewal stub: cut this far from the leader surface
-  int num_wires = 4;                   // trellis wires, evenly from wire_low to wire_high
+  double along_row_fraction = 0.75;  // share of laterals trained along the row (+-x)
+  int max_sub_branches = 3;          // per lateral, uniform in [0, max]
+  double stub_length = 0.05;         // renewal stub: cut this far from the leader surface
+  int num_wires = 4;                 // trellis wires, evenly from wire_low to wire_high
   double wire_low = 0.6;
   double wire_high = 3.0;
   double wire_diameter = 0.004;
-  double wire_offset_y = 0.04;         // wires run this far behind the trunks (+y)
-  int trees_per_post = 3;              // a post every this many tree spacings
+  double wire_offset_y = 0.04;  // wires run this far behind the trunks (+y)
+  int trees_per_post = 3;       // a post every this many tree spacings
   double post_diameter = 0.10;
   double post_height = 3.2;
-  int tube_sides = 10;                 // facets of branch tubes in the render mesh
+  int tube_sides = 10;  // facets of branch tubes in the render mesh
 };
 
 // A leader, lateral or sub-branch: a tapered polyline with per-point wind-sway modes.
 struct Branch {
   enum class Type { kLeader, kLateral, kSubBranch };
-  uint32_t id = 0;       // unique in the orchard
+  uint32_t id = 0;  // unique in the orchard
   uint32_t tree_id = 0;
-  int parent_id = -1;    // branch id of the parent; -1 for a leader
+  int parent_id = -1;  // branch id of the parent; -1 for a leader
   Type type = Type::kLeader;
-  std::vector<Eigen::Vector3d> points;  // world [m], base first
-  std::vector<double> radii;            // [m], one per point
+  std::vector<Eigen::Vector3d> points;              // world [m], base first
+  std::vector<double> radii;                        // [m], one per point
   std::vector<std::pair<SwayMode, SwayMode>> sway;  // (own, parent) mode per point
 };
 
 // A cylinder of the collision world (branch segment, wire, post), with its sway at both ends.
 struct CollisionCylinder {
-  std::string name;    // world object name: tree_3/branch_12, tree_3/leader, wire_2, post_1
+  std::string name;  // world object name: tree_3/branch_12, tree_3/leader, wire_2, post_1
   Eigen::Vector3d p0, p1;
   double radius = 0.0;
   std::pair<SwayMode, SwayMode> sway0, sway1;
@@ -71,14 +71,15 @@ struct PruningPointGt {
   uint32_t id = 0;
   uint32_t tree_id = 0;
   uint32_t branch_id = 0;
-  std::string branch_name;   // the branch's collision object name (Orchard::BranchName), e.g. tree_1/branch_4
+  std::string branch_name;  // the branch's collision object name (Orchard::BranchName), e.g.
+                            // tree_1/branch_4
   // The cut point on the branch surface that faces the robot's side of the row, world [m],
   // at rest (no wind): the point the camera sees there and whose depth stops the servo, so
   // "centred at the stop depth" puts pruner_tcp on it (docs/interfaces.md, "Frames").
   Eigen::Vector3d position;
   Eigen::Vector3d axis_point;  // the same cut on the branch axis (position - radius * normal)
-  Eigen::Vector3d axis;      // unit, along the branch, away from the leader
-  double diameter = 0.0;     // [m]
+  Eigen::Vector3d axis;        // unit, along the branch, away from the leader
+  double diameter = 0.0;       // [m]
   std::pair<SwayMode, SwayMode> sway;
 };
 
@@ -109,4 +110,4 @@ void ValidateOrchardParams(const OrchardParams& params);
 
 }  // namespace pruning_sim
 
-#endif  // PRUNING_SIM_ORCHARD_H
+#endif  // PRUNING_SIM_ORCHARD_H_

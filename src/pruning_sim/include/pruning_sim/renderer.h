@@ -4,8 +4,8 @@
 // frame at the centre of pixel (u, v) = (fx x / z + cx, fy y / z + cy); row 0 of the returned
 // images is the top image row (v = 0), column 0 the left one. Depth is linear: the z
 // coordinate in the optical frame [m], 0 where nothing was hit (sky).
-#ifndef PRUNING_SIM_RENDERER_H
-#define PRUNING_SIM_RENDERER_H
+#ifndef PRUNING_SIM_RENDERER_H_
+#define PRUNING_SIM_RENDERER_H_
 
 #include <cstdint>
 #include <memory>
@@ -27,7 +27,7 @@ struct RendererOptions {
   double far_clip = 60.0;   // [m]
   Eigen::Vector3f sky_color = Eigen::Vector3f(0.62f, 0.74f, 0.90f);
   Eigen::Vector3f sun_direction = Eigen::Vector3f(0.4f, -0.5f, 0.77f);  // towards the sun, world
-  uint32_t texture_seed = 7;   // bark texture noise seed
+  uint32_t texture_seed = 7;                                            // bark texture noise seed
   std::string egl_device = "auto";  // auto | device | surfaceless
 };
 
@@ -51,7 +51,6 @@ class Renderer {
   void ClearMeshes();
   // Pose of a mesh in the world (identity by default).
   void SetModelPose(int handle, const Eigen::Isometry3d& wMo);
-  void SetVisible(int handle, bool visible);
   // Wind sway of every vertex with sway modes (amplitude [m], frequency [Hz], time [s]).
   void SetWind(double amplitude, double frequency, double time);
 
@@ -78,4 +77,4 @@ Eigen::Matrix4d ProjectionMatrix(const CameraIntrinsics& camera, double near_cli
 
 }  // namespace pruning_sim
 
-#endif  // PRUNING_SIM_RENDERER_H
+#endif  // PRUNING_SIM_RENDERER_H_

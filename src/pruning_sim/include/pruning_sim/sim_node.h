@@ -1,6 +1,6 @@
 // ROS wiring of the simulator: topics, services, lockstep / realtime loop.
-#ifndef PRUNING_SIM_SIM_NODE_H
-#define PRUNING_SIM_SIM_NODE_H
+#ifndef PRUNING_SIM_SIM_NODE_H_
+#define PRUNING_SIM_SIM_NODE_H_
 
 #include <deque>
 #include <memory>
@@ -23,12 +23,12 @@ namespace pruning_sim {
 
 // Node-level settings (the rest is SimConfig).
 struct NodeConfig {
-  std::string mode = "lockstep";   // lockstep | realtime
-  double lockstep_timeout = 1.0;   // bounded wall-clock wait for the answer to a frame [s]
+  std::string mode = "lockstep";  // lockstep | realtime
+  double lockstep_timeout = 1.0;  // bounded wall-clock wait for the answer to a frame [s]
   // The topic whose message names the image it answered (header.stamp) and says whether a
   // command went with it (command_sent): the servo's state.
   std::string answer_topic = "/servo/state";
-  double camera_latency = 0.0;     // capture to publish [s]; the images keep the capture stamp
+  double camera_latency = 0.0;  // capture to publish [s]; the images keep the capture stamp
   std::string camera_frame = "camera_color_optical_frame";
 };
 
@@ -78,7 +78,8 @@ class SimNode {
   NodeConfig config_;
   std::unique_ptr<Simulator> sim_;
   ros::Publisher clock_pub_, joint_pub_, color_pub_, color_info_pub_, depth_pub_, depth_info_pub_,
-      points_pub_, contacts_pub_, status_pub_, ground_truth_pub_, speed_scaling_pub_, program_running_pub_;
+      points_pub_, contacts_pub_, status_pub_, ground_truth_pub_, speed_scaling_pub_,
+      program_running_pub_;
   ros::Subscriber command_sub_, answer_sub_, speed_scaling_sub_, program_running_sub_;
   ros::ServiceServer reset_srv_, list_srv_, resume_srv_;
   RenderOutput render_;
@@ -92,7 +93,7 @@ class SimNode {
   uint32_t commands_since_publish_ = 0;
   bool world_changed_ = false;
   bool program_running_ = true;
-  uint32_t pause_after_ = 0;            // the last reset's pause_after_frames (0: none pending)
+  uint32_t pause_after_ = 0;  // the last reset's pause_after_frames (0: none pending)
   uint32_t published_since_reset_ = 0;
   bool paused_ = false;
   uint32_t missed_ = 0;
@@ -103,4 +104,4 @@ class SimNode {
 
 }  // namespace pruning_sim
 
-#endif  // PRUNING_SIM_SIM_NODE_H
+#endif  // PRUNING_SIM_SIM_NODE_H_

@@ -1,6 +1,6 @@
 // The simulated world: orchard, kinematic arm, joint control, contacts and RGB-D rendering.
-#ifndef PRUNING_SIM_SIMULATOR_H
-#define PRUNING_SIM_SIMULATOR_H
+#ifndef PRUNING_SIM_SIMULATOR_H_
+#define PRUNING_SIM_SIMULATOR_H_
 
 #include <cstdint>
 #include <memory>
@@ -28,14 +28,14 @@ struct WindParams {
 // A branch that crosses the camera view, between the robot and the row.
 struct OccluderParams {
   bool enabled = false;
-  double y = 0.50;          // world y of its axis [m]
-  double x_center = 0.10;   // world x at the middle of its sweep [m]
-  double z_center = 1.20;   // world z of its middle [m]
-  double length = 1.2;      // [m]
-  double diameter = 0.03;   // [m]
-  double tilt = 0.35;       // from vertical, about world y [rad]
-  double sweep = 0.35;      // half-amplitude of its motion along x [m]
-  double period = 8.0;      // of its motion [s]
+  double y = 0.50;         // world y of its axis [m]
+  double x_center = 0.10;  // world x at the middle of its sweep [m]
+  double z_center = 1.20;  // world z of its middle [m]
+  double length = 1.2;     // [m]
+  double diameter = 0.03;  // [m]
+  double tilt = 0.35;      // from vertical, about world y [rad]
+  double sweep = 0.35;     // half-amplitude of its motion along x [m]
+  double period = 8.0;     // of its motion [s]
 };
 
 // A chessboard standing in the world, for the hand-eye calibration (render only: no contacts).
@@ -58,7 +58,7 @@ struct ApproachCheckParams {
   double end_margin = 0.03;       // the lines of sight end this far before the point [m]
   int centring_samples = 8;       // lines of sight checked along the centring move (+ 1)
   double stop_depth = 0.20;       // the servo stops with the point this far ahead of the camera [m]
-  int advance_samples = 8;        // arm poses checked along the advance (+ 1), after the centring ones
+  int advance_samples = 8;  // arm poses checked along the advance (+ 1), after the centring ones
   // The shear's links: the only robot parts allowed to touch the target's own branch.
   std::vector<std::string> shear_links = {"shear_link"};
 };
@@ -69,8 +69,8 @@ Eigen::VectorXd DefaultStartPose();
 
 // Everything the simulator core needs; filled and validated by the node (or a test).
 struct SimConfig {
-  uint32_t seed = 1;                        // orchard seed
-  double dt = 1.0 / 30.0;                   // control period = camera frame period [s]
+  uint32_t seed = 1;                             // orchard seed
+  double dt = 1.0 / 30.0;                        // control period = camera frame period [s]
   Eigen::VectorXd start_q = DefaultStartPose();  // JointNames() order [rad]
   OrchardParams orchard;
   CameraIntrinsics camera;
@@ -95,8 +95,8 @@ void ValidateSimConfig(const SimConfig& config);
 struct PruningPointView {
   PruningPointGt point;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // current (wind-displaced), world [m]
-  double u = 0.0, v = 0.0;  // [px]
-  double depth = 0.0;       // along the optical axis [m]
+  double u = 0.0, v = 0.0;                             // [px]
+  double depth = 0.0;                                  // along the optical axis [m]
   bool in_view = false;
   bool visible = false;
   bool approach_clear = false;  // in view and the approach corridor is free (ApproachCheckParams)
@@ -111,8 +111,8 @@ struct CaptureState {
   Eigen::Isometry3d wMc = Eigen::Isometry3d::Identity();  // camera_color_optical_frame
   Eigen::Isometry3d wMt = Eigen::Isometry3d::Identity();  // pruner_tcp
   double max_joint_speed = 0.0;  // largest |joint velocity| of the arm [rad/s]
-  std::vector<float> depth;  // clean depth [m]
-  double trial_time = 0.0;   // since the last Reset [s]
+  std::vector<float> depth;      // clean depth [m]
+  double trial_time = 0.0;       // since the last Reset [s]
 };
 
 // Owns the world; single-threaded (the renderer's GL context belongs to the calling thread).
@@ -144,14 +144,18 @@ class Simulator {
   const CaptureState& last_capture() const { return last_capture_; }
   // Pruning points projected into a captured frame (visible: depth test against it).
   std::vector<PruningPointView> ProjectPruningPoints(const CaptureState& capture) const;
-  std::vector<PruningPointView> ProjectPruningPoints() const { return ProjectPruningPoints(last_capture_); }
+  std::vector<PruningPointView> ProjectPruningPoints() const {
+    return ProjectPruningPoints(last_capture_);
+  }
 
-  Eigen::Isometry3d CameraPose() const;                 // wMc of camera_color_optical_frame
+  Eigen::Isometry3d CameraPose() const;  // wMc of camera_color_optical_frame
   Eigen::Isometry3d LinkPose(const std::string& link) const;
-  uint64_t frame() const { return frame_; }       // captures so far; starts at 1 (no zero stamp)
+  uint64_t frame() const { return frame_; }  // captures so far; starts at 1 (no zero stamp)
   double capture_time(uint64_t frame) const { return frame * config_.dt; }  // [s]
-  double time() const { return time_; }           // [s]
-  double trial_time() const { return time_ - reset_frame_ * config_.dt; }  // since the reset's frame [s]
+  double time() const { return time_; }                                     // [s]
+  double trial_time() const {
+    return time_ - reset_frame_ * config_.dt;
+  }  // since the reset's frame [s]
   uint32_t seed() const { return seed_; }
   const Orchard& orchard() const { return orchard_; }
   const TrajectoryExecutor& controller() const { return *executor_; }
@@ -187,4 +191,4 @@ class Simulator {
 
 }  // namespace pruning_sim
 
-#endif  // PRUNING_SIM_SIMULATOR_H
+#endif  // PRUNING_SIM_SIMULATOR_H_

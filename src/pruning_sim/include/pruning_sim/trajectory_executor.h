@@ -15,8 +15,8 @@
 // - Every 2 ms (the UR's 500 Hz loop) the joint servo follows the setpoint through a first-order
 //   lag of time constant lookahead_time + 1 / gain, within the joint velocity, acceleration
 //   and position limits.
-#ifndef PRUNING_SIM_TRAJECTORY_EXECUTOR_H
-#define PRUNING_SIM_TRAJECTORY_EXECUTOR_H
+#ifndef PRUNING_SIM_TRAJECTORY_EXECUTOR_H_
+#define PRUNING_SIM_TRAJECTORY_EXECUTOR_H_
 
 #include <cstdint>
 #include <string>
@@ -37,7 +37,7 @@ struct TrajectoryPointCommand {
 };
 
 struct TrajectoryCommand {
-  double start_time = 0.0;  // header.stamp [s]; 0 = start on arrival
+  double start_time = 0.0;                     // header.stamp [s]; 0 = start on arrival
   std::vector<TrajectoryPointCommand> points;  // empty = hold where the arm is
 };
 
@@ -56,12 +56,12 @@ enum class CommandVerdict {
 
 // Counters since the last Reset().
 struct ExecutorCounters {
-  uint64_t trajectories_accepted = 0;  // kAccepted and kHold
-  uint64_t trajectories_dropped = 0;   // kDroppedAll
-  uint64_t trajectories_rejected = 0;  // kRejected
-  uint64_t points_dropped = 0;         // points already passed on arrival
-  uint64_t ticks = 0;                  // 2 ms servo ticks
-  uint64_t ticks_setpoint_moving = 0;  // ticks in which the setpoint moved
+  uint64_t trajectories_accepted = 0;      // kAccepted and kHold
+  uint64_t trajectories_dropped = 0;       // kDroppedAll
+  uint64_t trajectories_rejected = 0;      // kRejected
+  uint64_t points_dropped = 0;             // points already passed on arrival
+  uint64_t ticks = 0;                      // 2 ms servo ticks
+  uint64_t ticks_setpoint_moving = 0;      // ticks in which the setpoint moved
   double max_setpoint_acceleration = 0.0;  // largest |d2 setpoint / dt2| of any joint [rad/s^2]
 };
 
@@ -115,7 +115,7 @@ class TrajectoryExecutor {
   void Tick();
 
   std::vector<JointLimit> limits_;
-  double lag_ = 0.0;  // servo lag time constant [s]
+  double lag_ = 0.0;            // servo lag time constant [s]
   double tick_period_ = kTick;  // [s]
   uint64_t tick_ = 0;
   double trajectory_time_ = 0.0;  // the scaled clock at the last tick [s]
@@ -128,4 +128,4 @@ class TrajectoryExecutor {
 
 }  // namespace pruning_sim
 
-#endif  // PRUNING_SIM_TRAJECTORY_EXECUTOR_H
+#endif  // PRUNING_SIM_TRAJECTORY_EXECUTOR_H_

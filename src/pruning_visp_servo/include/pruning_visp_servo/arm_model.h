@@ -77,8 +77,9 @@ class ArmModel {
 Eigen::Isometry3d ToEigen(const KDL::Frame& frame);
 KDL::Frame ToKdl(const Eigen::Isometry3d& pose);
 
-// Pose error of the paper's IK (docs/controller.md): [p_t - p_c ; Log_SO3(R_t R_c^T)], both poses in the same
-// (root) frame; the rotation part is the rotation vector taking R_c to R_t, in the root frame.
+// Pose error of the paper's IK (docs/controller.md): [p_t - p_c ; Log_SO3(R_t R_c^T)], both poses
+// in the same (root) frame; the rotation part is the rotation vector taking R_c to R_t, in the root
+// frame.
 Vector6d PoseError(const Eigen::Isometry3d& rootMtarget, const Eigen::Isometry3d& rootMcurrent);
 
 // Log_SO3 as a rotation vector (axis * angle, angle in [0, pi]).

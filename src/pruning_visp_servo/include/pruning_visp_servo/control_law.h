@@ -6,9 +6,10 @@
 // by name through the registry (control_law_registry.h).
 //
 // Camera frame = camera_color_optical_frame: x right, y down, z forward (optical axis).
-// Pixel error (docs/interfaces.md, "Conventions"): e = (x_c - x_t, y_c - y_t) = (cx - u, cy - v), image centre minus the
-// tracked point. A target right of the centre (u > cx) gives e_u < 0 and must move the camera
-// right (+x); a target below the centre (v > cy) gives e_v < 0 and must move it down (+y).
+// Pixel error (docs/interfaces.md, "Conventions"): e = (x_c - x_t, y_c - y_t) = (cx - u, cy - v),
+// image centre minus the tracked point. A target right of the centre (u > cx) gives e_u < 0 and
+// must move the camera right (+x); a target below the centre (v > cy) gives e_v < 0 and must move
+// it down (+y).
 #ifndef PRUNING_VISP_SERVO_CONTROL_LAW_H_
 #define PRUNING_VISP_SERVO_CONTROL_LAW_H_
 
@@ -49,9 +50,9 @@ struct LawInput {
 
 // The law's answer for the cycle.
 struct LawOutput {
-  bool hold = false;           // true: no motion this cycle (hold_reason says why)
+  bool hold = false;  // true: no motion this cycle (hold_reason says why)
   std::string hold_reason;
-  CameraStep step;             // the camera motion asked for, when not holding
+  CameraStep step;               // the camera motion asked for, when not holding
   bool hold_orientation = true;  // the IK keeps the run's camera orientation
 };
 
@@ -73,10 +74,10 @@ class ControlLaw {
 
 // Parameters of the paper's law (docs/controller.md, "Control laws").
 struct PaperLawParams {
-  double gain_lateral = 4e-5;     // K_x: optical-x step per pixel of e_u [m/px]
-  double gain_vertical = 4e-5;    // K_z (paper's name): optical-y step per pixel of e_v [m/px]
-  double forward_step = 0.002;    // constant optical-z step per cycle while approaching [m]
-  double max_lateral_step = 0.01; // clamp of each of the x / y steps per cycle [m]
+  double gain_lateral = 4e-5;      // K_x: optical-x step per pixel of e_u [m/px]
+  double gain_vertical = 4e-5;     // K_z (paper's name): optical-y step per pixel of e_v [m/px]
+  double forward_step = 0.002;     // constant optical-z step per cycle while approaching [m]
+  double max_lateral_step = 0.01;  // clamp of each of the x / y steps per cycle [m]
   // true: the last forward step is shortened so that it ends at the stop depth. false: the
   // paper's stop ("motion ceases" once the depth is within stop_depth): full steps until the
   // depth check, so the camera passes the stop depth by up to one forward step.

@@ -1,4 +1,5 @@
-// The paper's iterative inverse kinematics (docs/controller.md, "The IK budget"), on a KDL chain. ROS-free.
+// The paper's iterative inverse kinematics (docs/controller.md, "The IK budget"), on a KDL chain.
+// ROS-free.
 //
 // Per iteration, with e = [p_t - p_c ; Log_SO3(R_t R_c^T)] (root frame):
 //   dq    = J^T (J J^T + lambda I)^-1 e,          lambda = 1e-4
@@ -33,21 +34,21 @@ enum class JacobianType { kFiniteDifference, kAnalytic };
 
 // Settings of the paper's solver; the defaults are the paper's values.
 struct PaperIkOptions {
-  double damping = 1e-4;              // lambda of the damped pseudo-inverse
-  double alpha_gain = 0.01;           // alpha = clip(alpha_gain (1 + |e|), alpha_min, alpha_max)
+  double damping = 1e-4;     // lambda of the damped pseudo-inverse
+  double alpha_gain = 0.01;  // alpha = clip(alpha_gain (1 + |e|), alpha_min, alpha_max)
   double alpha_min = 0.001;
   double alpha_max = 0.05;
-  double singular_det = 1e-6;         // det(J J^T) below this reduces the step ...
-  double singular_step_scale = 0.5;   // ... by this factor (the paper does not say how much)
-  double max_joint_step = 0.1;        // per iteration, any joint [rad]
-  double max_wrist_step = 0.05;       // per iteration, wrist joints [rad]
-  double position_tolerance = 1e-4;   // [m]
-  double rotation_tolerance = 1e-3;   // [rad]
+  double singular_det = 1e-6;        // det(J J^T) below this reduces the step ...
+  double singular_step_scale = 0.5;  // ... by this factor (the paper does not say how much)
+  double max_joint_step = 0.1;       // per iteration, any joint [rad]
+  double max_wrist_step = 0.05;      // per iteration, wrist joints [rad]
+  double position_tolerance = 1e-4;  // [m]
+  double rotation_tolerance = 1e-3;  // [rad]
   int max_iterations = 1000;
-  double timeout_s = 0.0;             // wall-clock budget; <= 0: none
+  double timeout_s = 0.0;  // wall-clock budget; <= 0: none
   JacobianType jacobian = JacobianType::kFiniteDifference;
   double finite_difference_step = 1e-7;  // [rad]
-  bool predictor_step = false;        // first iteration with alpha = 1 (see above)
+  bool predictor_step = false;           // first iteration with alpha = 1 (see above)
 };
 
 // Damped-least-squares IK with the paper's step policy. Not thread-safe (scratch buffers).

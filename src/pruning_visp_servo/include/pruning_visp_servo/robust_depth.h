@@ -31,13 +31,13 @@ struct RobustDepthParams {
 
 struct DepthEstimate {
   bool valid = false;
-  double depth = 0.0;           // median of the valid pixels [m] (valid only)
+  double depth = 0.0;  // median of the valid pixels [m] (valid only)
   int valid_pixels = 0;
   int window_pixels = 0;
   // Many pixels of the window have no data: with a last depth near min-Z this means the
   // target is closer than min-Z (the D435 reads 0 there), not that it vanished.
   bool mostly_empty = false;
-  std::string reason;           // why not valid
+  std::string reason;  // why not valid
 };
 
 DepthEstimate RobustDepthAt(const DepthImage& image, double u, double v,

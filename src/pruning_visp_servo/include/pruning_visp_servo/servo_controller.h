@@ -25,19 +25,19 @@ struct TargetObservation {
   double u = 0.0, v = 0.0;  // [px]
   bool visible = false;
   double confidence = 0.0;
-  bool fresh = true;        // false: the tracker repeated an old estimate
+  bool fresh = true;  // false: the tracker repeated an old estimate
 };
 
 // Everything one cycle needs, in core types.
 struct CycleInput {
-  double stamp = 0.0;  // stamp of the tracked-points message (= the image) [s]
-  double now = 0.0;    // node clock [s]
-  double speed_scaling = 1.0;  // the arm controller's speed scaling factor [0, 1]
+  double stamp = 0.0;                       // stamp of the tracked-points message (= the image) [s]
+  double now = 0.0;                         // node clock [s]
+  double speed_scaling = 1.0;               // the arm controller's speed scaling factor [0, 1]
   std::optional<TargetObservation> target;  // nullopt: the target id is not in the message
   bool have_joints = false;
-  Vector6d q = Vector6d::Zero();            // current joints, ArmModel order
+  Vector6d q = Vector6d::Zero();  // current joints, ArmModel order
   double joints_stamp = 0.0;
-  const DepthImage* depth = nullptr;        // the depth frame paired with the stamp, or null
+  const DepthImage* depth = nullptr;  // the depth frame paired with the stamp, or null
 };
 
 // The arm command of a cycle, in real time (the node turns it into a JointTrajectory for the
@@ -59,12 +59,12 @@ struct CycleOutput {
   Vector6d velocity = Vector6d::Zero();   // kMove: joint velocity there [rad/s]
   Vector6d q_stop = Vector6d::Zero();     // kMove, kHold: where the arm comes to rest [rad]
   double stop_after = 0.0;                // kMove, kHold: [s] from now
-  bool moved = false;            // true for kMove
+  bool moved = false;                     // true for kMove
   Phase phase = Phase::kIdle;
   std::string reason;
   double error_u = NAN, error_v = NAN, pixel_error = NAN;  // [px]
-  double depth = NAN;            // robust depth [m], NaN when unknown
-  double branch_radius = NAN;    // radius compensated in the stop [m], NaN when none
+  double depth = NAN;                                      // robust depth [m], NaN when unknown
+  double branch_radius = NAN;         // radius compensated in the stop [m], NaN when none
   Vector6d twist = Vector6d::Zero();  // commanded camera twist (camera frame)
   int ik_iterations = 0;
   unsigned cycles = 0;
@@ -80,8 +80,7 @@ class ServoController {
   // Starts a run on a tracked id. law: a registered law's name, nullopt = the configured one.
   // Fails (false, message) for an unknown law or without camera intrinsics.
   bool Start(uint32_t target_id, const std::optional<std::string>& law,
-             const std::optional<CameraIntrinsics>& intrinsics, double now,
-             std::string* message);
+             const std::optional<CameraIntrinsics>& intrinsics, double now, std::string* message);
   // Ends the run at once and sends nothing more: whoever aborts takes the arm over (the last
   // command already brings it to rest).
   void Abort(const std::string& reason) {
@@ -114,14 +113,13 @@ class ServoController {
   // The law's camera step as joints: baseMcamera_next solved by the IK from base, the step
   // halved up to kStepHalvings times while the IK asks too large a joint step. False (with
   // reason) when the IK failed.
-  bool SolveStep(const Eigen::Isometry3d& baseMcamera, const Vector6d& base,
-                 bool hold_orientation, CameraStep* step, double* shortened,
-                 Eigen::Isometry3d* baseMcamera_next, Vector6d* q_solution,
-                 std::string* reason, int* iterations);
+  bool SolveStep(const Eigen::Isometry3d& baseMcamera, const Vector6d& base, bool hold_orientation,
+                 CameraStep* step, double* shortened, Eigen::Isometry3d* baseMcamera_next,
+                 Vector6d* q_solution, std::string* reason, int* iterations);
   // The joint step limited by the joint motion limits, the braking plan and out's kMove;
   // returns the share of the step kept by the limits.
   double CommandMove(const CycleInput& input, const Vector6d& base, const Vector6d& q_solution,
-                   const Vector6d& previous_step, CycleOutput* out);
+                     const Vector6d& previous_step, CycleOutput* out);
   // With stop/compensate_branch_radius: adds the radius at the target to the samples while
   // approaching (depth below depth/branch_max_z); branch_radius_ = their median.
   void UpdateBranchRadius(const DepthImage& image, double u, double v, double depth);
@@ -137,7 +135,7 @@ class ServoController {
   ServoStateMachine state_machine_;
   PaperIkSolver paper_ik_;
   std::unique_ptr<FastIkSolver> fast_ik_;  // null when the chain is not a UR DH chain
-  std::unique_ptr<ControlLaw> law_;  // the run's law, made at Start
+  std::unique_ptr<ControlLaw> law_;        // the run's law, made at Start
   std::string law_name_;
   CameraIntrinsics intrinsics_;
   uint32_t target_id_ = 0;
@@ -146,15 +144,15 @@ class ServoController {
   Vector6d last_joint_step_ = Vector6d::Zero();   // joint step sent last cycle (0: held)
   // What was commanded last in this run: the next move starts from last_command_ after a
   // move, from planned_stop_ after a hold (where the controller's trajectory then is).
-  std::optional<Vector6d> last_command_;          // q_command of the last kMove
+  std::optional<Vector6d> last_command_;  // q_command of the last kMove
   bool last_was_move_ = false;
-  Vector6d planned_stop_ = Vector6d::Zero();      // q_stop of the last kMove
-  double planned_stop_time_ = 0.0;                // [s] when the arm is at rest there
-  Vector6d last_velocity_ = Vector6d::Zero();     // velocity of the last kMove [rad/s]
-  double last_braking_ = 1.0;                     // its braking duration [s] (> 0)
-  int holds_left_ = 0;                            // holds still sent after the run ended
-  std::deque<double> branch_radii_;               // last depth/branch_samples estimates [m]
-  double branch_radius_ = 0.0;                    // compensated radius [m], 0 = none
+  Vector6d planned_stop_ = Vector6d::Zero();   // q_stop of the last kMove
+  double planned_stop_time_ = 0.0;             // [s] when the arm is at rest there
+  Vector6d last_velocity_ = Vector6d::Zero();  // velocity of the last kMove [rad/s]
+  double last_braking_ = 1.0;                  // its braking duration [s] (> 0)
+  int holds_left_ = 0;                         // holds still sent after the run ended
+  std::deque<double> branch_radii_;            // last depth/branch_samples estimates [m]
+  double branch_radius_ = 0.0;                 // compensated radius [m], 0 = none
 };
 
 }  // namespace pruning_visp_servo

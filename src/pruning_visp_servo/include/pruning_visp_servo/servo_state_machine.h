@@ -1,6 +1,6 @@
-// The run state machine IDLE / ALIGNING / APPROACHING / REACHED / LOST / FAULT (docs/controller.md, docs/bad_input.md).
-// It only decides whether the arm may move this cycle and whether it may advance; the laws
-// decide how. ROS-free.
+// The run state machine IDLE / ALIGNING / APPROACHING / REACHED / LOST / FAULT (docs/controller.md,
+// docs/bad_input.md). It only decides whether the arm may move this cycle and whether it may
+// advance; the laws decide how. ROS-free.
 //
 //   IDLE --Start--> ALIGNING <--> APPROACHING --depth <= stop--> REACHED (holds)
 //   target unseen (any moving phase): hold at once; LOST after N frames; FAULT after a timeout
@@ -29,14 +29,14 @@ std::string ToString(Phase phase);
 
 // What one cycle saw, already reduced to facts.
 struct CycleObservation {
-  double now = 0.0;              // clock of the cycle [s] (sim time under use_sim_time)
-  bool inputs_stale = false;     // tracked points / joint states too old or not fresh
+  double now = 0.0;           // clock of the cycle [s] (sim time under use_sim_time)
+  bool inputs_stale = false;  // tracked points / joint states too old or not fresh
   std::string stale_reason;
-  bool target_seen = false;      // target present, visible, confident
+  bool target_seen = false;  // target present, visible, confident
   std::string unseen_reason;
-  double pixel_error = 0.0;      // [px], when seen
+  double pixel_error = 0.0;  // [px], when seen
   bool depth_valid = false;
-  double depth = 0.0;            // [m], when valid
+  double depth = 0.0;  // [m], when valid
   bool depth_mostly_empty = false;
   // Branch radius compensated [m]: the stop is at stop_depth - branch_radius (0: none).
   double branch_radius = 0.0;
@@ -62,7 +62,7 @@ class ServoStateMachine {
   // Called by a timer: FAULT when a moving run got no cycle for safety/fault_timeout.
   bool Watchdog(double now);
   // IK outcome of a cycle that was allowed to move.
-  void ReportIkFailure(double now, const std::string& reason);
+  void ReportIkFailure(const std::string& reason);
   void ReportIkSuccess() { ik_failures_ = 0; }
   // A failure that ends the run at once (e.g. a joint jump).
   void Fault(const std::string& reason);
@@ -91,7 +91,7 @@ class ServoStateMachine {
   int ik_failures_ = 0;
   int settle_cycles_ = 0;
   unsigned cycles_ = 0;
-  double last_valid_depth_ = 0.0;       // 0: none yet this run
+  double last_valid_depth_ = 0.0;  // 0: none yet this run
   double last_valid_depth_time_ = 0.0;
 };
 
