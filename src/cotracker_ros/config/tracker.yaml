@@ -47,6 +47,14 @@ klt:
   # motion changes by < 1.3 px per frame at 30 fps (measured on development seeds); 5 px leaves
   # room for a faster arm or a hand-held camera.
   max_motion_change_px: 5.0
+  # Drift anchor (docs/tracker.md): true = LK from a reference frame zoomed by the point's
+  # tracked scale (the query's frame, renewed once the zoom reaches reanchor_scale); false =
+  # LK from the key frame (renewed with the template, every ~10 % of zoom; drift adds up).
+  scale_anchor: true
+  # Scale tried either side of the last one at every frame (x (1 +/- scale_step)) [0.005, 0.1].
+  scale_step: 0.02
+  # Zoom (or 1 / zoom) of the reference frame at which this frame becomes the reference (1, 4].
+  reanchor_scale: 1.5
   # Smoothing of the velocity used to predict a lost point, in [0, 1) (0 = last motion only).
   velocity_smoothing: 0.5
 

@@ -155,7 +155,7 @@ def test_stays_locked_through_an_approach_zoom():
 def test_no_drift_through_an_approach_zoom(x0, y0):
     """The error at the end of a 2.7x zoom is what the servo's final error is made of: the
     zoomed first frame anchors the point without the drift that renewed key frames add up
-    (1.2-3.2 px at the end with scale_anchor false on these points, 0.05-0.18 px with it)."""
+    (1.2-3.2 px at the end with scale_anchor false on these points, 0.09-0.13 px with it)."""
     frames_count = 100
     seq = MovingPlaneSequence(num_frames=frames_count, seed=5, occluder=False,
                               motion_amplitude=(15.0, 10.0), rotation_deg=1.0,

@@ -130,6 +130,10 @@ def parse_config(params, source="tracker.yaml"):
           "must be in [klt/ncc_visible, 1]", k.ncc_refresh)
     check(k.max_motion_change_px > 0, "klt/max_motion_change_px", "must be > 0",
           k.max_motion_change_px)
+    check(0.005 <= k.scale_step <= 0.1, "klt/scale_step", "must be in [0.005, 0.1]",
+          k.scale_step)
+    check(1.0 < k.reanchor_scale <= 4.0, "klt/reanchor_scale", "must be in (1, 4]",
+          k.reanchor_scale)
     check(k.search_radius_px > 0, "klt/search_radius_px", "must be > 0", k.search_radius_px)
     check(k.search_growth_px >= 0, "klt/search_growth_px", "must be >= 0", k.search_growth_px)
     check(0 <= k.search_distance_penalty <= 1, "klt/search_distance_penalty",

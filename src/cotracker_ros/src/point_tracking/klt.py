@@ -3,13 +3,13 @@
 Per frame and query:
 1. frame-to-frame pyramidal LK (cv2.calcOpticalFlowPyrLK) from the previous frame;
 2. forward-backward check: track the result back to the previous frame, error e_fb [px];
-3. drift correction: LK from the query's first frame, zoomed about the query point by the
-   point's tracked scale (the best of three scales around the last one, by NCC), to this frame,
-   with the frame-to-frame result as the initial guess, accepted when it moves the estimate by
-   < `anchor_max_jump_px`. Why the first frame: an approaching camera zooms by 2-3x; anchoring
-   to a renewed key frame instead inherits the estimate's error at each renewal, and those
-   errors add up (5.8 px of drift at 0.2 m in one trial, against 0.5 px with the zoomed first
-   frame, docs/tracker.md). With `scale_anchor: false`, the LK from the key frame (below);
+3. drift correction: LK from the query's reference frame (its first frame, renewed when the
+   zoom reaches `reanchor_scale`), zoomed about the point by the point's tracked scale (the best
+   of three scales around the last one, by NCC), to this frame, with the frame-to-frame result
+   as the initial guess, accepted when it moves the estimate by < `anchor_max_jump_px`. Why:
+   an approaching camera zooms by 2-3x; anchoring to the key frame renewed at every ~10 % of
+   zoom instead inherits the estimate's error at each renewal, and those errors add up
+   (docs/tracker.md). With `scale_anchor: false`, the LK from the key frame (below);
 4. appearance check: normalised cross-correlation (NCC) between the query's template (a square
    patch of its key frame) and the patch at the estimate;
 5. key-frame renewal: when that NCC drops below `ncc_refresh` while the point is tracked well,
@@ -62,6 +62,7 @@ class KltOptions:
     max_motion_change_px: float = 5.0
     scale_anchor: bool = True
     scale_step: float = 0.02
+    reanchor_scale: float = 1.5
 
 
 class _Query:
@@ -181,6 +182,12 @@ class KltTracker(PointTracker):
         if best is None:
             return guess, False
         q.scale = best[2]
+        if not 1.0 / self.opt.reanchor_scale < q.scale < self.opt.reanchor_scale:
+            # Zoomed this far, the first frame is too blurred (or too small) to anchor to: LK
+            # on it drifted 8 px at 0.2 m in one trial. The current frame becomes the
+            # reference, at scale 1 (an approach re-anchors two or three times, not at every
+            # renewal of the key frame).
+            self._set_reference(q, gray, best[1])
         return best[1], True
 
     def _patch(self, gray, pt):
@@ -253,6 +260,12 @@ class KltTracker(PointTracker):
         for q in queries:
             if q.lost > 0 and q not in tracked:
                 self._search(q, gray)
+
+    def _set_reference(self, q, gray, pt):
+        """This frame, around pt, becomes the drift anchor's reference, at scale 1. Its crop
+        covers the zoomed view down to MIN_SCALE."""
+        crop, origin = self._crop(gray, pt, int(math.ceil(self._anchor_half / MIN_SCALE)) + 1)
+        q.first_gray, q.first_pt, q.scale = crop.copy(), pt - origin, 1.0
 
     def _renew_key_frame(self, q, gray, pt):
         """The current frame becomes the query's key frame and template source."""
@@ -329,10 +342,8 @@ class KltTracker(PointTracker):
         frames = [(i, g) for i, g in self._grays if i >= frame_index]
         key_gray = frames[0][1]
         key_pt = np.array([x, y], np.float64)
-        # The first frame's crop covers the zoomed view down to MIN_SCALE.
-        first_gray, first_origin = self._crop(key_gray, key_pt,
-                                              int(math.ceil(self._anchor_half / MIN_SCALE)) + 1)
-        q = _Query(None, None, key_pt, None, first_gray.copy(), key_pt - first_origin)
+        q = _Query(None, None, key_pt, None, None, None)
+        self._set_reference(q, key_gray, key_pt)
         self._renew_key_frame(q, key_gray, key_pt)
         # Catch up through the frames held after the key frame.
         prev_gray = key_gray
