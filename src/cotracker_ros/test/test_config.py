@@ -25,6 +25,11 @@ def test_shipped_config_loads_and_defaults_to_klt_without_checkpoint():
     assert isinstance(make_tracker(cfg), KltTracker)
 
 
+def test_the_code_defaults_are_the_shipped_file_s_values():
+    """A key left out of tracker.yaml must mean what the file says."""
+    assert parse_config({}) == parse_config(shipped())
+
+
 def test_every_shipped_key_is_known():
     # parse_config rejects unknown keys, so a typo in the file or here fails loudly.
     params = shipped()

@@ -24,6 +24,17 @@ def test_shipped_config_loads():
     assert dict(config.start_pose_jitter)["shoulder_pan_joint"] == 0.25
 
 
+def test_the_code_defaults_are_the_shipped_file_s_values():
+    """A key left out of trial_manager.yaml must mean what the file says: the configuration
+    loaded from the file equals the one loaded from nothing but run_dir."""
+    from_file = campaign_config.load_campaign_config(shipped())
+    from_code = campaign_config.load_campaign_config({"run_dir": "/tmp/run"})
+    differ = {field: (getattr(from_code, field), getattr(from_file, field))
+              for field in from_file.__dataclass_fields__
+              if getattr(from_code, field) != getattr(from_file, field)}
+    assert differ == {}
+
+
 def test_only_trials_selects_indices_in_order():
     config = campaign_config.load_campaign_config(shipped(only_trials=[30, 17, 30]))
     assert config.only_trials == (17, 30)

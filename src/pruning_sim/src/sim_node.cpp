@@ -390,6 +390,8 @@ bool SimNode::OnReset(pruning_msgs::ResetSim::Request& req, pruning_msgs::ResetS
   published_since_reset_ = 0;
   paused_ = false;
   res.first_frame = sim_->frame() + 1;
+  res.joint_names = ArmModel::JointNames();
+  res.joint_positions.assign(q.data(), q.data() + q.size());
   pending_.clear();  // frames of the old world are never published
   world_changed_ = true;
   ticks_at_last_publish_ = moving_ticks_at_last_publish_ = 0;

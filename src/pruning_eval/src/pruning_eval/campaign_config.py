@@ -33,7 +33,7 @@ class CampaignConfig:
     seed_attempts: int = 5
     control_law: str = ""
     tracker_backend: str = "klt"
-    trial_timeout: float = 40.0
+    trial_timeout: float = 30.0
     wall_timeout: float = 300.0
     settle_frames: int = 3
     trial_epoch: float = 1000.0
@@ -48,14 +48,20 @@ class CampaignConfig:
     min_reach: float = 0.35
     max_reach: float = 1.0
     analyse_at_end: bool = True
-    view_attempts: int = 4
+    view_attempts: int = 6
     good_enough_px: float = 60.0
-    start_pose_jitter: tuple = ()
+    # (joint name, half range [rad]) pairs, sorted by name
+    start_pose_jitter: tuple = (("shoulder_pan_joint", 0.25), ("wrist_1_joint", 0.18),
+                                ("wrist_2_joint", 0.08))
     selection: SelectionRules = SelectionRules()
 
 
-def _number(params, key, default, kind, low=-math.inf, high=math.inf, strict_low=False):
-    value = params.get(key, default)
+def _number(params, key, kind, low=-math.inf, high=math.inf, strict_low=False,
+            defaults=None):
+    """params[key] as a number of `kind` within the bounds; absent: the dataclass default
+    (CampaignConfig's, or those of `defaults`, a dataclass instance), the one place it is
+    written."""
+    value = params.get(key, getattr(defaults or _DEFAULTS, key))
     if (isinstance(value, bool) or not isinstance(value, (int, float))
             or (kind is int and value != int(value))):
         raise ConfigError("%s: must be %s, got %r"
@@ -66,6 +72,10 @@ def _number(params, key, default, kind, low=-math.inf, high=math.inf, strict_low
             key, ">" if strict_low else ">=", low,
             "" if high == math.inf else " and <= %g" % high, value))
     return value
+
+
+_DEFAULTS = CampaignConfig(run_dir="")  # the defaults, as the dataclass writes them
+_SELECTION_DEFAULTS = SelectionRules()
 
 
 def _jitter(value):
@@ -108,9 +118,11 @@ def load_campaign_config(params, source="trial_manager.yaml"):
         raise ConfigError("selection: must be a mapping")
     try:
         rules = SelectionRules(
-            min_offset_px=_number(selection, "min_offset_px", 50.0, float, 0.0),
-            max_offset_px=_number(selection, "max_offset_px", 350.0, float, 0.0, strict_low=True),
-            border_px=_number(selection, "border_px", 20.0, float, 0.0))
+            min_offset_px=_number(selection, "min_offset_px", float, 0.0,
+                                  defaults=_SELECTION_DEFAULTS),
+            max_offset_px=_number(selection, "max_offset_px", float, 0.0, strict_low=True,
+                                  defaults=_SELECTION_DEFAULTS),
+            border_px=_number(selection, "border_px", float, 0.0, defaults=_SELECTION_DEFAULTS))
     except ValueError as error:
         raise ConfigError("selection.%s" % error) from error
     shoulder = params.get("shoulder_position", list(CampaignConfig.shoulder_position))
@@ -118,33 +130,34 @@ def load_campaign_config(params, source="trial_manager.yaml"):
             and all(isinstance(v, (int, float)) for v in shoulder)):
         raise ConfigError("shoulder_position: must be [x, y, z] in metres (world), got %r"
                           % (shoulder,))
-    trials = _number(params, "trials", 40, int, 1)
+    trials = _number(params, "trials", int, 1)
     config = CampaignConfig(
         run_dir=run_dir,
         trials=trials,
         only_trials=_trial_indices(params.get("only_trials", []), trials),
-        base_seed=_number(params, "base_seed", 1000, int, 0),
-        seed_attempts=_number(params, "seed_attempts", 5, int, 1, MAX_SEED_ATTEMPTS),
+        base_seed=_number(params, "base_seed", int, 0),
+        seed_attempts=_number(params, "seed_attempts", int, 1, MAX_SEED_ATTEMPTS),
         control_law=control_law,
-        tracker_backend=str(params.get("tracker_backend", "klt")),
-        trial_timeout=_number(params, "trial_timeout", 40.0, float, 0.0, strict_low=True),
-        wall_timeout=_number(params, "wall_timeout", 300.0, float, 0.0, strict_low=True),
-        settle_frames=_number(params, "settle_frames", 3, int, 1),
-        trial_epoch=_number(params, "trial_epoch", 1000.0, float, 0.0),
-        lost_grace=_number(params, "lost_grace", 2.0, float, 0.0),
-        rest_speed=_number(params, "rest_speed", 0.002, float, 0.0, 0.1, strict_low=True),
-        rest_frames=_number(params, "rest_frames", 5, int, 1, 300),
-        rest_timeout=_number(params, "rest_timeout", 3.0, float, 0.0, strict_low=True),
-        preview_every=_number(params, "preview_every", 3, int, 1),
-        preview_scale=_number(params, "preview_scale", 0.5, float, 0.0, 1.0, strict_low=True),
-        jpeg_quality=_number(params, "jpeg_quality", 80, int, 1, 100),
+        tracker_backend=str(params.get("tracker_backend", _DEFAULTS.tracker_backend)),
+        trial_timeout=_number(params, "trial_timeout", float, 0.0, strict_low=True),
+        wall_timeout=_number(params, "wall_timeout", float, 0.0, strict_low=True),
+        settle_frames=_number(params, "settle_frames", int, 1),
+        trial_epoch=_number(params, "trial_epoch", float, 0.0),
+        lost_grace=_number(params, "lost_grace", float, 0.0),
+        rest_speed=_number(params, "rest_speed", float, 0.0, 0.1, strict_low=True),
+        rest_frames=_number(params, "rest_frames", int, 1, 300),
+        rest_timeout=_number(params, "rest_timeout", float, 0.0, strict_low=True),
+        preview_every=_number(params, "preview_every", int, 1),
+        preview_scale=_number(params, "preview_scale", float, 0.0, 1.0, strict_low=True),
+        jpeg_quality=_number(params, "jpeg_quality", int, 1, 100),
         shoulder_position=tuple(float(v) for v in shoulder),
-        min_reach=_number(params, "min_reach", 0.35, float, 0.0),
-        max_reach=_number(params, "max_reach", 1.0, float, 0.0, strict_low=True),
-        analyse_at_end=bool(params.get("analyse_at_end", True)),
-        view_attempts=_number(params, "view_attempts", 4, int, 1),
-        good_enough_px=_number(params, "good_enough_px", 60.0, float, 0.0),
-        start_pose_jitter=_jitter(params.get("start_pose_jitter", {})),
+        min_reach=_number(params, "min_reach", float, 0.0),
+        max_reach=_number(params, "max_reach", float, 0.0, strict_low=True),
+        analyse_at_end=bool(params.get("analyse_at_end", _DEFAULTS.analyse_at_end)),
+        view_attempts=_number(params, "view_attempts", int, 1),
+        good_enough_px=_number(params, "good_enough_px", float, 0.0),
+        start_pose_jitter=_jitter(params.get("start_pose_jitter",
+                                             dict(_DEFAULTS.start_pose_jitter))),
         selection=rules)
     if config.base_seed + config.trials - 1 > MAX_PRIMARY_SEED:
         raise ConfigError("base_seed: base_seed + trials - 1 must be <= %d, got %d"
