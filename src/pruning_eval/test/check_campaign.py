@@ -5,8 +5,9 @@
   full_trial      trial 0 must reach its target with E_pos < ~max_e_pos_mm, and the report
                   must be written from the bags of all ~trials trials.
   tracker_killed  the tracker is killed while trial 0 approaches: the arm completes its last
-                  command and then holds still, trial 0 fails cleanly, and trial 1 still runs
-                  (the campaign goes on).
+                  command and then holds still, trial 0 ends as LOST (the respawned tracker
+                  no longer tracks its target), and the respawned tracker serves trial 1 to
+                  REACHED (the campaign goes on).
   driver_like     the simulator as strict as ur_robot_driver (its topics and controller rules,
                   camera latency ~camera_latency): speed scaling drops to 0.5 for
                   ~slow_frames frames once trial 0 approaches; the trial must still reach its
@@ -138,9 +139,13 @@ class CampaignCheck(unittest.TestCase):
         self.assertGreater(len(self.commands), commands_at_kill,
                            "the servo stopped answering frames")
         first = wait_for(lambda: load_trial(self.run_dir, 0), RESULT_WAIT, "trial_000.json")
-        self.assertNotEqual(first["outcome"], "REACHED", first)
+        # The respawned tracker has no query of trial 0: the servo no longer finds its target
+        # in the tracked points and the trial ends as LOST.
+        self.assertEqual(first["outcome"], "LOST", first)
+        self.assertIn("not in the tracked points", first["reason"])
+        # The campaign goes on, and the respawned tracker serves trial 1 to its end.
         second = wait_for(lambda: load_trial(self.run_dir, 1), RESULT_WAIT, "trial_001.json")
-        self.assertIn("outcome", second)  # the campaign went on and recorded trial 1
+        self.assertEqual(second["outcome"], "REACHED", second)
 
 
 if __name__ == "__main__":
