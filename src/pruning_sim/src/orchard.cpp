@@ -34,10 +34,6 @@ class Rng {
   std::mt19937_64 engine_;
 };
 
-void Require(bool ok, const std::string& field, const std::string& rule) {
-  if (!ok) throw std::invalid_argument("orchard." + field + ": " + rule);
-}
-
 // Point and tangent at arc length s along a polyline.
 void PointAt(const Branch& b, double s, Eigen::Vector3d* p, Eigen::Vector3d* t, double* r,
              std::pair<SwayMode, SwayMode>* sway) {
@@ -107,7 +103,11 @@ Eigen::Vector3f RandomSwayDirection(Rng* rng) {
 
 }  // namespace
 
-void ValidateOrchardParams(const OrchardParams& p) {
+std::vector<std::string> OrchardParamErrors(const OrchardParams& p) {
+  std::vector<std::string> errors;
+  const auto Require = [&errors](bool ok, const std::string& field, const std::string& rule) {
+    if (!ok) errors.push_back("orchard/" + field + ": " + rule);
+  };
   Require(p.num_trees >= 1 && p.num_trees <= 50, "num_trees", "must be in [1, 50]");
   Require(p.spacing_min > 0.2 && p.spacing_max >= p.spacing_min, "spacing_min/spacing_max",
           "need 0.2 < spacing_min <= spacing_max");
@@ -137,6 +137,12 @@ void ValidateOrchardParams(const OrchardParams& p) {
   Require(p.trees_per_post >= 1, "trees_per_post", "must be >= 1");
   Require(p.post_diameter > 0 && p.post_height > 0, "post_diameter/post_height", "must be > 0");
   Require(p.tube_sides >= 3 && p.tube_sides <= 32, "tube_sides", "must be in [3, 32]");
+  return errors;
+}
+
+void ValidateOrchardParams(const OrchardParams& params) {
+  const std::vector<std::string> errors = OrchardParamErrors(params);
+  if (!errors.empty()) throw std::invalid_argument(errors.front());
 }
 
 Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {

@@ -1,8 +1,11 @@
 #include "pruning_sim/sim_node.h"
 
 #include <cmath>
+#include <set>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include <pruning_msgs/Contacts.h>
 #include <pruning_msgs/PruningPoints.h>
@@ -20,175 +23,228 @@ namespace {
 
 const char* kConfigFile = "pruning_sim.yaml";
 
-[[noreturn]] void Bad(const std::string& key, const std::string& what) {
-  throw std::invalid_argument("~" + key + " (" + kConfigFile + "): " + what);
-}
+// Reads the node's private parameters (pruning_sim.yaml, and the camera and joint-limit files
+// of pruning_description loaded under ~camera and ~joint_limits) the way every node of the
+// stack does: each key read is recorded, every problem is collected ("~key (file): what"),
+// and keys nobody reads are refused.
+class ParamReader {
+ public:
+  explicit ParamReader(const ros::NodeHandle& pnh) : pnh_(pnh) {}
 
-// Reads an optional parameter; a present key of the wrong type is an error.
-template <typename T>
-void Get(const ros::NodeHandle& pnh, const std::string& key, T* value) {
-  if (!pnh.hasParam(key)) return;
-  if (!pnh.getParam(key, *value)) Bad(key, "has the wrong type");
-}
+  // An optional parameter; a present key of the wrong type is an error.
+  template <typename T>
+  void Get(const std::string& key, T* value) {
+    known_.insert(key);
+    if (pnh_.hasParam(key) && !pnh_.getParam(key, *value)) Bad(key, "has the wrong type");
+  }
 
-void GetDouble(const ros::NodeHandle& pnh, const std::string& key, double* value) {
-  if (!pnh.hasParam(key)) return;
-  XmlRpc::XmlRpcValue v;
-  pnh.getParam(key, v);
-  if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble)
-    *value = static_cast<double>(v);
-  else if (v.getType() == XmlRpc::XmlRpcValue::TypeInt)
-    *value = static_cast<int>(v);
-  else
-    Bad(key, "must be a number");
-}
+  void GetDouble(const std::string& key, double* value) {
+    known_.insert(key);
+    if (!pnh_.hasParam(key)) return;
+    XmlRpc::XmlRpcValue v;
+    pnh_.getParam(key, v);
+    if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble)
+      *value = static_cast<double>(v);
+    else if (v.getType() == XmlRpc::XmlRpcValue::TypeInt)
+      *value = static_cast<int>(v);
+    else
+      Bad(key, "must be a number");
+  }
 
-void GetVector3(const ros::NodeHandle& pnh, const std::string& key, Eigen::Vector3d* value) {
-  if (!pnh.hasParam(key)) return;
-  std::vector<double> v;
-  if (!pnh.getParam(key, v) || v.size() != 3) Bad(key, "must be a list of 3 numbers");
-  *value = Eigen::Vector3d(v[0], v[1], v[2]);
-}
+  void GetVector3(const std::string& key, Eigen::Vector3d* value) {
+    known_.insert(key);
+    if (!pnh_.hasParam(key)) return;
+    std::vector<double> v;
+    if (!pnh_.getParam(key, v) || v.size() != 3) {
+      Bad(key, "must be a list of 3 numbers");
+      return;
+    }
+    *value = Eigen::Vector3d(v[0], v[1], v[2]);
+  }
 
-void GetFloat3(const ros::NodeHandle& pnh, const std::string& key, Eigen::Vector3f* value) {
-  Eigen::Vector3d v = value->cast<double>();
-  GetVector3(pnh, key, &v);
-  *value = v.cast<float>();
-}
+  void GetFloat3(const std::string& key, Eigen::Vector3f* value) {
+    Eigen::Vector3d v = value->cast<double>();
+    GetVector3(key, &v);
+    *value = v.cast<float>();
+  }
+
+  // A parameter that must be there; false (and an error) when it is not.
+  bool Require(const std::string& key, const std::string& what) {
+    known_.insert(key);
+    if (pnh_.hasParam(key)) return true;
+    Bad(key, what);
+    return false;
+  }
+
+  // A key of a shared file that this node does not use (e.g. the camera's distortion).
+  void Accept(const std::string& key) { known_.insert(key); }
+
+  void Bad(const std::string& key, const std::string& what) {
+    errors_.push_back("~" + key + " (" + kConfigFile + "): " + what);
+  }
+
+  // Every private parameter that no Get, Require or Accept named.
+  void CheckUnknownKeys() {
+    std::vector<std::string> names;
+    if (!ros::param::getParamNames(names)) return;
+    const std::string prefix = pnh_.getNamespace() + "/";
+    for (const std::string& name : names) {
+      if (name.compare(0, prefix.size(), prefix) != 0) continue;
+      const std::string key = name.substr(prefix.size());
+      if (known_.count(key) == 0) Bad(key, "unknown parameter (misspelt?)");
+    }
+  }
+
+  const std::vector<std::string>& errors() const { return errors_; }
+
+ private:
+  const ros::NodeHandle& pnh_;
+  std::set<std::string> known_;
+  std::vector<std::string> errors_;
+};
 
 }  // namespace
 
 void LoadConfig(const ros::NodeHandle& pnh, NodeConfig* node, SimConfig* sim) {
-  Get(pnh, "mode", &node->mode);
+  ParamReader r(pnh);
+  r.Get("mode", &node->mode);
   if (node->mode != "lockstep" && node->mode != "realtime")
-    Bad("mode", "must be lockstep | realtime, got " + node->mode);
-  GetDouble(pnh, "lockstep_timeout", &node->lockstep_timeout);
+    r.Bad("mode", "must be lockstep | realtime, got " + node->mode);
+  r.GetDouble("lockstep_timeout", &node->lockstep_timeout);
   if (!(node->lockstep_timeout > 0))
-    Bad("lockstep_timeout", "must be > 0 s, got " + std::to_string(node->lockstep_timeout));
-  Get(pnh, "lockstep_answer_topic", &node->answer_topic);
-  if (node->answer_topic.empty()) Bad("lockstep_answer_topic", "must name a topic");
-  GetDouble(pnh, "camera_latency", &node->camera_latency);
+    r.Bad("lockstep_timeout", "must be > 0 s, got " + std::to_string(node->lockstep_timeout));
+  r.Get("lockstep_answer_topic", &node->answer_topic);
+  if (node->answer_topic.empty()) r.Bad("lockstep_answer_topic", "must name a topic");
+  r.GetDouble("camera_latency", &node->camera_latency);
   if (!(node->camera_latency >= 0.0 && node->camera_latency <= 0.5)) {
-    Bad("camera_latency", "must be in [0, 0.5] s, got " + std::to_string(node->camera_latency));
+    r.Bad("camera_latency", "must be in [0, 0.5] s, got " + std::to_string(node->camera_latency));
   }
   int seed = static_cast<int>(sim->seed);
-  Get(pnh, "seed", &seed);
-  if (seed < 0) Bad("seed", "must be >= 0, got " + std::to_string(seed));
+  r.Get("seed", &seed);
+  if (seed < 0) r.Bad("seed", "must be >= 0, got " + std::to_string(seed));
   sim->seed = static_cast<uint32_t>(seed);
 
   const std::vector<std::string>& names = ArmModel::JointNames();
-  if (!pnh.hasParam("start_joint_positions"))
-    Bad("start_joint_positions", "is required (a map joint name -> rad)");
-  for (size_t i = 0; i < names.size(); ++i) {
-    const std::string key = "start_joint_positions/" + names[i];
-    if (!pnh.hasParam(key)) Bad(key, "is missing");
-    GetDouble(pnh, key, &sim->start_q[static_cast<int>(i)]);
+  if (r.Require("start_joint_positions", "is required (a map joint name -> rad)")) {
+    for (size_t i = 0; i < names.size(); ++i) {
+      const std::string key = "start_joint_positions/" + names[i];
+      if (r.Require(key, "is missing")) r.GetDouble(key, &sim->start_q[static_cast<int>(i)]);
+    }
   }
 
   // Camera: ~camera is pruning_description/config/d435_640x480.yaml.
-  if (!pnh.hasParam("camera/fx")) Bad("camera/fx", "missing: load d435_640x480.yaml into ~camera");
-  Get(pnh, "camera/image_width", &sim->camera.width);
-  Get(pnh, "camera/image_height", &sim->camera.height);
-  GetDouble(pnh, "camera/fx", &sim->camera.fx);
-  GetDouble(pnh, "camera/fy", &sim->camera.fy);
-  GetDouble(pnh, "camera/cx", &sim->camera.cx);
-  GetDouble(pnh, "camera/cy", &sim->camera.cy);
+  r.Require("camera/fx", "missing: load d435_640x480.yaml into ~camera");
+  r.Accept("camera/distortion_model");  // the simulated camera is distortion-free
+  r.Accept("camera/distortion");
+  r.Get("camera/image_width", &sim->camera.width);
+  r.Get("camera/image_height", &sim->camera.height);
+  r.GetDouble("camera/fx", &sim->camera.fx);
+  r.GetDouble("camera/fy", &sim->camera.fy);
+  r.GetDouble("camera/cx", &sim->camera.cx);
+  r.GetDouble("camera/cy", &sim->camera.cy);
   double frame_rate = 1.0 / sim->dt;
-  GetDouble(pnh, "camera/frame_rate", &frame_rate);
-  if (!(frame_rate > 0)) Bad("camera/frame_rate", "must be > 0");
+  r.GetDouble("camera/frame_rate", &frame_rate);
+  if (!(frame_rate > 0)) r.Bad("camera/frame_rate", "must be > 0");
   sim->dt = 1.0 / frame_rate;
-  GetDouble(pnh, "camera/depth/min_z", &sim->depth.min_z);
-  GetDouble(pnh, "camera/depth/max_z", &sim->depth.max_z);
-  GetDouble(pnh, "camera/depth/baseline", &sim->depth.baseline);
-  GetDouble(pnh, "camera/depth/subpixel", &sim->depth.subpixel);
-  GetDouble(pnh, "camera/depth/noise_factor", &sim->depth.noise_factor);
-  GetDouble(pnh, "camera/depth/depth_unit", &sim->depth.depth_unit);
+  r.GetDouble("camera/depth/min_z", &sim->depth.min_z);
+  r.GetDouble("camera/depth/max_z", &sim->depth.max_z);
+  r.GetDouble("camera/depth/baseline", &sim->depth.baseline);
+  r.GetDouble("camera/depth/subpixel", &sim->depth.subpixel);
+  r.GetDouble("camera/depth/noise_factor", &sim->depth.noise_factor);
+  r.GetDouble("camera/depth/depth_unit", &sim->depth.depth_unit);
 
   // Joint limits: ~joint_limits is pruning_description/config/ur5e_joint_limits.yaml.
   for (size_t i = 0; i < names.size(); ++i) {
     const std::string base = "joint_limits/joints/" + names[i] + "/";
-    if (!pnh.hasParam(base + "max_velocity"))
-      Bad(base + "max_velocity", "missing: load ur5e_joint_limits.yaml into ~joint_limits");
+    r.Require(base + "max_velocity", "missing: load ur5e_joint_limits.yaml into ~joint_limits");
+    r.Accept(base + "max_effort");  // the simulated arm is position-controlled
     JointLimit& l = sim->joint_limits[i];
-    GetDouble(pnh, base + "min_position", &l.min_position);
-    GetDouble(pnh, base + "max_position", &l.max_position);
-    GetDouble(pnh, base + "max_velocity", &l.max_velocity);
-    GetDouble(pnh, base + "max_acceleration", &l.max_acceleration);
+    r.GetDouble(base + "min_position", &l.min_position);
+    r.GetDouble(base + "max_position", &l.max_position);
+    r.GetDouble(base + "max_velocity", &l.max_velocity);
+    r.GetDouble(base + "max_acceleration", &l.max_acceleration);
   }
-  GetDouble(pnh, "controller/velocity_scale", &sim->velocity_scale);
-  GetDouble(pnh, "controller/acceleration_scale", &sim->acceleration_scale);
-  GetDouble(pnh, "controller/servoj_lookahead_time", &sim->joint_servo.lookahead_time);
-  GetDouble(pnh, "controller/servoj_gain", &sim->joint_servo.gain);
-  GetDouble(pnh, "controller/speed_scaling", &sim->speed_scaling);
+  r.GetDouble("controller/velocity_scale", &sim->velocity_scale);
+  r.GetDouble("controller/acceleration_scale", &sim->acceleration_scale);
+  r.GetDouble("controller/servoj_lookahead_time", &sim->joint_servo.lookahead_time);
+  r.GetDouble("controller/servoj_gain", &sim->joint_servo.gain);
+  r.GetDouble("controller/speed_scaling", &sim->speed_scaling);
 
   OrchardParams& o = sim->orchard;
-  Get(pnh, "orchard/num_trees", &o.num_trees);
-  GetDouble(pnh, "orchard/row_y", &o.row_y);
-  GetDouble(pnh, "orchard/center_x", &o.center_x);
-  GetDouble(pnh, "orchard/spacing_min", &o.spacing_min);
-  GetDouble(pnh, "orchard/spacing_max", &o.spacing_max);
-  GetDouble(pnh, "orchard/leader_height_min", &o.leader_height_min);
-  GetDouble(pnh, "orchard/leader_height_max", &o.leader_height_max);
-  GetDouble(pnh, "orchard/leader_base_diameter", &o.leader_base_diameter);
-  GetDouble(pnh, "orchard/leader_top_diameter", &o.leader_top_diameter);
-  GetDouble(pnh, "orchard/first_lateral_min", &o.first_lateral_min);
-  GetDouble(pnh, "orchard/first_lateral_max", &o.first_lateral_max);
-  GetDouble(pnh, "orchard/lateral_gap_min", &o.lateral_gap_min);
-  GetDouble(pnh, "orchard/lateral_gap_max", &o.lateral_gap_max);
-  GetDouble(pnh, "orchard/lateral_diameter_min", &o.lateral_diameter_min);
-  GetDouble(pnh, "orchard/lateral_diameter_max", &o.lateral_diameter_max);
-  GetDouble(pnh, "orchard/lateral_length_min", &o.lateral_length_min);
-  GetDouble(pnh, "orchard/lateral_length_max", &o.lateral_length_max);
-  GetDouble(pnh, "orchard/along_row_fraction", &o.along_row_fraction);
-  Get(pnh, "orchard/max_sub_branches", &o.max_sub_branches);
-  GetDouble(pnh, "orchard/stub_length", &o.stub_length);
-  Get(pnh, "orchard/num_wires", &o.num_wires);
-  GetDouble(pnh, "orchard/wire_low", &o.wire_low);
-  GetDouble(pnh, "orchard/wire_high", &o.wire_high);
-  GetDouble(pnh, "orchard/wire_diameter", &o.wire_diameter);
-  GetDouble(pnh, "orchard/wire_offset_y", &o.wire_offset_y);
-  Get(pnh, "orchard/trees_per_post", &o.trees_per_post);
-  GetDouble(pnh, "orchard/post_diameter", &o.post_diameter);
-  GetDouble(pnh, "orchard/post_height", &o.post_height);
-  Get(pnh, "orchard/tube_sides", &o.tube_sides);
+  r.Get("orchard/num_trees", &o.num_trees);
+  r.GetDouble("orchard/row_y", &o.row_y);
+  r.GetDouble("orchard/center_x", &o.center_x);
+  r.GetDouble("orchard/spacing_min", &o.spacing_min);
+  r.GetDouble("orchard/spacing_max", &o.spacing_max);
+  r.GetDouble("orchard/leader_height_min", &o.leader_height_min);
+  r.GetDouble("orchard/leader_height_max", &o.leader_height_max);
+  r.GetDouble("orchard/leader_base_diameter", &o.leader_base_diameter);
+  r.GetDouble("orchard/leader_top_diameter", &o.leader_top_diameter);
+  r.GetDouble("orchard/first_lateral_min", &o.first_lateral_min);
+  r.GetDouble("orchard/first_lateral_max", &o.first_lateral_max);
+  r.GetDouble("orchard/lateral_gap_min", &o.lateral_gap_min);
+  r.GetDouble("orchard/lateral_gap_max", &o.lateral_gap_max);
+  r.GetDouble("orchard/lateral_diameter_min", &o.lateral_diameter_min);
+  r.GetDouble("orchard/lateral_diameter_max", &o.lateral_diameter_max);
+  r.GetDouble("orchard/lateral_length_min", &o.lateral_length_min);
+  r.GetDouble("orchard/lateral_length_max", &o.lateral_length_max);
+  r.GetDouble("orchard/along_row_fraction", &o.along_row_fraction);
+  r.Get("orchard/max_sub_branches", &o.max_sub_branches);
+  r.GetDouble("orchard/stub_length", &o.stub_length);
+  r.Get("orchard/num_wires", &o.num_wires);
+  r.GetDouble("orchard/wire_low", &o.wire_low);
+  r.GetDouble("orchard/wire_high", &o.wire_high);
+  r.GetDouble("orchard/wire_diameter", &o.wire_diameter);
+  r.GetDouble("orchard/wire_offset_y", &o.wire_offset_y);
+  r.Get("orchard/trees_per_post", &o.trees_per_post);
+  r.GetDouble("orchard/post_diameter", &o.post_diameter);
+  r.GetDouble("orchard/post_height", &o.post_height);
+  r.Get("orchard/tube_sides", &o.tube_sides);
 
-  GetDouble(pnh, "wind/amplitude", &sim->wind.amplitude);
-  GetDouble(pnh, "wind/frequency", &sim->wind.frequency);
+  r.GetDouble("wind/amplitude", &sim->wind.amplitude);
+  r.GetDouble("wind/frequency", &sim->wind.frequency);
   OccluderParams& oc = sim->occluder;
-  Get(pnh, "occluder/enabled", &oc.enabled);
-  GetDouble(pnh, "occluder/y", &oc.y);
-  GetDouble(pnh, "occluder/x_center", &oc.x_center);
-  GetDouble(pnh, "occluder/z_center", &oc.z_center);
-  GetDouble(pnh, "occluder/length", &oc.length);
-  GetDouble(pnh, "occluder/diameter", &oc.diameter);
-  GetDouble(pnh, "occluder/tilt", &oc.tilt);
-  GetDouble(pnh, "occluder/sweep", &oc.sweep);
-  GetDouble(pnh, "occluder/period", &oc.period);
+  r.Get("occluder/enabled", &oc.enabled);
+  r.GetDouble("occluder/y", &oc.y);
+  r.GetDouble("occluder/x_center", &oc.x_center);
+  r.GetDouble("occluder/z_center", &oc.z_center);
+  r.GetDouble("occluder/length", &oc.length);
+  r.GetDouble("occluder/diameter", &oc.diameter);
+  r.GetDouble("occluder/tilt", &oc.tilt);
+  r.GetDouble("occluder/sweep", &oc.sweep);
+  r.GetDouble("occluder/period", &oc.period);
   CalibrationBoardParams& board = sim->calibration_board;
-  Get(pnh, "calibration_board/enabled", &board.enabled);
-  Get(pnh, "calibration_board/inner_columns", &board.inner_columns);
-  Get(pnh, "calibration_board/inner_rows", &board.inner_rows);
-  GetDouble(pnh, "calibration_board/square", &board.square);
-  GetVector3(pnh, "calibration_board/xyz", &board.xyz);
-  GetVector3(pnh, "calibration_board/rpy", &board.rpy);
-  GetDouble(pnh, "approach/corridor_radius", &sim->approach.corridor_radius);
-  GetDouble(pnh, "approach/end_margin", &sim->approach.end_margin);
-  Get(pnh, "approach/centring_samples", &sim->approach.centring_samples);
-  GetDouble(pnh, "approach/stop_depth", &sim->approach.stop_depth);
-  Get(pnh, "approach/advance_samples", &sim->approach.advance_samples);
-  Get(pnh, "approach/shear_links", &sim->approach.shear_links);
+  r.Get("calibration_board/enabled", &board.enabled);
+  r.Get("calibration_board/inner_columns", &board.inner_columns);
+  r.Get("calibration_board/inner_rows", &board.inner_rows);
+  r.GetDouble("calibration_board/square", &board.square);
+  r.GetVector3("calibration_board/xyz", &board.xyz);
+  r.GetVector3("calibration_board/rpy", &board.rpy);
+  r.GetDouble("approach/corridor_radius", &sim->approach.corridor_radius);
+  r.GetDouble("approach/end_margin", &sim->approach.end_margin);
+  r.Get("approach/centring_samples", &sim->approach.centring_samples);
+  r.GetDouble("approach/stop_depth", &sim->approach.stop_depth);
+  r.Get("approach/advance_samples", &sim->approach.advance_samples);
+  r.Get("approach/shear_links", &sim->approach.shear_links);
 
-  Get(pnh, "renderer/egl_device", &sim->renderer.egl_device);
-  GetDouble(pnh, "renderer/near_clip", &sim->renderer.near_clip);
-  GetDouble(pnh, "renderer/far_clip", &sim->renderer.far_clip);
-  GetFloat3(pnh, "renderer/sky_color", &sim->renderer.sky_color);
-  Get(pnh, "contacts/excluded_links", &sim->contact_excluded_links);
+  r.Get("renderer/egl_device", &sim->renderer.egl_device);
+  r.GetDouble("renderer/near_clip", &sim->renderer.near_clip);
+  r.GetDouble("renderer/far_clip", &sim->renderer.far_clip);
+  r.GetFloat3("renderer/sky_color", &sim->renderer.sky_color);
+  r.Get("contacts/excluded_links", &sim->contact_excluded_links);
 
-  try {
-    ValidateSimConfig(*sim);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("~") + e.what());
+  r.Accept("urdf_path");  // read by pruning_sim_node's main
+  r.CheckUnknownKeys();
+  // Every problem at once: what could not be read, then what the simulator refuses.
+  std::vector<std::string> errors = r.errors();
+  for (const std::string& error : SimConfigErrors(*sim)) {
+    const size_t colon = error.find(": ");
+    errors.push_back("~" + error.substr(0, colon) + " (" + kConfigFile + ")" + error.substr(colon));
   }
+  if (errors.empty()) return;
+  std::string message;
+  for (const std::string& error : errors) message += "\n  " + error;
+  throw std::invalid_argument(std::to_string(errors.size()) + " bad parameter(s):" + message);
 }
 
 SimNode::SimNode(ros::NodeHandle nh, const NodeConfig& node_config, const SimConfig& sim_config,

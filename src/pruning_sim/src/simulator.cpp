@@ -8,14 +8,18 @@
 namespace pruning_sim {
 namespace {
 
-template <typename T>
-void Check(bool ok, const std::string& key, const std::string& rule, const T& value) {
-  if (!ok) {
+// Collects "key: rule, got value" messages.
+class Checker {
+ public:
+  template <typename T>
+  void operator()(bool ok, const std::string& key, const std::string& rule, const T& value) {
+    if (ok) return;
     std::ostringstream os;
-    os << key << " (pruning_sim.yaml): " << rule << ", got " << value;
-    throw std::invalid_argument(os.str());
+    os << key << ": " << rule << ", got " << value;
+    errors.push_back(os.str());
   }
-}
+  std::vector<std::string> errors;
+};
 
 }  // namespace
 
@@ -25,17 +29,14 @@ Eigen::VectorXd DefaultStartPose() {
   return q;
 }
 
-void ValidateSimConfig(const SimConfig& c) {
+std::vector<std::string> SimConfigErrors(const SimConfig& c) {
+  Checker Check;
   Check(c.dt > 0 && c.dt <= 1.0, "dt", "must be in (0, 1] s", c.dt);
   Check(c.start_q.size() == 6, "start_joint_positions", "needs 6 values", c.start_q.size());
   for (int i = 0; i < c.start_q.size(); ++i) {
     Check(std::isfinite(c.start_q[i]), "start_joint_positions", "must be finite", c.start_q[i]);
   }
-  try {
-    ValidateOrchardParams(c.orchard);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string(e.what()) + " (pruning_sim.yaml)");
-  }
+  for (const std::string& error : OrchardParamErrors(c.orchard)) Check.errors.push_back(error);
   Check(c.camera.width > 0 && c.camera.height > 0, "camera/image_width,image_height", "must be > 0",
         c.camera.width);
   Check(c.camera.fx > 0 && c.camera.fy > 0, "camera/fx,fy", "must be > 0", c.camera.fx);
@@ -99,6 +100,15 @@ void ValidateSimConfig(const SimConfig& c) {
   const std::string& d = c.renderer.egl_device;
   Check(d == "auto" || d == "device" || d == "surfaceless", "renderer/egl_device",
         "must be auto | device | surfaceless", d);
+  return Check.errors;
+}
+
+void ValidateSimConfig(const SimConfig& config) {
+  const std::vector<std::string> errors = SimConfigErrors(config);
+  if (errors.empty()) return;
+  std::string message;
+  for (const std::string& error : errors) message += (message.empty() ? "" : "; ") + error;
+  throw std::invalid_argument(message + " (pruning_sim.yaml)");
 }
 
 Simulator::Simulator(const SimConfig& config, const std::string& urdf_xml) : config_(config) {

@@ -2,10 +2,12 @@
 """rostest checker of pruning_sim_node: every topic, consistent stamps, lockstep, services, and
 the real controller's rule that a command stamped with an (old) image's stamp is dropped."""
 import collections
+import subprocess
 import threading
 import time
 import unittest
 
+import roslib.packages
 import rospy
 import rostest
 from pruning_msgs.msg import Contacts, GroundTruth, PruningPoints, ServoState, SimStatus
@@ -250,6 +252,20 @@ class SimNodeCheck(unittest.TestCase):
         self.assertFalse(reset_sim(seed=5, start_time=50.0).success, 'the clock must not run back')
         bad = reset_sim(seed=5, joint_names=['no_such_joint'], joint_positions=[0.0])
         self.assertFalse(bad.success)
+
+    def test_bad_parameters_are_all_named_and_the_node_exits(self):
+        # A second simulator under another name, with a misspelt key and a bad value: it must
+        # refuse to start, naming both (and what is missing) with "/" keys, not run on.
+        binaries = roslib.packages.find_node('pruning_sim', 'pruning_sim_node')
+        self.assertTrue(binaries, 'pruning_sim_node not found: build the package')
+        result = subprocess.run(
+            [binaries[0], '__name:=bad_sim', '_orchard/num_tress:=5', '_camera_latency:=-1.0'],
+            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=60)
+        output = result.stdout.decode(errors='replace')
+        self.assertNotEqual(result.returncode, 0, output)
+        self.assertIn('~orchard/num_tress (pruning_sim.yaml): unknown parameter', output)
+        self.assertIn('~camera_latency (pruning_sim.yaml): must be in [0, 0.5] s', output)
+        self.assertIn('~start_joint_positions (pruning_sim.yaml): is required', output)
 
 
 if __name__ == '__main__':

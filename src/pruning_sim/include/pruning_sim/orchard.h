@@ -105,7 +105,9 @@ struct Orchard {
 // Generates the orchard; the same (params, seed) always gives the same world.
 Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed);
 
-// Throws std::invalid_argument naming the first bad field.
+// One "orchard/<key>: rule" message per bad value; empty when the parameters are valid.
+std::vector<std::string> OrchardParamErrors(const OrchardParams& params);
+// Throws std::invalid_argument with the first of OrchardParamErrors.
 void ValidateOrchardParams(const OrchardParams& params);
 
 }  // namespace pruning_sim

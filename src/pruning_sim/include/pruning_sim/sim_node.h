@@ -34,7 +34,8 @@ struct NodeConfig {
 
 // Loads ~ parameters (pruning_sim.yaml, ~camera from d435_640x480.yaml, ~joint_limits from
 // ur5e_joint_limits.yaml) into the typed configs and validates them; throws
-// std::invalid_argument naming the key.
+// std::invalid_argument listing every problem at once, each as "~key (pruning_sim.yaml): what"
+// (unknown keys included).
 void LoadConfig(const ros::NodeHandle& pnh, NodeConfig* node, SimConfig* sim);
 
 // Publishes frames, applies commands, serves reset / list; single-threaded (GL thread).

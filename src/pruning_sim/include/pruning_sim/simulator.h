@@ -88,7 +88,10 @@ struct SimConfig {
   RendererOptions renderer;  // camera is overwritten with `camera`
 };
 
-// Throws std::invalid_argument with "<key> (pruning_sim.yaml): <rule>, got <value>".
+// One "<key>: <rule>, got <value>" message per bad value, keys as in pruning_sim.yaml
+// (e.g. "controller/velocity_scale"); empty when the configuration is valid.
+std::vector<std::string> SimConfigErrors(const SimConfig& config);
+// Throws std::invalid_argument with every one of SimConfigErrors.
 void ValidateSimConfig(const SimConfig& config);
 
 // A pruning point with its projection into the last rendered image.
