@@ -9,6 +9,8 @@
   <arg name="config" default="$(find pruning_sim)/config/pruning_sim.yaml" doc="simulator parameters"/>
   <arg name="description" default="true" doc="also load robot_description and start robot_state_publisher"/>
   <arg name="debug" default="false" doc="run the node under gdb"/>
+  <arg unless="$(arg debug)" name="launch_prefix" value=""/>
+  <arg if="$(arg debug)" name="launch_prefix" value="gdb -ex run --args"/>
 
   <param name="/use_sim_time" value="true"/>
   <!-- robot_state_publisher throttles /tf by the clock: at its default 50 Hz a lagging /clock
@@ -20,7 +22,7 @@
          textfile="$(find pruning_description)/urdf/ur5e_pruning.urdf"/>
 
   <node pkg="pruning_sim" type="pruning_sim_node" name="pruning_sim" output="screen" required="true"
-        launch-prefix="$(eval 'gdb -ex run --args' if str(arg('debug')).lower() == 'true' else '')">
+        launch-prefix="$(arg launch_prefix)">
     <rosparam command="load" file="$(arg config)"/>
     <rosparam command="load" ns="camera" file="$(find pruning_description)/config/d435_640x480.yaml"/>
     <rosparam command="load" ns="joint_limits" file="$(find pruning_description)/config/ur5e_joint_limits.yaml"/>
