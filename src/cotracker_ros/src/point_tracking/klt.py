@@ -36,8 +36,9 @@ from point_tracking.interface import PointTracker
 
 # Frame-to-frame NCC of the point's patch above which a change of appearance counts as slow.
 SLOW_CHANGE_NCC = 0.95
-# Range of the tracked scale: from moving away to half the size to approaching 8x.
-MIN_SCALE, MAX_SCALE = 0.5, 8.0
+# Smallest tracked scale (moving away to half the size); it sizes the reference crop. The
+# largest needs no bound: the reference is renewed at reanchor_scale (<= 4).
+MIN_SCALE = 0.5
 
 
 @dataclass
@@ -69,22 +70,23 @@ class _Query:
     """State of one query: key frame, template and the current estimate."""
 
     __slots__ = ("key_gray", "key_origin", "key_pt", "template", "pos", "vel", "visible",
-                 "conf", "lost", "last_patch", "first_gray", "first_pt", "scale")
+                 "conf", "lost", "last_patch", "ref_gray", "ref_pt", "scale")
 
-    def __init__(self, key_gray, key_origin, key_pt, template, first_gray, first_pt):
-        self.key_gray = key_gray  # crop of the key frame around the query
-        self.key_origin = key_origin  # [x, y] of the crop's top-left pixel in the key frame
+    def __init__(self, key_pt):
+        # Set by KltTracker._renew_key_frame and _set_reference when the query is added.
+        self.key_gray = None  # crop of the key frame around the query
+        self.key_origin = None  # [x, y] of the crop's top-left pixel in the key frame
         self.key_pt = key_pt
-        self.template = template
+        self.template = None
         self.pos = key_pt.copy()
         self.vel = np.zeros(2)
         self.visible = True
         self.conf = 1.0
         self.lost = 0
-        self.last_patch = template  # the patch at the previous estimate
-        self.first_gray = first_gray  # crop of the query's own frame around it (never renewed)
-        self.first_pt = first_pt  # the query in that crop's pixels
-        self.scale = 1.0  # image scale now relative to the query's frame (zoom)
+        self.last_patch = None  # the patch at the previous estimate
+        self.ref_gray = None  # crop of the drift anchor's reference frame around the point
+        self.ref_pt = None  # the point in that crop's pixels
+        self.scale = 1.0  # image scale now relative to the reference frame (zoom)
 
 
 def _ncc(a, b, weights=None):
@@ -147,8 +149,8 @@ class KltTracker(PointTracker):
 
     def _anchor(self, q, gray, guess):
         """Drift correction: LK from the query's reference view to a crop of this frame around
-        the guess. The reference is the first frame zoomed by the tracked scale (scale_anchor),
-        else the key frame. Returns (estimate, converged)."""
+        the guess. The reference is the query's frame (renewed at reanchor_scale) zoomed by the
+        tracked scale (scale_anchor), else the key frame. Returns (estimate, converged)."""
         crop, origin = self._crop(gray, guess, self._anchor_half)
         if not self.opt.scale_anchor:
             ref, ok = self._lk(q.key_gray, crop, q.key_pt - q.key_origin, guess=guess - origin,
@@ -161,12 +163,12 @@ class KltTracker(PointTracker):
         centre = np.array([half, half], np.float64)
         best = None  # (NCC, estimate, scale)
         for factor in (1.0 / (1.0 + self.opt.scale_step), 1.0, 1.0 + self.opt.scale_step):
-            scale = min(max(q.scale * factor, MIN_SCALE), MAX_SCALE)
-            # The first frame's crop seen at this scale, the query at the centre: pixel x of
-            # the zoomed view is first_pt + (x - centre) / scale of the first frame.
-            to_first = np.array([[1.0 / scale, 0.0, q.first_pt[0] - half / scale],
-                                 [0.0, 1.0 / scale, q.first_pt[1] - half / scale]])
-            zoomed = cv2.warpAffine(q.first_gray, to_first, (side, side),
+            scale = max(q.scale * factor, MIN_SCALE)
+            # The reference crop seen at this scale, the point at the centre: pixel x of the
+            # zoomed view is ref_pt + (x - centre) / scale of the reference.
+            to_reference = np.array([[1.0 / scale, 0.0, q.ref_pt[0] - half / scale],
+                                     [0.0, 1.0 / scale, q.ref_pt[1] - half / scale]])
+            zoomed = cv2.warpAffine(q.ref_gray, to_reference, (side, side),
                                     flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
                                     borderMode=cv2.BORDER_REPLICATE)
             # Full resolution only: the guess is within a pixel or two, and a coarser level's
@@ -217,7 +219,7 @@ class KltTracker(PointTracker):
                 ok = ok_f[i] and ok_b[i] and np.all(np.isfinite(est))
                 # Motion gate: LK along a branch is ill-conditioned (the aperture problem) and
                 # bark repeats, so a result far from the constant-velocity prediction is a jump to
-                # another piece of bark, which the key-frame LK can even confirm; the image
+                # another piece of bark, which the drift anchor can even confirm; the image
                 # motion a servoing arm causes changes far less than this from frame to frame.
                 ok = ok and np.linalg.norm(est - pts[i] - vel[i]) <= self.opt.max_motion_change_px
                 anchored = False  # the key-frame LK agrees with the frame-to-frame LK
@@ -265,7 +267,7 @@ class KltTracker(PointTracker):
         """This frame, around pt, becomes the drift anchor's reference, at scale 1. Its crop
         covers the zoomed view down to MIN_SCALE."""
         crop, origin = self._crop(gray, pt, int(math.ceil(self._anchor_half / MIN_SCALE)) + 1)
-        q.first_gray, q.first_pt, q.scale = crop.copy(), pt - origin, 1.0
+        q.ref_gray, q.ref_pt, q.scale = crop.copy(), pt - origin, 1.0
 
     def _renew_key_frame(self, q, gray, pt):
         """The current frame becomes the query's key frame and template source."""
@@ -342,7 +344,7 @@ class KltTracker(PointTracker):
         frames = [(i, g) for i, g in self._grays if i >= frame_index]
         key_gray = frames[0][1]
         key_pt = np.array([x, y], np.float64)
-        q = _Query(None, None, key_pt, None, None, None)
+        q = _Query(key_pt)
         self._set_reference(q, key_gray, key_pt)
         self._renew_key_frame(q, key_gray, key_pt)
         # Catch up through the frames held after the key frame.

@@ -8,7 +8,7 @@ import random
 from pruning_eval import campaign_config, metrics, target_selection
 
 # Servo phases, as pruning_msgs/ServoState numbers them (kept here so that the module needs no
-# ROS; tests/test_workspace.py checks them against the message).
+# ROS; test_trial_protocol.py checks them against the message).
 IDLE, ALIGNING, APPROACHING, REACHED, LOST, FAULT = range(6)
 
 
@@ -101,8 +101,9 @@ class OutcomeWatcher:
         self._reached_reason = ""
         self._lost_since = None
         self._latest = start_time  # newest stamp seen (the simulated clock of the run)
-        self._speeds = []  # (stamp, max joint speed) of the frames from the stop frame on
-        self._early_speeds = []  # frames that came before the REACHED state, kept until then
+        # (stamp, max joint speed) of the run's frames; the stop frame's may come before the
+        # REACHED state that names it, so all are kept and rest_stamp takes those from the stop.
+        self._frames = []
         self._ended = None
 
     def on_state(self, phase, reason, stamp):
@@ -116,7 +117,6 @@ class OutcomeWatcher:
             if self.stop_stamp is None:
                 self.stop_stamp = stamp
                 self._reached_reason = reason
-                self._speeds = [(s, v) for s, v in self._early_speeds if s >= stamp]
         elif phase == FAULT:
             self._ended = ("FAULT", reason)
         elif phase == LOST:
@@ -132,16 +132,14 @@ class OutcomeWatcher:
         if stamp < self.start_time:
             return
         self._latest = max(self._latest, stamp)
-        if self.stop_stamp is None:
-            self._early_speeds.append((stamp, max_joint_speed))
-            del self._early_speeds[:-self.rules.rest_frames * 4]  # only the last few matter
-        elif stamp >= self.stop_stamp:
-            self._speeds.append((stamp, max_joint_speed))
+        self._frames.append((stamp, max_joint_speed))
 
     def rest_stamp(self):
         """The capture stamp [ns] of the frame at which the arm is at rest after the stop, or
         None."""
-        frames = sorted(self._speeds)
+        if self.stop_stamp is None:
+            return None
+        frames = sorted(frame for frame in self._frames if frame[0] >= self.stop_stamp)
         index = metrics.rest_index([speed for _, speed in frames], self.rules.rest_speed,
                                    self.rules.rest_frames)
         return None if index is None else frames[index][0]
