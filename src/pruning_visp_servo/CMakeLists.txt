@@ -116,4 +116,5 @@ if(CATKIN_ENABLE_TESTING)
     ${PROJECT_NAME}_ik ${pruning_sim_LIBRARIES} gtest_main)
 
   add_rostest(test/visp_servo_node.test)
+  add_rostest(test/servo_sim_time.test)
 endif()

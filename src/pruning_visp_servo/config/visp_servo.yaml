@@ -105,4 +105,5 @@ input:
   depth_stamp_tolerance: 0.005  # largest stamp gap accepted for that pairing [s]
   depth_unit: 0.001           # metres per 16UC1 count (realsense2_camera: millimetres)
   depth_wait: 0.05            # tracked points wait this long (wall clock) for their depth
-                              # frame if it comes after them; then they run without it [s]
+                              # frame if it comes after them; then they run without it [s];
+                              # under simulated time they wait for the frame itself; 0: no wait

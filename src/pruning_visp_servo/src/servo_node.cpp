@@ -168,7 +168,7 @@ ServoNode::ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmModel> arm,
   start_srv_ = nh_.advertiseService("servo/start", &ServoNode::OnStart, this);
   abort_srv_ = nh_.advertiseService("servo/abort", &ServoNode::OnAbort, this);
   watchdog_ = nh_.createTimer(ros::Duration(0.1), &ServoNode::OnWatchdog, this);
-  depth_wait_timer_ = nh_.createWallTimer(ros::WallDuration(std::max(params.depth_wait, 1e-3)),
+  depth_wait_timer_ = nh_.createWallTimer(ros::WallDuration(DepthWaitTimerPeriod()),
                                           &ServoNode::OnDepthWaitTimeout, this,
                                           /*oneshot=*/true, /*autostart=*/false);
   ROS_INFO_NAMED(kLogger, "visp_servo: chain %s -> %s, law %s, IK %s, stop at %.3f m",
@@ -190,13 +190,19 @@ const DepthImage* ServoNode::DepthFor(const ros::Time& stamp) const {
   return best;
 }
 
+double ServoNode::DepthWaitTimerPeriod() const {
+  // Under simulated time the timer only warns (OnDepthWaitTimeout).
+  return ros::Time::isSimTime() ? kSimDepthWaitWarnAfter
+                                : std::max(controller_.params().depth_wait, 1e-3);
+}
+
 void ServoNode::OnTrackedPoints(const pruning_msgs::TrackedPoints::ConstPtr& msg) {
   const bool was_waiting = !pending_.empty();
   pending_.push_back(msg);
   ProcessPending(false);
   if (!pending_.empty() && !was_waiting) {  // the oldest waiting message starts the clock
     depth_wait_timer_.stop();
-    depth_wait_timer_.setPeriod(ros::WallDuration(controller_.params().depth_wait));
+    depth_wait_timer_.setPeriod(ros::WallDuration(DepthWaitTimerPeriod()));
     depth_wait_timer_.start();
   }
 }
@@ -205,12 +211,16 @@ void ServoNode::ProcessPending(bool force) {
   const double wait = controller_.params().depth_wait;
   while (!pending_.empty()) {
     const pruning_msgs::TrackedPoints::ConstPtr msg = pending_.front();
-    // Newer depth frames than the points mean theirs will not come.
+    // Newer depth frames than the points mean theirs will not come; under simulated time so do
+    // newer tracked points (in lockstep the simulator publishes the next frame only after this
+    // one was answered or its wait ran out; docs/controller.md, "Inputs").
     const double stamp = msg->header.stamp.toSec();
     const bool depth_passed =
         !depth_buffer_.empty() &&
         depth_buffer_.back().stamp > stamp + controller_.params().depth_stamp_tolerance;
-    if (!force && wait > 0.0 && !DepthFor(msg->header.stamp) && !depth_passed) break;
+    const bool points_passed = ros::Time::isSimTime() && pending_.size() > 1;
+    if (!force && wait > 0.0 && !DepthFor(msg->header.stamp) && !depth_passed && !points_passed)
+      break;
     pending_.pop_front();
     RunCycle(*msg);
   }
@@ -218,11 +228,21 @@ void ServoNode::ProcessPending(bool force) {
 }
 
 void ServoNode::OnDepthWaitTimeout(const ros::WallTimerEvent& /*event*/) {
-  if (!pending_.empty()) {
-    ROS_WARN_THROTTLE_NAMED(2.0, kLogger,
-                            "visp_servo: no depth frame with the tracked points' stamp within "
-                            "input/depth_wait: running the cycle without depth");
+  if (pending_.empty()) return;
+  if (ros::Time::isSimTime()) {
+    // Never on the wall clock under simulated time: how long a frame's depth takes to arrive
+    // depends on the machine's load, and a cycle run without it would change the run.
+    ROS_WARN_THROTTLE_NAMED(5.0, kLogger,
+                            "visp_servo: still waiting for the depth frame stamped %.3f s "
+                            "(simulated time: a cycle waits for its own depth frame, or a newer "
+                            "depth or tracked-points message); is "
+                            "camera/aligned_depth_to_color/image_raw published?",
+                            pending_.front()->header.stamp.toSec());
+    return;
   }
+  ROS_WARN_THROTTLE_NAMED(2.0, kLogger,
+                          "visp_servo: no depth frame with the tracked points' stamp within "
+                          "input/depth_wait: running the cycle without depth");
   ProcessPending(true);
 }
 

@@ -41,6 +41,10 @@ class ServoNode {
   // Runs the cycles of the pending tracked points, oldest first; with force, also those
   // whose depth frame has not arrived.
   void ProcessPending(bool force);
+  // Wall time: input/depth_wait, after which a cycle runs without its depth. Simulated time:
+  // kSimDepthWaitWarnAfter, after which the node warns and goes on waiting.
+  double DepthWaitTimerPeriod() const;
+  static constexpr double kSimDepthWaitWarnAfter = 2.0;  // [s], wall clock
   void RunCycle(const pruning_msgs::TrackedPoints& msg);
   void OnDepthWaitTimeout(const ros::WallTimerEvent& event);
   void OnDepth(const sensor_msgs::Image::ConstPtr& msg);

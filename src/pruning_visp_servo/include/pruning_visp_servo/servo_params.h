@@ -76,7 +76,9 @@ struct ServoParams {
   double depth_stamp_tolerance = 0.005;  // input/depth_stamp_tolerance: pairing slack [s]
   double depth_unit = 0.001;             // input/depth_unit: metres per 16UC1 count
   // Tracked points whose depth frame has not arrived yet wait this long (wall clock) for it,
-  // so that the result does not depend on message arrival order: input/depth_wait [s].
+  // so that the result does not depend on message arrival order: input/depth_wait [s]. Under
+  // simulated time they wait for the frame itself (or a newer depth or tracked-points
+  // message), never on the wall clock; 0 turns the wait off.
   double depth_wait = 0.05;
 };
 
