@@ -140,6 +140,7 @@ source "$WORKSPACE/workspace_env.bash"
 
 RUN_DIR="$WORKSPACE/results/$RUN_NAME"
 refuse_if_port_in_use
+require_loopback_only run_campaign.sh
 mkdir -p "$RUN_DIR"
 echo "run_campaign.sh: campaign $RUN_NAME -> $RUN_DIR"
 started=$(date +%s)
@@ -250,12 +251,14 @@ trap 'stop_campaign' EXIT
 
 # roslaunch in a session of its own (setsid): a Ctrl-C at the terminal reaches it through
 # stop_campaign, which waits for its orderly shutdown. It starts the master on this port (-p)
-# and every node in a session of its own as well, hence the port-wide clean-up above.
+# and every node in a session of its own as well, hence the port-wide clean-up above. All of
+# them run in a network namespace with only loopback (LOOPBACK_ONLY, workspace_env.bash): no
+# node answers from the network (docs/network.md).
 LOG_PIPE_DIR="$(mktemp -d)"
 mkfifo "$LOG_PIPE_DIR/log"
 tee "$RUN_DIR/campaign.log" < "$LOG_PIPE_DIR/log" &
 TEE_PID=$!
-setsid roslaunch -p "$MASTER_PORT" "$WORKSPACE/launch/campaign.launch" run_dir:="$RUN_DIR" "$@" \
+setsid "${LOOPBACK_ONLY[@]}" roslaunch -p "$MASTER_PORT" "$WORKSPACE/launch/campaign.launch" run_dir:="$RUN_DIR" "$@" \
   > "$LOG_PIPE_DIR/log" 2>&1 &
 LAUNCH_PID=$!
 launch_status=0

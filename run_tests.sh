@@ -12,10 +12,19 @@ WORKSPACE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 PYTEST_FILTER=()
 if [ "${1:-}" = "-k" ] && [ $# -ge 2 ]; then PYTEST_FILTER=(-k "$2"); fi
 
-"$WORKSPACE/catkin_ws_setup.sh" || { echo "setup failed"; echo "0 passed, 1 failed"; exit 1; }
+# Inside the namespace (below) the setup has run already.
+[ -n "${PRUNING_TESTS_IN_NAMESPACE:-}" ] || "$WORKSPACE/catkin_ws_setup.sh" ||
+  { echo "setup failed"; echo "0 passed, 1 failed"; exit 1; }
 
 # shellcheck disable=SC1091
 source "$WORKSPACE/workspace_env.bash"
+# The tests (their masters, nodes and campaigns) run in a network namespace with only loopback:
+# nothing they start answers from the network (docs/network.md). The setup above needed it.
+if [ -z "${PRUNING_TESTS_IN_NAMESPACE:-}" ] && [ ${#LOOPBACK_ONLY[@]} -gt 0 ]; then
+  require_loopback_only run_tests.sh
+  export PRUNING_TESTS_IN_NAMESPACE=1
+  exec "${LOOPBACK_ONLY[@]}" "$WORKSPACE/run_tests.sh" "$@"
+fi
 # tests/ is a package for rospack only (rostest resolves a .test file's package).
 export ROS_PACKAGE_PATH="$WORKSPACE/tests:$ROS_PACKAGE_PATH"
 export PYTHONDONTWRITEBYTECODE=1

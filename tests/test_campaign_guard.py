@@ -3,7 +3,7 @@ kill, crash) -> no stale node of the old run survives into the new one"): it ref
 ROS master port where a master or processes of an earlier run are alive, and its own master
 and nodes die with it when it is killed.
 
-The script runs from a throwaway copy of the workspace's top level (tmp): its own
+The script runs from a throwaway copy of the workspace's top level (tests/conftest.py): its own
 run_campaign.sh, results/ and a catkin_ws_setup.sh that does nothing, with the real launch
 files and built workspace (devel/, which run_tests.sh builds first; a test must not build)."""
 import os
@@ -72,22 +72,6 @@ def kill_all_on(port):
             os.kill(pid, signal.SIGKILL)
         except OSError:
             pass
-
-
-@pytest.fixture
-def workspace(tmp_path):
-    """A copy of the workspace's top level that runs the real launch files and build."""
-    ws = tmp_path / "ws"
-    ws.mkdir()
-    with open(os.path.join(WORKSPACE, "run_campaign.sh")) as stream:
-        (ws / "run_campaign.sh").write_text(stream.read())
-    (ws / "catkin_ws_setup.sh").write_text("#!/bin/sh\n# the workspace is built (run_tests.sh)\n"
-                                           "exit 0\n")
-    (ws / "workspace_env.bash").write_text('source "%s/workspace_env.bash"\n' % WORKSPACE)
-    for name in ("run_campaign.sh", "catkin_ws_setup.sh"):
-        (ws / name).chmod(0o755)
-    (ws / "launch").symlink_to(os.path.join(WORKSPACE, "launch"))
-    return ws
 
 
 def env_for(port):
