@@ -13,5 +13,6 @@ uint32 trajectories_accepted # executed (an empty one holds)
 uint32 trajectories_dropped  # every point had passed on arrival: ignored whole
 uint32 trajectories_rejected # malformed (joint names, sizes, times): ignored
 uint32 points_dropped        # points already passed on arrival (of accepted and dropped ones)
+uint32 points_beyond_limits  # executed points with a joint position outside its limits (the joint stops at the limit)
 float64 setpoint_moving_fraction  # share of the 2 ms controller ticks since the last frame in which the setpoint moved
 float64 max_setpoint_acceleration # largest joint setpoint acceleration since the reset [rad/s^2]

@@ -360,6 +360,7 @@ void SimNode::Publish(PendingFrame&& frame) {
   status.trajectories_dropped = static_cast<uint32_t>(c.trajectories_dropped);
   status.trajectories_rejected = static_cast<uint32_t>(c.trajectories_rejected);
   status.points_dropped = static_cast<uint32_t>(c.points_dropped);
+  status.points_beyond_limits = static_cast<uint32_t>(c.points_beyond_limits);
   const uint64_t ticks = c.ticks - std::min(c.ticks, ticks_at_last_publish_);
   const uint64_t moving =
       c.ticks_setpoint_moving - std::min(c.ticks_setpoint_moving, moving_ticks_at_last_publish_);
@@ -432,6 +433,12 @@ bool SimNode::OnReset(pruning_msgs::ResetSim::Request& req, pruning_msgs::ResetS
                             &error)) {
     res.success = false;
     res.message = "reset refused: " + error;
+    return true;
+  }
+  const std::string outside = sim_->controller().CheckPositionLimits(q);
+  if (!outside.empty()) {  // a start pose the arm cannot take: nothing moves
+    res.success = false;
+    res.message = "reset refused: start pose: " + outside;
     return true;
   }
   if (req.start_time != 0.0 && !(req.start_time > sim_->time())) {

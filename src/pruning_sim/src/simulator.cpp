@@ -126,6 +126,10 @@ Simulator::Simulator(const SimConfig& config, const std::string& urdf_xml) : con
   executor_.reset(
       new TrajectoryExecutor(limits, config_.joint_servo, config_.dt / ticks_per_frame));
   executor_->SetSpeedScaling(config_.speed_scaling);
+  const std::string outside = executor_->CheckPositionLimits(config_.start_q);
+  if (!outside.empty()) {
+    throw std::invalid_argument("~start_joint_positions (pruning_sim.yaml): " + outside);
+  }
   time_ = capture_time(frame_);
   renderer_.reset(new Renderer(config_.renderer));
   collision_.reset(new CollisionScene);

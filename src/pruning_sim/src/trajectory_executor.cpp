@@ -96,6 +96,22 @@ std::string TrajectoryExecutor::Validate(const TrajectoryCommand& command) const
   return "";
 }
 
+std::string TrajectoryExecutor::CheckPositionLimits(const Eigen::VectorXd& q) const {
+  for (size_t i = 0; i < limits_.size(); ++i) {
+    const JointLimit& l = limits_[i];
+    const double value = q[static_cast<int>(i)];
+    if (value < l.min_position || value > l.max_position) {
+      const std::vector<std::string>& names = ArmModel::JointNames();
+      std::ostringstream os;
+      os << (names.size() == limits_.size() ? names[i] : "joint " + std::to_string(i)) << " at "
+         << value << " rad is outside its limits [" << l.min_position << ", " << l.max_position
+         << "]";
+      return os.str();
+    }
+  }
+  return "";
+}
+
 CommandVerdict TrajectoryExecutor::Receive(const TrajectoryCommand& command, double now,
                                            std::string* message) {
   const std::string invalid = Validate(command);
@@ -156,6 +172,14 @@ CommandVerdict TrajectoryExecutor::Receive(const TrajectoryCommand& command, dou
   *message = first ? "dropped the first " + std::to_string(first) +
                          " point(s), as they occur before the current time"
                    : "accepted";
+  std::string first_outside;  // the first executed point outside the limits says it
+  for (size_t k = first; k < command.points.size(); ++k) {
+    const std::string outside = CheckPositionLimits(command.points[k].positions);
+    if (outside.empty()) continue;
+    ++counters_.points_beyond_limits;
+    if (first_outside.empty()) first_outside = "point " + std::to_string(k) + ": " + outside;
+  }
+  if (!first_outside.empty()) *message += "; " + first_outside + ": the joint stops at its limit";
   return CommandVerdict::kAccepted;
 }
 

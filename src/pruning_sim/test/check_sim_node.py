@@ -252,6 +252,26 @@ class SimNodeCheck(unittest.TestCase):
         self.assertFalse(reset_sim(seed=5, start_time=50.0).success, 'the clock must not run back')
         bad = reset_sim(seed=5, joint_names=['no_such_joint'], joint_positions=[0.0])
         self.assertFalse(bad.success)
+        # A start pose beyond a joint's limit is refused, naming it; the world stays.
+        with self.lock:
+            worlds = len(self.points)
+        beyond = reset_sim(seed=6, joint_names=['elbow_joint'], joint_positions=[4.0])
+        self.assertFalse(beyond.success)
+        self.assertIn('elbow_joint at 4 rad is outside its limits', beyond.message)
+        with self.lock:
+            self.assertEqual(len(self.points), worlds, 'a refused reset changed the world')
+        # A command beyond a limit is executed up to it and counted in /sim/status.
+        with self.lock:
+            stamp = self.color_arrivals[-1][1]
+            js = self.at('/joint_states', stamp + latency_ns)
+        self.assertIsNotNone(js)
+        target = [js.position[js.name.index(name)] for name in JOINTS]
+        target[JOINTS.index('elbow_joint')] = 4.0
+        self.answer(stamp, target)
+        self.assertTrue(self.wait_for(lambda: any(
+            s > stamp and m.points_beyond_limits == 1
+            for s, m in self.by_topic['/sim/status'].items()), 10.0),
+            'the point beyond the elbow limit was not counted in /sim/status')
 
     def test_bad_parameters_are_all_named_and_the_node_exits(self):
         # A second simulator under another name, with a misspelt key and a bad value: it must

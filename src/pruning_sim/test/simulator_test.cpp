@@ -232,6 +232,17 @@ TEST(SimulatorTest, BadConfigurationNamesTheKey) {
   config = SimConfig();
   config.orchard.num_trees = 0;
   EXPECT_THROW(Simulator(config, Urdf()), std::invalid_argument);
+  config = SimConfig();
+  config.start_q[2] = 7.0;  // beyond 2 pi (SimConfig's default limits; the YAML's elbow: pi)
+  try {
+    Simulator simulator(config, Urdf());
+    FAIL() << "a start pose beyond the elbow's limit accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("~start_joint_positions (pruning_sim.yaml): elbow_joint "
+                                         "at 7 rad is outside its limits"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

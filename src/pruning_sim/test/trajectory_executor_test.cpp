@@ -169,7 +169,13 @@ TEST(ExecutorLimitsTest, VelocityAccelerationAndPositionLimitsHold) {
   // A jump far beyond what the arm can do, and the elbow beyond its limit.
   TrajectoryPointCommand p = Point(0.01, 2.0);
   p.positions[2] = 10.0;
-  executor.Receive(Command(0.0, {p}), 0.0, &message);
+  EXPECT_EQ(executor.Receive(Command(0.0, {p}), 0.0, &message), CommandVerdict::kAccepted);
+  // Executed up to the limit, and said and counted (docs/controller.md).
+  EXPECT_NE(message.find("point 0: elbow_joint at 10 rad is outside its limits"), std::string::npos)
+      << message;
+  EXPECT_EQ(executor.counters().points_beyond_limits, 1u);
+  EXPECT_NE(executor.CheckPositionLimits(p.positions), "");
+  EXPECT_EQ(executor.CheckPositionLimits(All(0.5)), "");
   Eigen::VectorXd v_previous = executor.velocity();
   for (int k = 1; k <= 2000; ++k) {
     executor.AdvanceTo(k * TrajectoryExecutor::kTick);

@@ -60,6 +60,7 @@ struct ExecutorCounters {
   uint64_t trajectories_dropped = 0;       // kDroppedAll
   uint64_t trajectories_rejected = 0;      // kRejected
   uint64_t points_dropped = 0;             // points already passed on arrival
+  uint64_t points_beyond_limits = 0;       // executed points with a position outside the limits
   uint64_t ticks = 0;                      // 2 ms servo ticks
   uint64_t ticks_setpoint_moving = 0;      // ticks in which the setpoint moved
   double max_setpoint_acceleration = 0.0;  // largest |d2 setpoint / dt2| of any joint [rad/s^2]
@@ -80,7 +81,11 @@ class TrajectoryExecutor {
   void Reset(const Eigen::VectorXd& q);
   // Moves the tick clock forward to the tick at or after t [s], nothing else (a clock jump).
   void JumpTo(double t);
-  // A trajectory arriving at time now [s] (>= time()); message says what happened to it.
+  // "" when q lies within the joint position limits, else which joint is outside and by what.
+  std::string CheckPositionLimits(const Eigen::VectorXd& q) const;
+  // A trajectory arriving at time now [s] (>= time()); message says what happened to it. A point
+  // outside the position limits is executed up to the limit (the joint stops there) and
+  // counted (points_beyond_limits), and message says so.
   CommandVerdict Receive(const TrajectoryCommand& command, double now, std::string* message);
   // The speed scaling factor in [0, 1]; throws std::invalid_argument outside.
   void SetSpeedScaling(double factor);
