@@ -70,6 +70,8 @@ campaign_processes() {
         __name:=*) is_node=1 ;;
         -p|--port) [ "${argv[$((i + 1))]:-}" = "$MASTER_PORT" ] && has_port=1 ;;
         --port="$MASTER_PORT") has_port=1 ;;
+        # roslaunch asked about a launch file (a lint or a test does that): it starts nothing
+        --dump-params|--nodes|--files|--args|--find-node|--ros-args) [ "$name" = roslaunch ] && continue 2 ;;
       esac
     done
     if ! { [ -n "$is_tool" ] && [ -n "$has_port" ]; }; then

@@ -121,6 +121,13 @@ def test_refuses_a_port_where_a_node_of_an_earlier_run_lives(workspace):
     port = free_port()
     node = subprocess.Popen(["python3", "-c", "import time; time.sleep(60)", "__name:=stale_node"],
                             env=env_for(port), start_new_session=True)
+    # A roslaunch that only reads a launch file (roslaunch --nodes, as a lint does) starts
+    # nothing and must not be reported.
+    query_tool = os.path.join(str(workspace), "roslaunch")
+    with open(query_tool, "w") as stream:
+        stream.write("import time\ntime.sleep(60)\n")
+    query = subprocess.Popen(["python3", query_tool, "--nodes", "campaign.launch"],
+                             env=env_for(port), start_new_session=True)
     try:
         assert wait_until(lambda: node.pid in processes_on(port), 10)
         result = subprocess.run([str(workspace / "run_campaign.sh"), "guard_test"],
@@ -129,10 +136,12 @@ def test_refuses_a_port_where_a_node_of_an_earlier_run_lives(workspace):
         assert ("    %d  " % node.pid in result.stderr
                 and "__name:=stale_node" in result.stderr), result.stderr
         assert "kill %d" % node.pid in result.stderr, result.stderr
+        assert str(query.pid) not in result.stderr, result.stderr
         assert not (workspace / "results").exists()
     finally:
-        node.kill()
-        node.wait(5)
+        for process in (node, query):
+            process.kill()
+            process.wait(5)
         kill_all_on(port)  # a campaign that was not refused
 
 
