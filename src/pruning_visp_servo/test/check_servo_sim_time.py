@@ -44,11 +44,6 @@ class ServoSimTimeCheck(unittest.TestCase):
         cls.wait_for(lambda: all(p.get_num_connections() > 0 for p in (
             cls.clock_pub, cls.depth_pub, cls.joint_pub, cls.points_pub)), 30.0,
             'visp_servo_node did not subscribe to its inputs within 30 s')
-        info = CameraInfo()
-        info.header.frame_id = 'camera_color_optical_frame'
-        info.width, info.height = WIDTH, HEIGHT
-        info.K = [615.0, 0.0, 320.0, 0.0, 615.0, 240.0, 0.0, 0.0, 1.0]
-        cls.info_pub.publish(info)
         # rospy's service calls wait on the wall clock, not on /clock.
         rospy.wait_for_service('/servo/start', timeout=30.0)
         cls.start = rospy.ServiceProxy('/servo/start', StartServo)
@@ -117,7 +112,25 @@ class ServoSimTimeCheck(unittest.TestCase):
         time.sleep(seconds)
         self.assertEqual(self.states_for(stamp), [], why)
 
+    def publish_camera_info(self, fx):
+        info = CameraInfo()
+        info.header.frame_id = 'camera_color_optical_frame'
+        info.width, info.height = WIDTH, HEIGHT
+        info.K = [fx, 0.0, 320.0, 0.0, fx, 240.0, 0.0, 0.0, 1.0]
+        self.info_pub.publish(info)
+
     def test_depth_after_a_long_wall_clock_wait_is_still_the_cycles_depth(self):
+        # Without a (valid) camera_info a run is refused, saying so (docs/bad_input.md).
+        self.next_frame()
+        response = self.start(target_id=TARGET_ID, control_law='ibvs')
+        self.assertFalse(response.success)
+        self.assertIn('no valid camera_info', response.message)
+        self.publish_camera_info(fx=0.0)
+        time.sleep(0.3)  # latched: the node has it by now, and must not take it
+        response = self.start(target_id=TARGET_ID, control_law='ibvs')
+        self.assertFalse(response.success)
+        self.assertIn('no valid camera_info', response.message)
+        self.publish_camera_info(fx=615.0)
         deadline = time.monotonic() + 10.0
         while True:  # a start needs the joint states: until they are in, it is refused
             self.next_frame()
