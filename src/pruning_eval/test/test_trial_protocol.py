@@ -2,6 +2,7 @@
 import math
 
 import pytest
+from pruning_description.urdf_builder import ARM_JOINTS
 
 from pruning_eval import campaign_config, trial_protocol
 from pruning_eval.target_selection import (Candidate, SelectionRules, distance_to_cell,
@@ -9,8 +10,7 @@ from pruning_eval.target_selection import (Candidate, SelectionRules, distance_t
 from pruning_eval.trial_protocol import (ALIGNING, APPROACHING, FAULT, LOST, REACHED, EndRules,
                                          NoTarget, OutcomeWatcher)
 
-BASE_POSE = {"shoulder_pan_joint": 0.1, "shoulder_lift_joint": -1.2, "elbow_joint": 1.5,
-             "wrist_1_joint": -1.9, "wrist_2_joint": -1.57, "wrist_3_joint": 0.0}
+BASE_POSE = dict(zip(ARM_JOINTS, (0.1, -1.2, 1.5, -1.9, -1.57, 0.0)))
 JITTER = (("shoulder_pan_joint", 0.25), ("wrist_1_joint", 0.18))
 RULES = EndRules(trial_timeout=30.0, lost_grace=2.0, rest_speed=0.002, rest_frames=5,
                  rest_timeout=3.0)

@@ -5,7 +5,9 @@ import math
 import numpy as np
 import rosbag
 import rospy
+from cv_bridge import CvBridge
 from geometry_msgs.msg import Pose, TransformStamped
+from pruning_description.urdf_builder import ARM_JOINTS
 from pruning_msgs.msg import (Contact, Contacts, GroundTruth, PruningPoint, PruningPoints,
                               ServoState, SimStatus, TrackedPoint, TrackedPoints, TrialResult)
 from scipy.spatial.transform import Rotation
@@ -67,8 +69,8 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
     penetration [m])]}; drop: {topic: set of frames whose message is left out} (a gap)."""
     contacts = contacts or {}
     drop = drop or {}
-    jpeg = bytes(np.frombuffer(
-        __import__("cv2").imencode(".jpg", np.full((120, 160, 3), 90, np.uint8))[1], np.uint8))
+    jpeg = CvBridge().cv2_to_compressed_imgmsg(np.full((120, 160, 3), 90, np.uint8),
+                                               dst_format="jpeg").data
 
     def write(bag, topic, k, message, stamp):
         if k not in drop.get(topic, ()):
@@ -106,7 +108,7 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
                                 max_joint_speed=0.3 if moving else 0.0)
             truth.header.stamp = stamp
             write(bag, bag_reader.GROUND_TRUTH, k, truth, stamp)
-            joints = JointState(name=["shoulder_pan_joint"], position=[0.01 * k])
+            joints = JointState(name=[ARM_JOINTS[0]], position=[0.01 * k])
             joints.header.stamp = published
             write(bag, bag_reader.JOINT_STATES, k, joints, published)
             write(bag, bag_reader.TF, k,

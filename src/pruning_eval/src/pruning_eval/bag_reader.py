@@ -15,6 +15,7 @@ import os
 import numpy as np
 import rosbag
 import rospy
+from scipy.spatial.transform import Rotation
 
 from pruning_eval import metrics
 
@@ -122,11 +123,7 @@ def _ns(header_or_time):
 def _in_frame(pose, point_world):
     """point_world expressed in the frame whose world pose is `pose` (geometry_msgs/Pose)."""
     q, t = pose.orientation, pose.position
-    x, y, z, w = q.x, q.y, q.z, q.w
-    rotation = np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    rotation = Rotation.from_quat([q.x, q.y, q.z, q.w]).as_matrix()
     return rotation.T @ (np.asarray(point_world) - np.array([t.x, t.y, t.z]))
 
 

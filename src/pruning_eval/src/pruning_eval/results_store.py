@@ -27,14 +27,13 @@ def write_atomically(path, text):
 
 
 class ResultsStore:
-    """results/<run>/: trial JSON files, bags, and the report folder."""
+    """results/<run>/: trial JSON files and bags (report.write_report makes report/)."""
 
     def __init__(self, run_dir):
         self.run_dir = os.path.abspath(run_dir)
         self.trials_dir = os.path.join(self.run_dir, "trials")
         self.bags_dir = os.path.join(self.run_dir, "bags")
-        self.report_dir = os.path.join(self.run_dir, "report")
-        for directory in (self.trials_dir, self.bags_dir, self.report_dir):
+        for directory in (self.trials_dir, self.bags_dir):
             os.makedirs(directory, exist_ok=True)
 
     def trial_path(self, index):

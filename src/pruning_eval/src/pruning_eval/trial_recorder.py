@@ -7,8 +7,8 @@ tens of megabytes; everything else is written as received.
 import threading
 
 import cv2
-import numpy as np
 import rosbag
+from cv_bridge import CvBridge
 from sensor_msgs.msg import CompressedImage
 
 from pruning_eval import bag_reader
@@ -24,6 +24,7 @@ class TrialRecorder:
         self._preview_scale = preview_scale
         self._jpeg_quality = jpeg_quality
         self._colour_frames = 0
+        self._bridge = CvBridge()
         self.path = path
 
     def write(self, topic, message, stamp):
@@ -36,15 +37,16 @@ class TrialRecorder:
         self._colour_frames += 1
         if (self._colour_frames - 1) % self._preview_every:
             return
-        if image_message.encoding != "rgb8":
+        # Debian 12's cv_bridge (1.16.2) reads rows as if unpadded (it ignores step): a frame
+        # with padded rows is skipped rather than kept garbled. The simulator and the D435
+        # driver publish unpadded rows.
+        if image_message.encoding != "rgb8" or image_message.step != 3 * image_message.width:
             return
-        rgb = np.frombuffer(image_message.data, np.uint8).reshape(
-            image_message.height, image_message.width, 3)
+        bgr = self._bridge.imgmsg_to_cv2(image_message, desired_encoding="bgr8")
         if self._preview_scale != 1.0:
-            rgb = cv2.resize(rgb, None, fx=self._preview_scale, fy=self._preview_scale,
+            bgr = cv2.resize(bgr, None, fx=self._preview_scale, fy=self._preview_scale,
                              interpolation=cv2.INTER_AREA)
-        ok, jpeg = cv2.imencode(".jpg", cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR),
-                                [cv2.IMWRITE_JPEG_QUALITY, self._jpeg_quality])
+        ok, jpeg = cv2.imencode(".jpg", bgr, [cv2.IMWRITE_JPEG_QUALITY, self._jpeg_quality])
         if not ok:
             return
         preview = CompressedImage(header=image_message.header, format="jpeg", data=jpeg.tobytes())
