@@ -25,7 +25,11 @@
   <exec_depend>pruning_description</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <test_depend>cv_bridge</test_depend>
   <test_depend>pruning_description</test_depend>
+  <test_depend>python3-numpy</test_depend>
+  <test_depend>python3-scipy</test_depend>
+  <test_depend>roslib</test_depend>
   <test_depend>rospy</test_depend>
   <test_depend>rostest</test_depend>
 </package>

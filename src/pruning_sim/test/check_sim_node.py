@@ -1,25 +1,33 @@
 #!/usr/bin/env python3
 """rostest checker of pruning_sim_node: every topic, consistent stamps, lockstep, services, and
-the real controller's rule that a command stamped with an (old) image's stamp is dropped."""
+the real controller's rule that a command stamped with an (old) image's stamp is dropped.
+
+Every check waits for an event (a frame with a given stamp, a counter of /sim/status); the
+deadlines of the waits only bound a hang and are never what is checked."""
 import collections
 import subprocess
 import threading
 import time
 import unittest
 
+import numpy as np
 import roslib.packages
 import rospy
 import rostest
+from cv_bridge import CvBridge
+from pruning_description.urdf_builder import ARM_JOINTS
 from pruning_msgs.msg import Contacts, GroundTruth, PruningPoints, ServoState, SimStatus
 from pruning_msgs.srv import ListPruningPoints, ResetSim
 from rosgraph_msgs.msg import Clock
+from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import CameraInfo, Image, JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 DT = 1.0 / 30.0
-JOINTS = ['shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
-          'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint']
+# Deadlines of the waits: they only bound a hang. Above lockstep_timeout (3 s in
+# sim_node.test), so that an unanswered frame is released before the wait gives up.
+HANG = 20.0
 TOPICS = {
     '/camera/color/image_raw': Image,
     '/camera/color/camera_info': CameraInfo,
@@ -40,7 +48,7 @@ class SimNodeCheck(unittest.TestCase):
         rospy.init_node('check_sim_node')
         cls.lock = threading.Lock()
         cls.by_topic = collections.defaultdict(dict)  # topic -> {stamp_ns: msg}
-        cls.color_arrivals = []                       # (wall time, stamp_ns)
+        cls.color_arrivals = []                       # stamp_ns, in arrival order
         cls.clock = []
         cls.points = []
         for topic, cls_type in TOPICS.items():
@@ -59,9 +67,11 @@ class SimNodeCheck(unittest.TestCase):
             stamp = msg.header.stamp.to_nsec()
             cls.by_topic[topic][stamp] = msg
             if topic == '/camera/color/image_raw':
-                cls.color_arrivals.append((time.time(), stamp))
+                cls.color_arrivals.append(stamp)
 
-    def wait_for(self, predicate, timeout):
+    def wait_for(self, predicate, timeout=HANG):
+        """Waits until predicate() (called locked) holds; False when timeout [s] (a hang guard)
+        ran out first."""
         end = time.time() + timeout
         while time.time() < end:
             with self.lock:
@@ -82,7 +92,7 @@ class SimNodeCheck(unittest.TestCase):
         state naming the image it answered."""
         msg = JointTrajectory()
         msg.header.stamp = command_stamp
-        msg.joint_names = list(reversed(JOINTS))  # by name, not by order
+        msg.joint_names = list(reversed(ARM_JOINTS))  # by name, not by order
         msg.points = [JointTrajectoryPoint(positions=list(reversed(positions)),
                                            time_from_start=rospy.Duration(DT))]
         self.command_pub.publish(msg)
@@ -92,73 +102,88 @@ class SimNodeCheck(unittest.TestCase):
         state.command_sent = True
         self.state_pub.publish(state)
 
+    def missed(self, stamp_ns):
+        """The simulator's missed_commands in the /sim/status of the frame stamped stamp_ns
+        (frames it advanced past without an answer before this one), waiting for it."""
+        self.assertTrue(self.wait_for(lambda: stamp_ns in self.by_topic['/sim/status']),
+                        'no /sim/status stamped %d' % stamp_ns)
+        with self.lock:
+            return self.by_topic['/sim/status'][stamp_ns].missed_commands
+
+    def after_reset(self):
+        """The colour frames since the reset to 100 s (call locked)."""
+        return [stamp for stamp in self.color_arrivals if stamp >= 100e9]
+
     def test_node(self):
-        self.assertTrue(self.wait_for(lambda: self.points, 30.0), 'no latched /sim/pruning_points')
+        self.assertTrue(self.wait_for(lambda: self.points), 'no latched /sim/pruning_points')
         self.assertGreater(len(self.points[-1].points), 20)
         # Wait for the command publisher to be connected, then for a first frame.
         self.assertTrue(self.wait_for(lambda: self.command_pub.get_num_connections() > 0 and
-                                      self.state_pub.get_num_connections() > 0, 20.0))
-        self.assertTrue(self.wait_for(lambda: self.color_arrivals, 20.0), 'no colour image')
+                                      self.state_pub.get_num_connections() > 0))
+        self.assertTrue(self.wait_for(lambda: self.color_arrivals), 'no colour image')
         # Frames are published camera_latency after their capture; the joint states then.
         latency = rospy.get_param('/pruning_sim/camera_latency')
         latency_ns = int(round(latency * 1e9))
-        self.assertTrue(self.wait_for(
-            lambda: self.color_arrivals[0][1] in self.by_topic['/sim/status'], 2.0))
+        first = self.color_arrivals[0]
+        self.assertTrue(self.wait_for(lambda: first in self.by_topic['/sim/status']))
         with self.lock:
-            self.assertAlmostEqual(
-                self.by_topic['/sim/status'][self.color_arrivals[0][1]].camera_latency, latency)
+            self.assertAlmostEqual(self.by_topic['/sim/status'][first].camera_latency, latency)
         # Before any command the arm stands at the configured start pose.
         start = rospy.get_param('/pruning_sim/start_joint_positions')
-        self.assertTrue(self.wait_for(
-            lambda: self.at('/joint_states', self.color_arrivals[0][1] + latency_ns), 2.0))
+        self.assertTrue(self.wait_for(lambda: self.at('/joint_states', first + latency_ns)))
         with self.lock:
-            js = self.at('/joint_states', self.color_arrivals[0][1] + latency_ns)
+            js = self.at('/joint_states', first + latency_ns)
         for name, value in start.items():
             self.assertAlmostEqual(js.position[js.name.index(name)], value, places=6)
-        # Lockstep: unanswered, the simulator waits lockstep_timeout (3 s) per frame, then
-        # advances and counts a miss. Frame A arrives fresh; B must come ~3 s later, not sooner.
+        # Lockstep: unanswered, the simulator waits (lockstep_timeout), then advances to the
+        # next frame, one period on, and counts the unanswered frame as missed.
         with self.lock:
             count = len(self.color_arrivals)
-        self.assertTrue(self.wait_for(lambda: len(self.color_arrivals) > count, 8.0))
+        self.assertTrue(self.wait_for(lambda: len(self.color_arrivals) > count))
         with self.lock:
-            wall_a, stamp_a = self.color_arrivals[-1]
+            stamp_a = self.color_arrivals[-1]
             count = len(self.color_arrivals)
-        self.assertTrue(self.wait_for(lambda: len(self.color_arrivals) > count, 8.0),
+        self.assertTrue(self.wait_for(lambda: len(self.color_arrivals) > count),
                         'the bounded lockstep wait never released')
         with self.lock:
-            wall_b, current = self.color_arrivals[-1]
+            current = self.color_arrivals[-1]
             self.assertEqual(len(self.color_arrivals), count + 1)
-        self.assertGreater(wall_b - wall_a, 2.5, 'lockstep advanced without an answer')
-        self.assertLess(wall_b - wall_a, 5.0)
         self.assertAlmostEqual((current - stamp_a) * 1e-9, DT, delta=1e-6)
-        self.assertTrue(self.wait_for(lambda: current in self.by_topic['/sim/status'] and
-                                      self.at('/joint_states', current + latency_ns), 2.0))
+        self.assertEqual(self.missed(current), self.missed(stamp_a) + 1,
+                         'the unanswered frame was not counted as missed')
+        self.assertTrue(self.wait_for(lambda: self.at('/joint_states', current + latency_ns)))
         with self.lock:
             self.assertGreaterEqual(self.by_topic['/sim/status'][current].missed_commands, 1)
             js = self.at('/joint_states', current + latency_ns)
-            q0 = [js.position[js.name.index(j)] for j in JOINTS]
+            q0 = [js.position[js.name.index(j)] for j in ARM_JOINTS]
         target = list(q0)
         target[0] += 0.05
-        # Answer 30 frames at once as they come; each answer must release the next frame.
+        # Answer 30 frames at once as they come; each answer must release the next frame, one
+        # period on, with no miss counted (it was the answer, not the bounded wait, that did).
         stamps = [current]
         for _ in range(30):
-            sent = time.time()
             self.answer(stamps[-1], target)
-            ok = self.wait_for(lambda: self.color_arrivals[-1][1] > stamps[-1], 2.0)
+            ok = self.wait_for(lambda: self.color_arrivals[-1] > stamps[-1])
             self.assertTrue(ok, 'an answered frame did not advance the simulator')
             with self.lock:
-                new = self.color_arrivals[-1][1]
-            self.assertLess(time.time() - sent, 1.5)
+                new = self.color_arrivals[-1]
             self.assertAlmostEqual((new - stamps[-1]) * 1e-9, DT, delta=1e-6)
+            self.assertEqual(self.missed(new), self.missed(stamps[-1]),
+                             'an answered frame was released by the bounded wait')
             stamps.append(new)
-        time.sleep(0.3)
+
+        def published(topic, stamp):
+            return stamp + (latency_ns if topic in ('/joint_states', '/sim/contacts') else 0)
+
+        def missing():  # (topic, stamp) of the answered frames not (yet) received
+            return [(topic, published(topic, stamp)) for stamp in stamps[:-1] for topic in TOPICS
+                    if self.at(topic, published(topic, stamp)) is None]
+        # The topics of a frame come on connections of their own: wait for all of them.
+        self.wait_for(lambda: not missing() and
+                      self.at('/joint_states', stamps[-1] + latency_ns) and
+                      self.clock and max(self.clock) >= stamps[-1] + latency_ns - 100000)
         with self.lock:
-            for stamp in stamps[:-1]:
-                for topic in TOPICS:
-                    published = stamp + (latency_ns if topic in ('/joint_states', '/sim/contacts')
-                                         else 0)
-                    self.assertIsNotNone(self.at(topic, published),
-                                         '%s lacks stamp %d' % (topic, published))
+            self.assertEqual(missing(), [], 'topics lack the stamps of answered frames')
             self.assertGreaterEqual(max(self.clock), stamps[-1] + latency_ns - 100000)
             color = self.by_topic['/camera/color/image_raw'][stamps[-1]]
             depth = self.by_topic['/camera/aligned_depth_to_color/image_raw'][stamps[-1]]
@@ -173,8 +198,7 @@ class SimNodeCheck(unittest.TestCase):
         for truth in truths:
             c, t, q = (truth.camera_pose.position, truth.tcp_pose.position,
                        truth.camera_pose.orientation)
-            forward = (2 * (q.x * q.z + q.y * q.w), 2 * (q.y * q.z - q.x * q.w),
-                       1 - 2 * (q.x * q.x + q.y * q.y))
+            forward = Rotation.from_quat([q.x, q.y, q.z, q.w]).apply([0.0, 0.0, 1.0])
             for axis in range(3):
                 self.assertAlmostEqual((t.x, t.y, t.z)[axis],
                                        (c.x, c.y, c.z)[axis] + 0.20 * forward[axis], places=6)
@@ -184,8 +208,7 @@ class SimNodeCheck(unittest.TestCase):
         self.assertEqual(color.header.frame_id, 'camera_color_optical_frame')
         self.assertAlmostEqual(info.K[0], 615.0)
         self.assertAlmostEqual(info.K[2], 320.0)
-        valid = sum(1 for i in range(0, len(depth.data), 2) if depth.data[i] or depth.data[i + 1])
-        self.assertGreater(valid, 1000)
+        self.assertGreater(np.count_nonzero(CvBridge().imgmsg_to_cv2(depth)), 1000)
         self.assertEqual(status.mode, 'lockstep')
         self.assertGreaterEqual(status.missed_commands, 1)  # the misses above, none since
         self.assertEqual(status.missed_commands,
@@ -203,10 +226,12 @@ class SimNodeCheck(unittest.TestCase):
             for _ in range(5):
                 self.answer(stamps[-1], back, command_stamp=rospy.Time(
                     int(stamps[-1] // 1000000000), int(stamps[-1] % 1000000000)))
-                self.assertTrue(self.wait_for(lambda: self.color_arrivals[-1][1] > stamps[-1], 2.0))
+                self.assertTrue(self.wait_for(lambda: self.color_arrivals[-1] > stamps[-1]))
                 with self.lock:
-                    stamps.append(self.color_arrivals[-1][1])
-            time.sleep(0.3)
+                    stamps.append(self.color_arrivals[-1])
+            self.assertTrue(self.wait_for(
+                lambda: stamps[-1] in self.by_topic['/sim/status'] and
+                self.at('/joint_states', stamps[-1] + latency_ns)))
             with self.lock:
                 status = self.by_topic['/sim/status'][stamps[-1]]
                 js = self.at('/joint_states', stamps[-1] + latency_ns)
@@ -215,8 +240,9 @@ class SimNodeCheck(unittest.TestCase):
             self.assertAlmostEqual(js.position[js.name.index('shoulder_pan_joint')], pan,
                                    delta=0.002, msg='a dropped command moved the arm')
 
-        rospy.wait_for_service('/sim/list_pruning_points', 10.0)
-        listed = rospy.ServiceProxy('/sim/list_pruning_points', ListPruningPoints)(True)
+        rospy.wait_for_service('/sim/list_pruning_points', HANG)
+        list_points = rospy.ServiceProxy('/sim/list_pruning_points', ListPruningPoints)
+        listed = list_points(True)
         self.assertGreaterEqual(len(listed.points), 2)
         for p in listed.points:
             self.assertTrue(p.visible and p.in_view)
@@ -228,27 +254,28 @@ class SimNodeCheck(unittest.TestCase):
         reset_sim = rospy.ServiceProxy('/sim/reset', ResetSim)
         reset = reset_sim(seed=5, start_time=100.0, pause_after_frames=2)
         self.assertTrue(reset.success, reset.message)
-        self.assertTrue(self.wait_for(lambda: len(self.points) > n_before, 10.0))
+        self.assertTrue(self.wait_for(lambda: len(self.points) > n_before))
         self.assertNotEqual(self.points[-1].points[0].position, old)
         self.assertEqual(reset.first_frame, 3000)  # 100 s at 30 fps
-        for _ in range(2):  # answer the two frames as a servo outside a run does: state only
-            self.assertTrue(self.wait_for(lambda: self.color_arrivals[-1][1] >= 100e9, 5.0))
+        for k in range(2):  # answer the two frames as a servo outside a run does: state only
+            self.assertTrue(self.wait_for(lambda: len(self.after_reset()) > k))
             with self.lock:
-                stamp = self.color_arrivals[-1][1]
+                stamp = self.after_reset()[k]
             state = ServoState()
             state.header.stamp = rospy.Time(int(stamp // 1000000000), int(stamp % 1000000000))
             self.state_pub.publish(state)
-            self.wait_for(lambda: self.color_arrivals[-1][1] > stamp, 1.0)
-        time.sleep(4.0)  # paused: no frame, although the bounded wait (3 s) has passed
+        # A service call is served from the simulator's callback queue, behind the answer to
+        # the second frame: when it returns, the simulator has paused (unless it publishes on).
+        list_points(True)
+        resumed = rospy.ServiceProxy('/sim/resume', Trigger)()
         with self.lock:
-            after_reset = [s for _, s in self.color_arrivals if s >= 100e9]
+            after_reset = self.after_reset()
+        self.assertTrue(resumed.success, resumed.message)
+        self.assertEqual(resumed.message, 'resumed', 'the simulator did not pause after 2 frames')
         self.assertEqual(len(after_reset), 2, 'the simulator did not pause after 2 frames')
         self.assertAlmostEqual(after_reset[0] * 1e-9, 100.0, places=6)
-        resumed = rospy.ServiceProxy('/sim/resume', Trigger)()
-        self.assertTrue(resumed.success, resumed.message)
-        self.assertTrue(
-            self.wait_for(lambda: len([s for _, s in self.color_arrivals if s >= 100e9]) > 2, 8.0),
-            'no frame after /sim/resume')
+        self.assertTrue(self.wait_for(lambda: len(self.after_reset()) > 2),
+                        'no frame after /sim/resume')
         self.assertFalse(reset_sim(seed=5, start_time=50.0).success, 'the clock must not run back')
         bad = reset_sim(seed=5, joint_names=['no_such_joint'], joint_positions=[0.0])
         self.assertFalse(bad.success)
