@@ -51,10 +51,11 @@ class SimNodeCheck(unittest.TestCase):
         cls.color_arrivals = []                       # stamp_ns, in arrival order
         cls.clock = []
         cls.points = []
-        for topic, cls_type in TOPICS.items():
-            rospy.Subscriber(topic, cls_type, cls.on_msg, callback_args=topic, queue_size=50)
-        rospy.Subscriber('/clock', Clock, lambda m: cls.clock.append(m.clock.to_nsec()),
-                         queue_size=100)
+        cls.per_frame = [rospy.Subscriber(topic, cls_type, cls.on_msg, callback_args=topic,
+                                          queue_size=50)
+                         for topic, cls_type in TOPICS.items()]
+        cls.per_frame.append(rospy.Subscriber(
+            '/clock', Clock, lambda m: cls.clock.append(m.clock.to_nsec()), queue_size=100))
         rospy.Subscriber('/sim/pruning_points', PruningPoints, lambda m: cls.points.append(m),
                          queue_size=5)
         cls.command_pub = rospy.Publisher('/scaled_pos_joint_traj_controller/command',
@@ -120,11 +121,18 @@ class SimNodeCheck(unittest.TestCase):
         # Wait for the command publisher to be connected, then for a first frame.
         self.assertTrue(self.wait_for(lambda: self.command_pub.get_num_connections() > 0 and
                                       self.state_pub.get_num_connections() > 0))
-        self.assertTrue(self.wait_for(lambda: self.color_arrivals), 'no colour image')
+        # Each topic connects on its own: a frame published before all of them were connected
+        # lacks messages here. The second frame after that was published after it.
+        self.assertTrue(self.wait_for(lambda: all(
+            subscriber.get_num_connections() > 0 for subscriber in self.per_frame)))
+        with self.lock:
+            count = len(self.color_arrivals)
+        self.assertTrue(self.wait_for(lambda: len(self.color_arrivals) > count + 1),
+                        'no colour image')
+        first = self.color_arrivals[count + 1]
         # Frames are published camera_latency after their capture; the joint states then.
         latency = rospy.get_param('/pruning_sim/camera_latency')
         latency_ns = int(round(latency * 1e9))
-        first = self.color_arrivals[0]
         self.assertTrue(self.wait_for(lambda: first in self.by_topic['/sim/status']))
         with self.lock:
             self.assertAlmostEqual(self.by_topic['/sim/status'][first].camera_latency, latency)
@@ -137,9 +145,6 @@ class SimNodeCheck(unittest.TestCase):
             self.assertAlmostEqual(js.position[js.name.index(name)], value, places=6)
         # Lockstep: unanswered, the simulator waits (lockstep_timeout), then advances to the
         # next frame, one period on, and counts the unanswered frame as missed.
-        with self.lock:
-            count = len(self.color_arrivals)
-        self.assertTrue(self.wait_for(lambda: len(self.color_arrivals) > count))
         with self.lock:
             stamp_a = self.color_arrivals[-1]
             count = len(self.color_arrivals)
