@@ -25,7 +25,13 @@
   <depend>urdfdom</depend>
   <depend>visp</depend>
   <exec_depend>pruning_description</exec_depend>
+  <test_depend>cv_bridge</test_depend>
+  <test_depend>genpy</test_depend>
+  <test_depend>pruning_description</test_depend>
   <test_depend>pruning_sim</test_depend>
+  <test_depend>python3-numpy</test_depend>
+  <test_depend>python3-scipy</test_depend>
+  <test_depend>python3-yaml</test_depend>
   <test_depend>roslib</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>rospy</test_depend>

@@ -14,26 +14,11 @@ import rospy
 import rostest
 import tf2_ros
 import yaml
+from pruning_description.urdf_builder import ARM_JOINTS
+from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
-
-JOINTS = ['shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
-          'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint']
-
-
-def rotation_from_quaternion(q):
-    x, y, z, w = q.x, q.y, q.z, q.w
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
-def rotation_from_rpy(r, p, y):
-    rx = np.array([[1, 0, 0], [0, math.cos(r), -math.sin(r)], [0, math.sin(r), math.cos(r)]])
-    ry = np.array([[math.cos(p), 0, math.sin(p)], [0, 1, 0], [-math.sin(p), 0, math.cos(p)]])
-    rz = np.array([[math.cos(y), -math.sin(y), 0], [math.sin(y), math.cos(y), 0], [0, 0, 1]])
-    return rz @ ry @ rx
 
 
 class HandEyeCalibrationCheck(unittest.TestCase):
@@ -56,12 +41,12 @@ class HandEyeCalibrationCheck(unittest.TestCase):
         deadline = time.time() + 20.0
         while self.command.get_num_connections() == 0 and time.time() < deadline:
             time.sleep(0.05)
-        trajectory = JointTrajectory(joint_names=JOINTS)
+        trajectory = JointTrajectory(joint_names=list(ARM_JOINTS))
         trajectory.points = [JointTrajectoryPoint(positions=list(q),
                                                   time_from_start=rospy.Duration(1.0))]
         self.command.publish(trajectory)
         while time.time() < deadline:
-            if self.joints and max(abs(self.joints[j] - v) for j, v in zip(JOINTS, q)) < 1e-5:
+            if self.joints and max(abs(self.joints[j] - v) for j, v in zip(ARM_JOINTS, q)) < 1e-5:
                 time.sleep(0.3)  # a frame or two taken at rest
                 return
             time.sleep(0.05)
@@ -69,7 +54,7 @@ class HandEyeCalibrationCheck(unittest.TestCase):
 
     def test_calibration(self):
         start = rospy.get_param('/pruning_sim/start_joint_positions')
-        q0 = [start[j] for j in JOINTS]
+        q0 = [start[j] for j in ARM_JOINTS]
         self.assertFalse(self.solve().success, 'solving without views must be refused')
         # 24 views on a fixed pattern, the wrist turned about its three axes; a view that does
         # not show the whole board is refused by ~capture and skipped, as a person would.
@@ -93,9 +78,11 @@ class HandEyeCalibrationCheck(unittest.TestCase):
                                              rospy.Duration(5.0))
         t = truth.transform.translation
         position_error = np.linalg.norm(np.array(measured['xyz']) - np.array([t.x, t.y, t.z]))
-        rotation = (rotation_from_rpy(*measured['rpy']).T
-                    @ rotation_from_quaternion(truth.transform.rotation))
-        angle_error = math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(rotation) - 1) / 2))))
+        q = truth.transform.rotation
+        # URDF rpy: fixed axes x, y, z (R = Rz(y) Ry(p) Rx(r)).
+        rotation = (Rotation.from_euler('xyz', measured['rpy']).inv()
+                    * Rotation.from_quat([q.x, q.y, q.z, q.w]))
+        angle_error = math.degrees(rotation.magnitude())
         rospy.loginfo('hand-eye in the simulator: %.3f mm, %.3f deg (%s)', 1e3 * position_error,
                       angle_error, response.message)
         self.assertLess(position_error, 3e-3)

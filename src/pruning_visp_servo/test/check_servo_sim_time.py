@@ -12,13 +12,13 @@ import unittest
 
 import rospy
 import rostest
-from check_visp_servo_node import JOINTS, Q0, TARGET_ID, VispServoNodeCheck
+from check_visp_servo_node import HEIGHT, Q0, TARGET_ID, WIDTH, VispServoNodeCheck, depth_image
+from pruning_description.urdf_builder import ARM_JOINTS
 from pruning_msgs.msg import ServoState, TrackedPoints
 from pruning_msgs.srv import AbortServo, StartServo
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
-WIDTH, HEIGHT = 640, 480
 PERIOD = 1.0 / 30
 LATE = 0.4  # [s] wall clock: eight times input/depth_wait
 
@@ -79,19 +79,12 @@ class ServoSimTimeCheck(unittest.TestCase):
         stamp = rospy.Time.from_sec(self.sim_time)
         joints = JointState()
         joints.header.stamp = stamp
-        joints.name, joints.position = JOINTS, Q0
+        joints.name, joints.position = list(ARM_JOINTS), Q0
         self.joint_pub.publish(joints)
         return stamp
 
     def publish_depth(self, stamp, depth_mm=500):
-        depth = Image()
-        depth.header.stamp = stamp
-        depth.header.frame_id = 'camera_color_optical_frame'
-        depth.width, depth.height = WIDTH, HEIGHT
-        depth.encoding = '16UC1'
-        depth.step = 2 * WIDTH
-        depth.data = int(depth_mm).to_bytes(2, 'little') * (WIDTH * HEIGHT)
-        self.depth_pub.publish(depth)
+        self.depth_pub.publish(depth_image(stamp, depth_mm))
 
     def publish_points(self, stamp):
         points = TrackedPoints()
