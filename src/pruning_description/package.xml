@@ -13,6 +13,7 @@
   <test_depend>eigen</test_depend>
   <test_depend>kdl_parser</test_depend>
   <test_depend>orocos_kdl</test_depend>
+  <test_depend>python3-pytest</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>urdf</test_depend>
   <test_depend>rospy</test_depend>
