@@ -294,15 +294,15 @@ class SimNodeCheck(unittest.TestCase):
             self.assertEqual(len(self.points), worlds, 'a refused reset changed the world')
         # A command beyond a limit is executed up to it and counted in /sim/status.
         with self.lock:
-            stamp = self.color_arrivals[-1][1]
+            stamp = self.color_arrivals[-1]
             js = self.at('/joint_states', stamp + latency_ns)
         self.assertIsNotNone(js)
-        target = [js.position[js.name.index(name)] for name in JOINTS]
-        target[JOINTS.index('elbow_joint')] = 4.0
+        target = [js.position[js.name.index(name)] for name in ARM_JOINTS]
+        target[ARM_JOINTS.index('elbow_joint')] = 4.0
         self.answer(stamp, target)
         self.assertTrue(self.wait_for(lambda: any(
             s > stamp and m.points_beyond_limits == 1
-            for s, m in self.by_topic['/sim/status'].items()), 10.0),
+            for s, m in self.by_topic['/sim/status'].items())),
             'the point beyond the elbow limit was not counted in /sim/status')
 
     def test_bad_parameters_are_all_named_and_the_node_exits(self):
