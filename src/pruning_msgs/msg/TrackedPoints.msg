@@ -3,3 +3,7 @@
 # header.frame_id = the image's frame. points is empty when there is no query.
 std_msgs/Header header
 pruning_msgs/TrackedPoint[] points
+# Colour images the tracker did not answer since its previous message. Always 0 in lockstep
+# mode, where every image is answered; in live mode (docs/tracker.md) the images older than
+# the tracker's budget that it skipped, and those its subscriber queue of 1 dropped.
+uint32 frames_skipped
