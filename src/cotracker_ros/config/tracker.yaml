@@ -7,8 +7,23 @@ backend: auto
 # Frames held so that a query picked on an earlier image is applied on that image [frames, >= 1].
 # cotracker3 holds at least its window of 16 frames.
 frame_buffer_size: 15
+# Most live queries; one more is refused, naming this key [1, 256]. The stack follows one
+# pruning point at a time; each klt query adds ~2 ms to a frame (640x480, one loaded 2-core
+# machine: 16 queries ~47 ms, 256 ~560 ms a frame), so 16 leave room for several targets
+# while a frame stays within about one and a half frame periods (1000 took over 1 s a frame).
+max_queries: 16
 # Publish /tracker/debug_image (point and statistics overlay) when someone subscribes.
 publish_debug_image: true
+# false: lockstep (the simulator; docs/architecture.md): every colour image is answered, in
+# order. true: live, for a real camera: the image queue holds 1 (the newest image, not one
+# 10 frames behind a slow backend), an image older than live_max_frame_age_s when the tracker
+# gets to it is skipped, and each TrackedPoints says in frames_skipped how many images went
+# unanswered since the previous one (docs/tracker.md, "Live mode").
+live: false
+# Live mode's budget [s, > 0]: the age (now - stamp) beyond which an image is not tracked. The
+# servo holds on tracked points older than its safety/stale_timeout (0.1 s), so tracking an
+# older image only delays the next useful one.
+live_max_frame_age_s: 0.1
 
 klt:
   # Lucas-Kanade window side [px], odd, >= 5. Small: on a 1-2.5 cm branch at 0.6 m (10-25 px

@@ -15,6 +15,9 @@ from point_tracking.klt import KltOptions, KltTracker
 BACKENDS = ("auto", "klt", "cotracker3")
 DEVICES = ("auto", "cpu", "cuda")
 PRECISIONS = ("float32", "bfloat16")  # cotracker3/encoder_precision (CoTracker3Tracker._encode)
+# Upper bound of max_queries: at ~2 ms per klt query (tracker.yaml) 256 queries already
+# make a frame last ~17 frame periods; a larger cap is a typo, not a use.
+MAX_QUERIES_LIMIT = 256
 
 
 class ConfigError(ValueError):
@@ -45,7 +48,10 @@ class TrackerConfig:
 
     backend: str = "auto"
     frame_buffer_size: int = 15
+    max_queries: int = 16
     publish_debug_image: bool = True
+    live: bool = False
+    live_max_frame_age_s: float = 0.1
     klt: KltOptions = field(default_factory=KltOptions)
     cotracker3: CoTracker3Section = field(default_factory=CoTracker3Section)
 
@@ -112,6 +118,10 @@ def parse_config(params, source="tracker.yaml"):
     check(cfg.backend in BACKENDS, "backend", "must be one of %s" % (BACKENDS,), cfg.backend)
     check(cfg.frame_buffer_size >= 1, "frame_buffer_size", "must be >= 1",
           cfg.frame_buffer_size)
+    check(1 <= cfg.max_queries <= MAX_QUERIES_LIMIT, "max_queries",
+          "must be in [1, %d]" % MAX_QUERIES_LIMIT, cfg.max_queries)
+    check(cfg.live_max_frame_age_s > 0, "live_max_frame_age_s", "must be > 0",
+          cfg.live_max_frame_age_s)
     k = cfg.klt
     check(k.win_size >= 5 and k.win_size % 2 == 1, "klt/win_size", "must be odd and >= 5",
           k.win_size)

@@ -16,6 +16,14 @@ import math
 import numpy as np
 
 
+def fmt(x):
+    """A number for a message, at most 13 characters whatever its value: "%.2f" below 1e6 in
+    magnitude (a pixel), else "%.6g" (1e+300, inf, nan): a query at 1e300 once printed a
+    300-digit number."""
+    x = float(x)
+    return "%.2f" % x if abs(x) < 1e6 else "%.6g" % x
+
+
 class QueryError(ValueError):
     """A query that was rejected; the message says why. The tracker state is unchanged."""
 
@@ -79,12 +87,12 @@ class PointTracker(abc.ABC):
         if self._image_size is None:
             raise QueryError("query %d rejected: no image received yet" % query_id)
         if not (math.isfinite(u) and math.isfinite(v)):
-            raise QueryError("query %d rejected: u, v must be finite, got (%r, %r)"
-                             % (query_id, u, v))
+            raise QueryError("query %d rejected: u, v must be finite, got (%s, %s)"
+                             % (query_id, fmt(u), fmt(v)))
         width, height = self._image_size
         if not (-0.5 <= u < width - 0.5 and -0.5 <= v < height - 0.5):
-            raise QueryError("query %d rejected: (%.2f, %.2f) lies outside the %dx%d image"
-                             % (query_id, u, v, width, height))
+            raise QueryError("query %d rejected: (%s, %s) lies outside the %dx%d image"
+                             % (query_id, fmt(u), fmt(v), width, height))
         if query_id in self._query_ids:
             raise QueryError("query %d rejected: id already in use (remove it first)" % query_id)
 
