@@ -31,6 +31,8 @@
   <include file="$(find cotracker_ros)/launch/tracker_node.launch">
     <arg name="backend" value="$(arg tracker_backend)"/>
     <arg name="checkpoint" value="$(arg checkpoint)"/>
+    <!-- A real camera does not wait for the tracker: track the newest image (docs/tracker.md). -->
+    <arg name="live" value="true"/>
   </include>
   <include file="$(find pruning_visp_servo)/launch/visp_servo.launch">
     <arg name="control_law" value="$(arg control_law)"/>

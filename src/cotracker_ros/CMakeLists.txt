@@ -15,5 +15,6 @@ install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   # The Python unit tests (test/test_*.py) run under pytest from run_tests.sh.
   add_rostest(test/tracker_node_klt.test)
+  add_rostest(test/tracker_node_bad_input.test)
   add_rostest(test/tracker_node_cotracker3.test)
 endif()

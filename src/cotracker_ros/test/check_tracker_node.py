@@ -69,6 +69,7 @@ class TrackerNodeTest(unittest.TestCase):
         out = self.points[-1]
         self.assertEqual(out.header.stamp, msg.header.stamp, "points stamped with another image")
         self.assertEqual(out.header.frame_id, "camera_color_optical_frame")
+        self.assertEqual(out.frames_skipped, 0, "lockstep mode skipped an image")
         return out, msg.header.stamp
 
     def query(self, qid, u, v, stamp, action=TrackerQuery.ADD):
