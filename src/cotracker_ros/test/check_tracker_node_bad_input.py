@@ -331,6 +331,8 @@ class TrackerNodeBadInputTest(unittest.TestCase):
         self.assertIsNotNone(probe.wait_answer(stamps[-1]),
                              "the newest image of a burst was not answered")
         burst = probe.points[2:]
+        rospy.loginfo("live burst of %d images: %d answered, frames_skipped %s", len(stamps),
+                      len(burst), [m.frames_skipped for m in burst])
         self.assertEqual(len(burst) + sum(m.frames_skipped for m in burst), len(stamps),
                          "answers %d, skipped %s" % (len(burst),
                                                      [m.frames_skipped for m in burst]))
