@@ -180,8 +180,8 @@ class SimNodeCheck(unittest.TestCase):
         def published(topic, stamp):
             return stamp + (latency_ns if topic in ('/joint_states', '/sim/contacts') else 0)
 
-        def missing():  # (topic, stamp) of the answered frames not (yet) received
-            return [(topic, published(topic, stamp)) for stamp in stamps[:-1] for topic in TOPICS
+        def missing():  # (topic, stamp) of the frames seen (colour image) not (yet) received
+            return [(topic, published(topic, stamp)) for stamp in stamps for topic in TOPICS
                     if self.at(topic, published(topic, stamp)) is None]
         # The topics of a frame come on connections of their own: wait for all of them.
         self.wait_for(lambda: not missing() and
