@@ -86,6 +86,15 @@ cotracker3:
   # float32 (the published network) | bfloat16: the encoder under bfloat16 autocast, its
   # features and the refinement in float32. An approximation (tracks ~0.05 px from float32 on
   # random weights; check it on your data with pruning_eval's replay_tracker), ~2.5x faster
-  # encoding where the hardware has bfloat16 units (Intel AMX CPUs, CUDA Ampere+); elsewhere
-  # it is emulated and slower than float32.
+  # encoding where the hardware has bfloat16 units (CPU flags avx512_bf16 or amx_bf16 in
+  # /proc/cpuinfo, Arm bf16; CUDA Ampere+). Refused at start elsewhere: there it is emulated
+  # (57x slower than float32 on an AVX2-only AMD EPYC).
   encoder_precision: float32
+  # false (as published): the first refinement waits until the window holds 16 frames (frames
+  # 0-15 of the stream); true: the first 8 frames are refined as a window padded with the last
+  # frame, so a query that arrives on frames 0-6 gets its first fresh estimate on frame 7
+  # instead of 15 (8 frames, 0.27 s at 30 fps, sooner). The tracks then differ from the
+  # published predictor's (2.1 px and 17 % of the visibility flags on a random network);
+  # nothing tells which is better. Queries that arrive later are not affected. With per_frame
+  # the same holds at every frame: fresh from the frame after the query's instead of frame 15.
+  early_first_window: false

@@ -4,7 +4,8 @@
 Saves a randomly initialised state dict as a checkpoint, starts tracker_node on it (strict
 load, weights_only) and drives it in lockstep with a small synthetic sequence: exactly one
 TrackedPoints per image with its stamp, empty before the query, the query's estimate on every
-image after it, fresh exactly on the refinement frames (k + 1) % 8 == 0.
+image after it, fresh exactly on the refinement frames of the published schedule
+(k + 1) % 8 == 0 once 16 frames are held: frame 15 (the default early_first_window: false).
 """
 
 import os
@@ -92,7 +93,7 @@ class CoTracker3NodeTest(unittest.TestCase):
                 continue
             self.assertEqual([p.id for p in out.points], [4], "frame %d" % k)
             p = out.points[0]
-            self.assertEqual(p.fresh, (k + 1) % 8 == 0, "frame %d" % k)
+            self.assertEqual(p.fresh, k == 15, "frame %d" % k)
             self.assertTrue(0.0 <= p.confidence <= 1.0)
             self.assertTrue(0.0 <= p.u <= 128.0 and 0.0 <= p.v <= 96.0)
         self.assertEqual([m.header.stamp for m in self.points], stamps,

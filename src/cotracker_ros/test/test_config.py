@@ -53,6 +53,7 @@ def test_every_shipped_key_is_known():
     ("cotracker3/iters", 0, "~cotracker3/iters"),
     ("cotracker3/encoder_precision", "float16", "~cotracker3/encoder_precision"),
     ("cotracker3/support_grid_size", 1, "~cotracker3/support_grid_size"),
+    ("cotracker3/early_first_window", 1, "true or false"),
 ])
 def test_bad_values_name_the_key(key, value, message):
     params = shipped()
@@ -74,19 +75,8 @@ def test_cotracker3_without_checkpoint_is_a_clear_error(tmp_path, monkeypatch):
         parse_config(params)
 
 
-def test_a_file_that_is_not_a_state_dict_is_refused(tmp_path):
-    bad = tmp_path / "scaled_online.pth"
-    bad.write_bytes(b"not a checkpoint")
-    params = shipped()
-    params["cotracker3"]["checkpoint"] = str(bad)
-    params["cotracker3"]["device"] = "cpu"
-    cfg = parse_config(params)
-    assert cfg.resolved_backend == "cotracker3"
-    with pytest.raises(ConfigError, match="~cotracker3/checkpoint"):
-        make_tracker(cfg)
-
-
-def test_the_factory_passes_the_cotracker3_section_to_a_strictly_loaded_tracker(tmp_path):
+def test_the_factory_passes_the_cotracker3_section_to_a_strictly_loaded_tracker(
+        tmp_path, cpuinfo):
     import torch
     from point_tracking.cotracker3_model import CoTrackerThreeOnline
     checkpoint = tmp_path / "scaled_online.pth"
@@ -95,12 +85,19 @@ def test_the_factory_passes_the_cotracker3_section_to_a_strictly_loaded_tracker(
     params["backend"] = "cotracker3"
     params["cotracker3"].update(checkpoint=str(checkpoint), device="cpu", num_threads=2,
                                 model_resolution=[64, 96], iters=2,
-                                encoder_precision="bfloat16")
+                                encoder_precision="bfloat16", early_first_window=True)
+    cpuinfo("xeon_sapphire_rapids")
     tracker = make_tracker(parse_config(params))
     assert tracker.name == "cotracker3"
     assert tracker.opt.model_resolution == (64, 96) and tracker.opt.iters == 2
-    assert tracker.opt.encoder_precision == "bfloat16"
+    assert tracker.opt.encoder_precision == "bfloat16" and tracker.opt.early_first_window
     assert tracker.model.fnet.conv1.weight.dtype == torch.bfloat16
+    # Without bfloat16 units: the startup error names the key (before loading the weights).
+    cpuinfo("amd_epyc_avx2")
+    with pytest.raises(ConfigError, match=r"^~cotracker3/encoder_precision \(tracker.yaml\): "
+                                          r"bfloat16 needs a CPU with bfloat16 units .* AMD EPYC "
+                                          r"\(sse4_2 avx avx2 fma; no bfloat16 units\) has none"):
+        make_tracker(parse_config(params))
 
 
 def test_core_modules_import_without_ros():

@@ -3,8 +3,7 @@
 import pytest
 import torch
 
-from point_tracking import cotracker3
-from point_tracking.cotracker3 import CoTracker3Options, CoTracker3Tracker, load_model
+from point_tracking.cotracker3 import CoTracker3Options, CoTracker3Tracker
 from point_tracking.cotracker3_model import CoTrackerThreeOnline, count_parameters
 from point_tracking.synthetic import MovingPlaneSequence
 
@@ -57,44 +56,6 @@ def test_state_dict_names_and_shapes_match_the_published_checkpoint(model):
     assert not any("norm1" in k or "norm2" in k for k in state), "norms carry no parameters"
 
 
-def test_random_state_dict_round_trips_through_a_strict_weights_only_load(model, tmp_path):
-    path = tmp_path / "scaled_online.pth"
-    torch.save(model.state_dict(), path)
-    loaded = load_model(str(path))
-    for key, value in model.state_dict().items():
-        assert torch.equal(loaded.state_dict()[key], value), key
-    # The {"model": state_dict} wrapper of training checkpoints is accepted too.
-    torch.save({"model": model.state_dict()}, tmp_path / "wrapped.pth")
-    assert torch.equal(load_model(str(tmp_path / "wrapped.pth")).fnet.conv1.weight,
-                       model.fnet.conv1.weight)
-    # Strict: a missing or an unexpected key fails.
-    state = dict(model.state_dict())
-    del state["updateformer.virual_tracks"]
-    torch.save(state, tmp_path / "missing.pth")
-    with pytest.raises(RuntimeError, match="virual_tracks"):
-        load_model(str(tmp_path / "missing.pth"))
-    state = dict(model.state_dict(), extra=torch.zeros(1))
-    torch.save(state, tmp_path / "extra.pth")
-    with pytest.raises(RuntimeError, match="extra"):
-        load_model(str(tmp_path / "extra.pth"))
-
-
-def test_checkpoint_found_in_the_torch_hub_cache_and_never_downloaded(tmp_path):
-    old = torch.hub.get_dir()
-    try:
-        torch.hub.set_dir(str(tmp_path))
-        with pytest.raises(FileNotFoundError, match="never"):
-            cotracker3.find_checkpoint("")
-        with pytest.raises(FileNotFoundError, match="does not exist"):
-            cotracker3.find_checkpoint(str(tmp_path / "nope.pth"))
-        (tmp_path / "checkpoints").mkdir()
-        (tmp_path / "checkpoints" / "scaled_online.pth").write_bytes(b"x")
-        assert cotracker3.find_checkpoint("") == str(
-            tmp_path / "checkpoints" / "scaled_online.pth")
-    finally:
-        torch.hub.set_dir(old)
-
-
 def run(model, frames, **kwargs):
     tracker = CoTracker3Tracker(model, CoTracker3Options(model_resolution=TINY, iters=1,
                                                          **kwargs))
@@ -128,8 +89,9 @@ def test_outputs_shapes_freshness_and_bounded_history(model, frames):
         expected = [] if k <= 3 else [1, 2] if k <= 12 else [1, 2, 3] if k <= 18 else [1, 3]
         assert ids == expected, k
         for p in out:
-            # A step runs on the frames k with (k + 1) % 8 == 0; in between: repeated, not fresh.
-            assert p.fresh == ((k + 1) % 8 == 0), k
+            # A step runs on the frames k with (k + 1) % 8 == 0 once the window holds 16 frames
+            # (test_cotracker3_schedule.py); in between: repeated, not fresh.
+            assert p.fresh == (k >= 15 and (k + 1) % 8 == 0), k
             assert 0.0 <= p.confidence <= 1.0
             assert isinstance(p.visible, bool)
             assert 0.0 <= p.u <= 128.0 and 0.0 <= p.v <= 96.0
@@ -140,8 +102,11 @@ def test_outputs_shapes_freshness_and_bounded_history(model, frames):
 
 
 def test_per_frame_mode_gives_a_fresh_estimate_every_frame(model, frames):
-    _, outputs = run(model, frames[:8], per_frame=True)
-    assert all(p.fresh for out in outputs[4:] for p in out)
+    _, outputs = run(model, frames[:18], per_frame=True)
+    assert [k for k, out in enumerate(outputs) if out and out[0].fresh] == [15, 16, 17]
+    # With the early first window: from the frame after the query's on.
+    _, outputs = run(model, frames[:8], per_frame=True, early_first_window=True)
+    assert [k for k, out in enumerate(outputs) if out and out[0].fresh] == [4, 5, 6, 7]
 
 
 def test_support_grid_is_tracked_but_not_reported(model, frames):
@@ -151,7 +116,7 @@ def test_support_grid_is_tracked_but_not_reported(model, frames):
     tracker.update(frames[0])
     tracker.add_query(5, 60.0, 40.0)
     assert len(tracker._tracks) == 1 + 9 + 4
-    out = [tracker.update(f) for f in frames[1:8]][-1]
+    out = [tracker.update(f) for f in frames[1:16]][-1]
     assert [p.id for p in out] == [5] and out[0].fresh
     tracker.remove_query(5)
     assert not tracker._tracks

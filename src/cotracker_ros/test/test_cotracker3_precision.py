@@ -3,7 +3,8 @@
 bfloat16 is an approximation: the encoder's convolutions lose precision, while its features,
 the refinement and the track state (coordinates, logits) stay float32. The tracks must stay
 within a small fraction of a pixel of the float32 tracker on a random network whose update
-heads move them visibly, and the caller's network must stay float32.
+heads move them visibly, and the caller's network must stay float32. On a CPU without
+bfloat16 units (where it would be emulated, many times slower) bfloat16 is refused.
 """
 
 import math
@@ -11,7 +12,7 @@ import math
 import pytest
 import torch
 
-from point_tracking.cotracker3 import CoTracker3Options, CoTracker3Tracker
+from point_tracking.cotracker3 import CoTracker3Options, CoTracker3Tracker, PrecisionError
 from point_tracking.synthetic import MovingPlaneSequence
 
 TINY = (64, 96)
@@ -30,8 +31,10 @@ def runs(model):
     frames = [seq.frame(k) for k in range(24)]
     result = {}
     for precision in ("float32", "bfloat16"):
+        # Emulated bfloat16 where the CPU has no bfloat16 units: the same rounding, slower.
         tracker = CoTracker3Tracker(model, CoTracker3Options(model_resolution=TINY, iters=2,
-                                                             encoder_precision=precision))
+                                                             encoder_precision=precision),
+                                    allow_emulated_bfloat16=True)
         outputs = []
         for k, frame in enumerate(frames):
             outputs.append(tracker.update(frame))
@@ -64,6 +67,27 @@ def test_bfloat16_encoder_keeps_features_state_and_the_callers_network_in_float3
     assert {p.dtype for p in model.parameters()} == {torch.float32}
     out = runs["bfloat16"][1][-1][0]
     assert isinstance(out.u, float) and isinstance(out.confidence, float)
+
+
+@pytest.mark.parametrize("sample", ["amd_epyc_avx2", "xeon_ice_lake", "empty"])
+def test_bfloat16_is_refused_on_a_cpu_without_bfloat16_units(model, cpuinfo, sample):
+    cpuinfo(sample)
+    with pytest.raises(PrecisionError, match=r"bfloat16 needs a CPU with bfloat16 units \(flags "
+                                             r"amx_bf16 or avx512_bf16 or bf16 in /proc/cpuinfo\)"
+                                             r"; .* has none, .*use float32"):
+        CoTracker3Tracker(model, CoTracker3Options(model_resolution=TINY,
+                                                   encoder_precision="bfloat16"))
+    # float32 is never refused.
+    CoTracker3Tracker(model, CoTracker3Options(model_resolution=TINY))
+
+
+@pytest.mark.parametrize("sample", ["xeon_sapphire_rapids", "xeon_cooper_lake",
+                                    "arm_neoverse_v1"])
+def test_bfloat16_is_accepted_on_a_cpu_with_bfloat16_units(model, cpuinfo, sample):
+    cpuinfo(sample)
+    tracker = CoTracker3Tracker(model, CoTracker3Options(model_resolution=TINY,
+                                                         encoder_precision="bfloat16"))
+    assert tracker.model.fnet.conv1.weight.dtype == torch.bfloat16
 
 
 def test_an_unknown_precision_is_rejected(model):

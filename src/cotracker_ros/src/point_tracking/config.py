@@ -7,7 +7,6 @@ got 20". make_tracker() then builds the configured backend.
 """
 
 import math
-import pickle
 from dataclasses import dataclass, field, fields
 
 from point_tracking.klt import KltOptions, KltTracker
@@ -37,6 +36,7 @@ class CoTracker3Section:
     support_grid_span_px: float = 50.0
     global_grid_size: int = 0
     encoder_precision: str = "float32"
+    early_first_window: bool = False
 
 
 @dataclass
@@ -173,8 +173,13 @@ def parse_config(params, source="tracker.yaml"):
     return cfg
 
 
-def make_tracker(cfg):
-    """Builds the backend of a validated TrackerConfig."""
+def make_tracker(cfg, source="tracker.yaml"):
+    """Builds the backend of a validated TrackerConfig.
+
+    Raises ConfigError naming the key behind a failure: ~cotracker3/checkpoint for the file,
+    ~cotracker3/device for the device, ~cotracker3/encoder_precision for bfloat16 on hardware
+    without bfloat16 units.
+    """
     if cfg.resolved_backend == "klt":
         return KltTracker(cfg.klt, cfg.frame_buffer_size)
     from point_tracking import cotracker3
@@ -183,12 +188,13 @@ def make_tracker(cfg):
         model_resolution=tuple(c.model_resolution), iters=c.iters, per_frame=c.per_frame,
         cache_features=c.cache_features, visibility_threshold=c.visibility_threshold,
         support_grid_size=c.support_grid_size, support_grid_span_px=c.support_grid_span_px,
-        global_grid_size=c.global_grid_size, encoder_precision=c.encoder_precision)
+        global_grid_size=c.global_grid_size, encoder_precision=c.encoder_precision,
+        early_first_window=c.early_first_window)
+    blame = ((cotracker3.CheckpointError, "checkpoint"), (FileNotFoundError, "checkpoint"),
+             (cotracker3.DeviceError, "device"), (cotracker3.PrecisionError, "encoder_precision"))
     try:
         return cotracker3.make_tracker(options, c.checkpoint, c.device, c.num_threads,
                                        cfg.frame_buffer_size)
-    except ValueError as err:  # device not available
-        raise ConfigError("~cotracker3/device: %s" % err) from None
-    except (RuntimeError, pickle.UnpicklingError) as err:  # not a loadable state dict
-        raise ConfigError("~cotracker3/checkpoint: %s does not load strictly: %s"
-                          % (c.checkpoint, err)) from None
+    except tuple(error for error, _ in blame) as err:
+        key = next(key for error, key in blame if isinstance(err, error))
+        raise ConfigError("~cotracker3/%s (%s): %s" % (key, source, err)) from None

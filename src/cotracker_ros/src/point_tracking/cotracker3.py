@@ -19,7 +19,11 @@ What this adds to the published online predictor:
 - an optional support grid per query (a local grid around it and a coarse global grid),
   tracked with it and not reported, against drift after occlusion.
 - an opt-in bfloat16 encoder (`encoder_precision`), ~2.5x faster encoding on hardware with
-  bfloat16 units; an approximation (see _encode).
+  bfloat16 units, refused on a CPU without them (check_encoder_precision); an approximation
+  (see _encode);
+- an opt-in early first window (`early_first_window`): the first refinement on the first 8
+  frames of the stream, padded to 16 (a fresh estimate 8 frames sooner; not the published
+  schedule, whose first window is frames 0-15, see _window_ready).
 Internal pixel convention: OpenCV (0 = centre of pixel 0); the model samples with
 align_corners=True, which is the same convention.
 """
@@ -28,6 +32,7 @@ import collections
 import copy
 import ctypes
 import os
+import pickle
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,6 +42,7 @@ import torch.nn.functional as F
 from point_tracking.cotracker3_model import (MODEL_RESOLUTION, STRIDE, WINDOW_LEN,
                                              CoTrackerThreeOnline)
 from point_tracking.config import PRECISIONS
+from point_tracking.cpu_features import BFLOAT16_UNITS, read_cpu_info
 from point_tracking.interface import PointTracker
 
 CHECKPOINT_NAME = "scaled_online.pth"
@@ -56,6 +62,24 @@ class CoTracker3Options:
     support_grid_span_px: float = 50.0  # side of the local grid [image px]
     global_grid_size: int = 0  # G x G grid over the whole image per query, 0 = none
     encoder_precision: str = "float32"  # float32 | bfloat16 (see CoTracker3Tracker._encode)
+    early_first_window: bool = False  # refine before the window holds 16 frames (_window_ready)
+
+
+class CheckpointError(Exception):
+    """A checkpoint file that cannot be used; the message names the file and what is wrong."""
+
+    def __init__(self, path, reason):
+        super().__init__("checkpoint %s %s" % (path, reason))
+        self.path = path
+        self.reason = reason
+
+
+class DeviceError(ValueError):
+    """A device that does not exist or cannot take the network."""
+
+
+class PrecisionError(ValueError):
+    """An encoder precision this hardware cannot compute at speed."""
 
 
 def find_checkpoint(path=""):
@@ -65,6 +89,8 @@ def find_checkpoint(path=""):
     """
     if path:
         path = os.path.expanduser(path)
+        if os.path.isdir(path):
+            raise FileNotFoundError("checkpoint %s is a directory, not a file" % path)
         if not os.path.isfile(path):
             raise FileNotFoundError("checkpoint %s does not exist" % path)
         return path
@@ -77,23 +103,147 @@ def find_checkpoint(path=""):
         "downloads)" % cached)
 
 
+def _names(keys, limit=8):
+    """'a, b, c' of the first `limit` keys, then how many more."""
+    keys = list(keys)
+    shown = ", ".join(keys[:limit])
+    return shown + (", ... (%d more)" % (len(keys) - limit) if len(keys) > limit else "")
+
+
+def _describe(obj):
+    if isinstance(obj, torch.Tensor):
+        return "a bare tensor of shape %s" % list(obj.shape)
+    if isinstance(obj, (list, tuple)):
+        return "a %s of %d items" % (type(obj).__name__, len(obj))
+    return "a %s" % type(obj).__name__
+
+
+def read_state_dict(path):
+    """The state dict stored in `path`, loaded with torch.load(weights_only=True).
+
+    A {"model": state_dict} wrapper (training checkpoints) is unwrapped. Raises CheckpointError
+    (path and reason) for an unreadable, empty, damaged or refused file and for anything but a
+    mapping of names to tensors; never runs code from the file.
+    """
+    try:
+        with open(path, "rb") as f:
+            head = f.read(4)
+    except OSError as err:
+        raise CheckpointError(path, "cannot be read: %s" % (err.strerror or err)) from None
+    if not head:
+        raise CheckpointError(path, "is empty (0 bytes)")
+    # torch.save writes a zip archive; its legacy format and plain pickles start with the pickle
+    # protocol opcode 0x80. Anything else (text, an image, random bytes) is no checkpoint, and
+    # torch's own message for it would wrongly suggest loading with weights_only=False.
+    zipped = head.startswith(b"PK\x03\x04")
+    if not zipped and head[:1] != b"\x80":
+        raise CheckpointError(path, "is not a torch checkpoint: it starts with %r, neither the "
+                              "zip header of torch.save nor a pickle header" % head)
+    try:
+        obj = torch.load(path, map_location="cpu", weights_only=True)
+    except pickle.UnpicklingError as err:
+        detail = str(err).rpartition("WeightsUnpickler error:")[2].strip() or str(err)
+        raise CheckpointError(path, "is refused by the weights-only loader: it is damaged or "
+                              "holds objects other than tensors and plain containers "
+                              "(%s)" % detail) from None
+    except EOFError:
+        raise CheckpointError(path, "ends before its data does (truncated)") from None
+    except Exception as err:  # torch reports damaged archives as RuntimeError and others
+        raise CheckpointError(path, "is %s that torch cannot load: %s"
+                              % ("a zip archive" if zipped else "a pickle", err)) from None
+    if isinstance(obj, dict) and isinstance(obj.get("model"), dict):
+        obj = obj["model"]
+    if not isinstance(obj, dict):
+        raise CheckpointError(path, "holds %s, not a state dict (a mapping of parameter "
+                              "names to tensors)" % _describe(obj))
+    bad = ["%s (%s)" % (k, _describe(v)[2:] if isinstance(v, (list, tuple)) else
+                        type(v).__name__)
+           for k, v in obj.items() if not (isinstance(k, str) and isinstance(v, torch.Tensor))]
+    if bad:
+        raise CheckpointError(path, "is not a state dict: %d of its %d entries are not "
+                              "name -> tensor: %s" % (len(bad), len(obj), _names(bad)))
+    return obj
+
+
+def check_state_dict(path, state, model):
+    """Raises CheckpointError listing the missing, extra and mis-shaped keys of `state`."""
+    expected = model.state_dict()
+    missing = sorted(set(expected) - set(state))
+    extra = sorted(set(state) - set(expected))
+    misshaped = ["%s %s (expected %s)" % (k, list(state[k].shape), list(expected[k].shape))
+                 for k in sorted(set(state) & set(expected))
+                 if state[k].shape != expected[k].shape]
+    not_float = ["%s %s" % (k, state[k].dtype) for k in sorted(set(state) & set(expected))
+                 if not state[k].is_floating_point()]
+    problems = ["%d %s key%s: %s" % (len(keys), what, "s" if len(keys) > 1 else "", _names(keys))
+                for what, keys in (("missing", missing), ("extra", extra),
+                                   ("mis-shaped", misshaped), ("non-float", not_float))
+                if keys]
+    if problems:
+        raise CheckpointError(path, "does not match the CoTracker3 online network "
+                              "(scaled_online.pth, %d keys): %s"
+                              % (len(expected), "; ".join(problems)))
+
+
 def load_model(checkpoint_path, device="cpu"):
-    """Builds the network and loads a state dict strictly (weights_only=True, no download)."""
-    state = torch.load(checkpoint_path, map_location="cpu", weights_only=True)
-    if isinstance(state, dict) and "model" in state and isinstance(state["model"], dict):
-        state = state["model"]
+    """Builds the network and loads a state dict strictly (weights_only=True, no download).
+
+    CheckpointError for any problem of the file, DeviceError when the device cannot take it.
+    """
+    state = read_state_dict(checkpoint_path)
     model = CoTrackerThreeOnline()
-    model.load_state_dict(state, strict=True)
-    return model.to(device).eval()
+    check_state_dict(checkpoint_path, state, model)
+    try:
+        model.load_state_dict(state, strict=True)
+    except RuntimeError as err:  # what check_state_dict does not foresee
+        raise CheckpointError(checkpoint_path, "does not load strictly: %s" % err) from None
+    try:
+        return model.to(device).eval()
+    except RuntimeError as err:  # e.g. CUDA out of memory, a broken driver
+        raise DeviceError("the network cannot be moved to %s: %s" % (device, err)) from None
 
 
 def resolve_device(name):
-    """'auto' -> cuda when available else cpu; otherwise the name itself (checked)."""
+    """'auto' -> cuda when available else cpu; otherwise the name itself (checked).
+
+    DeviceError for CUDA without CUDA, a CUDA index beyond the GPUs present, an unknown name.
+    """
     if name == "auto":
         return "cuda" if torch.cuda.is_available() else "cpu"
-    if name.startswith("cuda") and not torch.cuda.is_available():
-        raise ValueError("device %s requested but CUDA is not available" % name)
+    try:
+        device = torch.device(name)
+    except RuntimeError as err:
+        raise DeviceError("device %s: %s" % (name, err)) from None
+    if device.type == "cuda":
+        if not torch.cuda.is_available():
+            raise DeviceError("device %s requested but CUDA is not available" % name)
+        if device.index is not None and device.index >= torch.cuda.device_count():
+            raise DeviceError("device %s requested but only %d CUDA device(s) exist"
+                              % (name, torch.cuda.device_count()))
     return name
+
+
+def check_encoder_precision(precision, device, cpu=None):
+    """Raises PrecisionError for bfloat16 on hardware without bfloat16 units.
+
+    There the bfloat16 encoder is emulated and far slower than float32 (44.2 s against 0.78 s
+    per frame on an AVX2-only AMD EPYC), so the option is refused rather than silently slow.
+    cpu: a cpu_features.CpuInfo (default: this machine's /proc/cpuinfo).
+    """
+    if precision != "bfloat16":
+        return
+    device = torch.device(device)
+    if device.type == "cuda":
+        if not torch.cuda.is_bf16_supported():
+            raise PrecisionError("bfloat16 needs a GPU with bfloat16 units (Ampere or later); "
+                                 "%s has none: use float32" % torch.cuda.get_device_name(device))
+        return
+    cpu = cpu or read_cpu_info()
+    if not cpu.bfloat16_units:
+        raise PrecisionError(
+            "bfloat16 needs a CPU with bfloat16 units (flags %s in /proc/cpuinfo); %s has "
+            "none, so bfloat16 would be emulated, far slower than float32 (57x on an AVX2 "
+            "AMD EPYC): use float32" % (" or ".join(sorted(BFLOAT16_UNITS)), cpu.summary()))
 
 
 class _Track:
@@ -113,7 +263,10 @@ class CoTracker3Tracker(PointTracker):
 
     name = "cotracker3"
 
-    def __init__(self, model, options=None, frame_buffer_size=WINDOW_LEN, device=None):
+    def __init__(self, model, options=None, frame_buffer_size=WINDOW_LEN, device=None,
+                 allow_emulated_bfloat16=False):
+        """allow_emulated_bfloat16: accept encoder_precision bfloat16 on hardware without
+        bfloat16 units (slow; for accuracy tests and benchmarks), else PrecisionError."""
         # Queries may be applied on the frames whose features are still held: the window.
         super().__init__(max(frame_buffer_size, WINDOW_LEN))
         self.opt = options or CoTracker3Options()
@@ -128,6 +281,8 @@ class CoTracker3Tracker(PointTracker):
                              % (", ".join(PRECISIONS), self.opt.encoder_precision))
         self.model = model.eval().requires_grad_(False)
         self.device = torch.device(device or next(model.parameters()).device)
+        if not allow_emulated_bfloat16:
+            check_encoder_precision(self.opt.encoder_precision, self.device)
         self.model.to(self.device)
         if self.opt.encoder_precision == "bfloat16":
             # Autocast re-casts float32 weights at every call (its cache holds only weights
@@ -222,11 +377,23 @@ class CoTracker3Tracker(PointTracker):
         frame = self._preprocess(image)
         self._window.append((frame_index, self._encode(frame) if self.opt.cache_features
                              else frame))
-        run = bool(self._tracks) and (self.opt.per_frame
-                                      or (frame_index + 1) % self.opt.step == 0)
+        run = (bool(self._tracks) and self._window_ready()
+               and (self.opt.per_frame or (frame_index + 1) % self.opt.step == 0))
         if run:
             self._refine_window()
         return {qid: (x, y, vis, conf, run) for qid, (x, y, vis, conf) in self._last.items()}
+
+    def _window_ready(self):
+        """Whether the window may be refined: it holds 16 frames, or early_first_window.
+
+        The published online predictor refines its first window on frames 0-15, whatever
+        frame a query arrives on, and every 8 frames after. early_first_window also refines
+        the windows of the stream's first 15 frames, the last frame repeated up to 16: a query
+        that arrives on frames 0-6 gets its first fresh estimate on frame 7 instead of 15 (8
+        frames sooner), but a half-filled first window changes every later estimate (2.1 px
+        and 17 % of the visibility flags on a random network, test_cotracker3_schedule.py).
+        """
+        return self.opt.early_first_window or len(self._window) == WINDOW_LEN
 
     def _window_pyramid(self):
         """Per level [S, C, h, w] of the window frames, the last repeated up to S frames."""
@@ -339,8 +506,13 @@ def set_cpu_threads(num_threads=0):
 
 
 def make_tracker(options, checkpoint="", device="auto", num_threads=0, frame_buffer_size=16):
-    """Loads the checkpoint (strict) and returns a ready CoTracker3Tracker."""
+    """Loads the checkpoint (strict) and returns a ready CoTracker3Tracker.
+
+    Raises CheckpointError (the file), DeviceError (the device), PrecisionError (bfloat16
+    without bfloat16 units) and FileNotFoundError (no checkpoint found).
+    """
     device = resolve_device(device)
+    check_encoder_precision(options.encoder_precision, device)  # before the slow load
     if device == "cpu":
         set_cpu_threads(num_threads)
     model = load_model(find_checkpoint(checkpoint), device)
