@@ -391,7 +391,8 @@ class CoTracker3Tracker(PointTracker):
         the windows of the stream's first 15 frames, the last frame repeated up to 16: a query
         that arrives on frames 0-6 gets its first fresh estimate on frame 7 instead of 15 (8
         frames sooner), but a half-filled first window changes every later estimate (2.1 px
-        and 17 % of the visibility flags on a random network, test_cotracker3_schedule.py).
+        and 17 % of the visibility flags on one random network at 384x512;
+        test_cotracker3_schedule.py checks both schedules against the published one).
         """
         return self.opt.early_first_window or len(self._window) == WINDOW_LEN
 
