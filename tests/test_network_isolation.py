@@ -92,24 +92,30 @@ def test_a_server_on_every_interface_is_unreachable_through_loopback_only():
         shared.wait(5)
 
 
-def servo_pid(port):
-    """The PID of the campaign's visp_servo_node (by its ROS_MASTER_URI), or None."""
-    for name in os.listdir("/proc"):
-        if not name.isdigit():
-            continue
+def descendant(pid, command):
+    """The PID of the first process named command (its /proc comm) among pid's descendants
+    (run_campaign.sh -> roslaunch -> its nodes), or None."""
+    frontier = [pid]
+    while frontier:
+        parent = frontier.pop()
         try:
-            with open("/proc/%s/cmdline" % name, "rb") as stream:
-                argv = stream.read().split(b"\0")
-            with open("/proc/%s/environ" % name, "rb") as stream:
-                environ = stream.read().split(b"\0")
+            tasks = os.listdir("/proc/%d/task" % parent)
         except OSError:
             continue
-        # roslaunch gives its nodes ROS_MASTER_URI=http://<host>:<port>/.
-        uri = next((entry.split(b"=", 1)[1] for entry in environ
-                    if entry.startswith(b"ROS_MASTER_URI=")), b"")
-        if argv and argv[0].endswith(b"/visp_servo_node") and uri.rstrip(b"/").endswith(
-                b":%d" % port):
-            return int(name)
+        for task in tasks:
+            try:
+                with open("/proc/%d/task/%s/children" % (parent, task)) as stream:
+                    children = [int(child) for child in stream.read().split()]
+            except OSError:
+                continue
+            for child in children:
+                try:
+                    with open("/proc/%d/comm" % child) as stream:
+                        if stream.read().strip() == command:
+                            return child
+                except OSError:
+                    continue
+                frontier.append(child)
     return None
 
 
@@ -125,7 +131,7 @@ def test_the_campaigns_roscpp_nodes_do_not_answer_from_the_machines_interfaces(w
             deadline = time.time() + 180
             pid = None
             while pid is None and campaign.poll() is None and time.time() < deadline:
-                pid = servo_pid(port)
+                pid = descendant(campaign.pid, "visp_servo_node")
                 time.sleep(0.5)
             assert pid, "no visp_servo_node came up:\n" + \
                 (workspace / "run_campaign.out").read_text()[-3000:]
