@@ -50,9 +50,13 @@ Eigen::Isometry3d PaperIkSolver::Fk(const Vector6d& q) {
 }
 
 Matrix6d PaperIkSolver::FiniteDifferenceJacobian(const Vector6d& q) {
+  return FiniteDifferenceJacobian(q, Fk(q));
+}
+
+Matrix6d PaperIkSolver::FiniteDifferenceJacobian(const Vector6d& q,
+                                                 const Eigen::Isometry3d& rootMtip) {
   // Column i: the pose change for a small move of joint i, in the same coordinates as the
   // pose error (translation of the tip and rotation vector, both in the root frame).
-  const Eigen::Isometry3d rootMtip = Fk(q);
   const double h = options_.finite_difference_step;
   Matrix6d jacobian;
   for (int i = 0; i < kNumJoints; ++i) {
@@ -109,17 +113,9 @@ IkResult PaperIkSolver::Solve(const Eigen::Isometry3d& rootMtarget, const Vector
     }
     ++iteration;
 
-    Matrix6d jacobian;
-    if (options_.jacobian == JacobianType::kAnalytic) {
-      jacobian = AnalyticJacobian(q);
-    } else {
-      const double h = options_.finite_difference_step;
-      for (int i = 0; i < kNumJoints; ++i) {
-        Vector6d q_plus = q;
-        q_plus[i] += h;
-        jacobian.col(i) = PoseError(Fk(q_plus), rootMtip) / h;
-      }
-    }
+    const Matrix6d jacobian = options_.jacobian == JacobianType::kAnalytic
+                                  ? AnalyticJacobian(q)
+                                  : FiniteDifferenceJacobian(q, rootMtip);
     const Matrix6d jjt = jacobian * jacobian.transpose();
     const Matrix6d damped = jjt + options_.damping * Matrix6d::Identity();
     const Vector6d dq = jacobian.transpose() * damped.ldlt().solve(error);

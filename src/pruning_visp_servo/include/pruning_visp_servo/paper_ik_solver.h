@@ -62,6 +62,8 @@ class PaperIkSolver {
 
   // Jacobians at q as the solver computes them (exposed for tests).
   Matrix6d FiniteDifferenceJacobian(const Vector6d& q);
+  // The same about the tip pose rootMtip = Fk(q) the caller has already (one FK fewer).
+  Matrix6d FiniteDifferenceJacobian(const Vector6d& q, const Eigen::Isometry3d& rootMtip);
   Matrix6d AnalyticJacobian(const Vector6d& q);
 
   const PaperIkOptions& options() const { return options_; }
