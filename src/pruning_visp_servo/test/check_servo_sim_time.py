@@ -12,7 +12,8 @@ import unittest
 
 import rospy
 import rostest
-from check_visp_servo_node import HEIGHT, Q0, TARGET_ID, WIDTH, VispServoNodeCheck, depth_image
+from check_visp_servo_node import (Q0, TARGET_ID, VispServoNodeCheck, camera_info,
+                                   depth_image)
 from pruning_description.urdf_builder import ARM_JOINTS
 from pruning_msgs.msg import ServoState, TrackedPoints
 from pruning_msgs.srv import AbortServo, StartServo
@@ -106,11 +107,7 @@ class ServoSimTimeCheck(unittest.TestCase):
         self.assertEqual(self.states_for(stamp), [], why)
 
     def publish_camera_info(self, fx):
-        info = CameraInfo()
-        info.header.frame_id = 'camera_color_optical_frame'
-        info.width, info.height = WIDTH, HEIGHT
-        info.K = [fx, 0.0, 320.0, 0.0, fx, 240.0, 0.0, 0.0, 1.0]
-        self.info_pub.publish(info)
+        self.info_pub.publish(camera_info(fx))
 
     def test_depth_after_a_long_wall_clock_wait_is_still_the_cycles_depth(self):
         # Without a (valid) camera_info a run is refused, saying so (docs/bad_input.md).

@@ -44,6 +44,15 @@ SAFETY_MODE_DEFINITION = ''.join('uint8 %s=%d\n' % (name, value)
                                  for value, name in enumerate(SAFETY_MODES, 1)) + '\nuint8 mode\n'
 
 
+def camera_info(fx=615.0):
+    """The colour camera's info, principal point at the image centre (fx 0: unusable)."""
+    info = CameraInfo()
+    info.header.frame_id = 'camera_color_optical_frame'
+    info.width, info.height = WIDTH, HEIGHT
+    info.K = [fx, 0.0, 320.0, 0.0, fx, 240.0, 0.0, 0.0, 1.0]
+    return info
+
+
 def depth_image(stamp, depth_mm=500):
     """An aligned depth frame of one depth everywhere (16UC1, millimetres)."""
     depth = CvBridge().cv2_to_imgmsg(np.full((HEIGHT, WIDTH), int(depth_mm), np.uint16),
@@ -100,11 +109,7 @@ class VispServoNodeCheck(unittest.TestCase):
                                  'is it built and does it start with the shipped YAML?')
         cls.start = rospy.ServiceProxy('/servo/start', StartServo)
         cls.abort = rospy.ServiceProxy('/servo/abort', AbortServo)
-        info = CameraInfo()
-        info.header.frame_id = 'camera_color_optical_frame'
-        info.width, info.height = WIDTH, HEIGHT
-        info.K = [615.0, 0.0, 320.0, 0.0, 615.0, 240.0, 0.0, 0.0, 1.0]
-        cls.info_pub.publish(info)
+        cls.info_pub.publish(camera_info())
         wait_until(lambda: all(publisher.get_num_connections() > 0 for publisher in (
             cls.points_pub, cls.depth_pub, cls.joint_pub, cls.scaling_pub, cls.program_pub)),
             'visp_servo_node did not subscribe to its inputs')

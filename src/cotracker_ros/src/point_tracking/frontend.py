@@ -59,15 +59,20 @@ def short(text, limit=40):
     return repr(text) if len(text) <= limit else repr(text[:limit]) + "..."
 
 
+def check_size(width, height):
+    """Raises ImageError for an image under MIN_IMAGE_SIDE px a side."""
+    if width < MIN_IMAGE_SIDE or height < MIN_IMAGE_SIDE:
+        raise ImageError("image %dx%d is too small (the tracker needs at least %dx%d px)"
+                         % (width, height, MIN_IMAGE_SIDE, MIN_IMAGE_SIDE))
+
+
 def check_image(width, height, encoding, step, data_len):
     """Raises ImageError unless the image can be converted and tracked; returns the bytes of
     one row of pixels (width x bytes per pixel; the step may add padding after them)."""
     if encoding not in ENCODING_BYTES:
         raise ImageError("unsupported image encoding %s (accepted: %s)"
                          % (short(encoding), ", ".join(ACCEPTED_ENCODINGS)))
-    if width < MIN_IMAGE_SIDE or height < MIN_IMAGE_SIDE:
-        raise ImageError("image %dx%d is too small (the tracker needs at least %dx%d px)"
-                         % (width, height, MIN_IMAGE_SIDE, MIN_IMAGE_SIDE))
+    check_size(width, height)
     row_bytes = width * ENCODING_BYTES[encoding]
     if step < row_bytes:
         raise ImageError("image step %d is shorter than a row of %d %s pixels (%d bytes)"
@@ -111,9 +116,7 @@ class TrackerFrontend:
         points, as after a tracker restart, and adds it again on the new images.
         """
         height, width = rgb.shape[:2]
-        if width < MIN_IMAGE_SIDE or height < MIN_IMAGE_SIDE:
-            raise ImageError("image %dx%d is too small (the tracker needs at least %dx%d px)"
-                             % (width, height, MIN_IMAGE_SIDE, MIN_IMAGE_SIDE))
+        check_size(width, height)
         notice = None
         old = self.backend.image_size
         if old is not None and old != (width, height):
