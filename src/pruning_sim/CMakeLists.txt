@@ -9,7 +9,7 @@ endif()
 
 find_package(catkin REQUIRED COMPONENTS
   geometry_msgs
-  kdl_parser
+  pruning_description
   pruning_msgs
   roscpp
   rosgraph_msgs
@@ -28,10 +28,14 @@ pkg_check_modules(EPOXY REQUIRED epoxy)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_core
-  CATKIN_DEPENDS geometry_msgs kdl_parser pruning_msgs roscpp rosgraph_msgs sensor_msgs std_msgs
-    std_srvs trajectory_msgs
+  CATKIN_DEPENDS geometry_msgs pruning_description pruning_msgs roscpp rosgraph_msgs sensor_msgs
+    std_msgs std_srvs trajectory_msgs
   DEPENDS BULLET EIGEN3 orocos_kdl urdfdom
 )
+
+# pruning_description's headers (the arm's kinematics, the camera intrinsics) come with
+# catkin's.
+include_directories(SYSTEM ${catkin_INCLUDE_DIRS})
 
 # ROS-free core: orchard, meshes, EGL renderer, arm model, controller, contacts, simulator.
 add_library(${PROJECT_NAME}_core
@@ -45,20 +49,17 @@ add_library(${PROJECT_NAME}_core
   src/trajectory_executor.cpp
 )
 target_include_directories(${PROJECT_NAME}_core PUBLIC include)
-# The core's headers need only Eigen; Bullet, KDL, urdfdom and epoxy stay private.
+# The core's headers need Eigen and pruning_description's; Bullet, urdfdom and epoxy stay private.
 target_include_directories(${PROJECT_NAME}_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
 target_include_directories(${PROJECT_NAME}_core SYSTEM PRIVATE
-  ${BULLET_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS} ${EPOXY_INCLUDE_DIRS}
-  ${catkin_INCLUDE_DIRS})
-target_link_libraries(${PROJECT_NAME}_core
-  ${BULLET_LIBRARIES} ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES} ${EPOXY_LIBRARIES}
-  ${kdl_parser_LIBRARIES})
+  ${BULLET_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS} ${EPOXY_INCLUDE_DIRS})
+target_link_libraries(${PROJECT_NAME}_core PUBLIC ${pruning_description_LIBRARIES}
+  PRIVATE ${BULLET_LIBRARIES} ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES} ${EPOXY_LIBRARIES})
 target_compile_options(${PROJECT_NAME}_core PRIVATE -Wall -Wextra)
 
 # The node: ROS wiring only.
 add_executable(${PROJECT_NAME}_node src/msg_conversion.cpp src/pruning_sim_node.cpp src/sim_node.cpp)
 add_dependencies(${PROJECT_NAME}_node ${catkin_EXPORTED_TARGETS})
-target_include_directories(${PROJECT_NAME}_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(${PROJECT_NAME}_node ${PROJECT_NAME}_core ${catkin_LIBRARIES})
 target_compile_options(${PROJECT_NAME}_node PRIVATE -Wall -Wextra)
 

@@ -12,8 +12,8 @@
   <depend>bullet</depend>
   <depend>eigen</depend>
   <depend>geometry_msgs</depend>
-  <depend>kdl_parser</depend>
   <depend>orocos_kdl</depend>
+  <depend>pruning_description</depend>
   <depend>pruning_msgs</depend>
   <depend>roscpp</depend>
   <depend>rosgraph_msgs</depend>
@@ -22,11 +22,9 @@
   <depend>std_srvs</depend>
   <depend>trajectory_msgs</depend>
   <depend>urdfdom</depend>
-  <exec_depend>pruning_description</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>cv_bridge</test_depend>
-  <test_depend>pruning_description</test_depend>
   <test_depend>python3-numpy</test_depend>
   <test_depend>python3-scipy</test_depend>
   <test_depend>roslib</test_depend>

@@ -8,8 +8,8 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 find_package(catkin REQUIRED COMPONENTS
-  geometry_msgs kdl_parser pruning_msgs roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2_ros topic_tools
-  trajectory_msgs urdf)
+  geometry_msgs pruning_description pruning_msgs roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs
+  tf2_ros topic_tools trajectory_msgs)
 find_package(Eigen3 REQUIRED)
 find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
@@ -19,22 +19,22 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_calibration ${PROJECT_NAME}_control ${PROJECT_NAME}_ik
-  CATKIN_DEPENDS geometry_msgs kdl_parser pruning_msgs roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2_ros
-    topic_tools trajectory_msgs urdf
+  CATKIN_DEPENDS geometry_msgs pruning_description pruning_msgs roscpp rosgraph_msgs sensor_msgs
+    std_msgs std_srvs tf2_ros topic_tools trajectory_msgs
   DEPENDS EIGEN3 OpenCV VISP orocos_kdl urdfdom)
 
 include_directories(include)
 include_directories(SYSTEM ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR} ${orocos_kdl_INCLUDE_DIRS}
   ${urdfdom_INCLUDE_DIRS} ${VISP_INCLUDE_DIRS})
 
-# ROS-free IK core: KDL chain from the URDF, the paper's iterative IK, the analytic UR IK.
+# ROS-free IK core on pruning_description's arm kinematics (the KDL chain from the URDF): the
+# paper's iterative IK, the analytic UR IK.
 add_library(${PROJECT_NAME}_ik
-  src/arm_model.cpp
   src/fast_ik_solver.cpp
   src/paper_ik_solver.cpp
   src/ur_analytic_ik.cpp)
-target_link_libraries(${PROJECT_NAME}_ik PUBLIC
-  ${kdl_parser_LIBRARIES} ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES})
+target_link_libraries(${PROJECT_NAME}_ik PUBLIC ${pruning_description_LIBRARIES}
+  ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES})
 
 # ROS-free control core: laws (paper, ViSP IBVS), robust depth, run state machine, controller.
 add_library(${PROJECT_NAME}_control
@@ -51,7 +51,8 @@ target_link_libraries(${PROJECT_NAME}_control PUBLIC ${PROJECT_NAME}_ik ${VISP_L
 # ROS-free hand-eye calibration of the flange camera: OpenCV chessboard, ViSP AX = XB.
 add_library(${PROJECT_NAME}_calibration src/hand_eye_calibration.cpp)
 target_include_directories(${PROJECT_NAME}_calibration SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(${PROJECT_NAME}_calibration PUBLIC ${VISP_LIBRARIES} ${OpenCV_LIBRARIES})
+target_link_libraries(${PROJECT_NAME}_calibration PUBLIC ${pruning_description_LIBRARIES}
+  ${VISP_LIBRARIES} ${OpenCV_LIBRARIES})
 
 # The node: thin glue between ROS topics and the control core (its headers stay in src/:
 # include/ is ROS-free).

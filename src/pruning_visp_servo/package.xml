@@ -9,9 +9,9 @@
   <buildtool_depend>catkin</buildtool_depend>
   <depend>eigen</depend>
   <depend>geometry_msgs</depend>
-  <depend>kdl_parser</depend>
   <depend>libopencv-dev</depend>
   <depend>orocos_kdl</depend>
+  <depend>pruning_description</depend>
   <depend>pruning_msgs</depend>
   <depend>roscpp</depend>
   <depend>rosgraph_msgs</depend>
@@ -21,13 +21,10 @@
   <depend>tf2_ros</depend>
   <depend>topic_tools</depend>
   <depend>trajectory_msgs</depend>
-  <depend>urdf</depend>
   <depend>urdfdom</depend>
   <depend>visp</depend>
-  <exec_depend>pruning_description</exec_depend>
   <test_depend>cv_bridge</test_depend>
   <test_depend>genpy</test_depend>
-  <test_depend>pruning_description</test_depend>
   <test_depend>pruning_sim</test_depend>
   <test_depend>python3-numpy</test_depend>
   <test_depend>python3-scipy</test_depend>

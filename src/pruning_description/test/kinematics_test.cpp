@@ -13,14 +13,17 @@
 #include <kdl/tree.hpp>
 #include <kdl_parser/kdl_parser.hpp>
 
+#include "pruning_description/arm_kinematics.h"
+#include "pruning_description/eigen_kdl.h"
+
 namespace {
 
 constexpr double kPositionTolerance = 1e-6;  // [m]
 constexpr double kRotationTolerance = 1e-6;  // [rad]
 constexpr int kRandomConfigurations = 1000;
 
-const char* const kJointNames[6] = {"shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
-                                    "wrist_1_joint",      "wrist_2_joint",       "wrist_3_joint"};
+using pruning_description::ArmJointNames;
+using pruning_description::ToEigen;
 
 // Standard DH: T_i = Rz(q_i) Tz(d_i) Tx(a_i) Rx(alpha_i); pose of tool0 in 'base'.
 Eigen::Isometry3d DhForwardKinematics(const Eigen::Matrix<double, 6, 1>& q) {
@@ -34,15 +37,6 @@ Eigen::Isometry3d DhForwardKinematics(const Eigen::Matrix<double, 6, 1>& q) {
                 Eigen::AngleAxisd(alpha[i], Eigen::Vector3d::UnitX());
   }
   return baseMtool;
-}
-
-Eigen::Isometry3d ToEigen(const KDL::Frame& frame) {
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  for (int r = 0; r < 3; ++r) {
-    pose.translation()[r] = frame.p[r];
-    for (int c = 0; c < 3; ++c) pose.linear()(r, c) = frame.M(r, c);
-  }
-  return pose;
 }
 
 double RotationAngle(const Eigen::Matrix3d& aRb, const Eigen::Matrix3d& aRc) {
@@ -88,7 +82,7 @@ class KinematicsTest : public ::testing::Test {
   Eigen::Matrix<double, 6, 1> RandomWithinLimits(std::mt19937& rng) const {
     Eigen::Matrix<double, 6, 1> q;
     for (int i = 0; i < 6; ++i) {
-      const auto limits = model_->getJoint(kJointNames[i])->limits;
+      const auto limits = model_->getJoint(ArmJointNames()[i])->limits;
       q[i] = std::uniform_real_distribution<double>(limits->lower, limits->upper)(rng);
     }
     return q;
@@ -109,10 +103,10 @@ TEST_F(KinematicsTest, EveryNamedFrameExists) {
 }
 
 TEST_F(KinematicsTest, JointLimitsAreTheUr5eLimits) {
-  for (const char* name : kJointNames) {
+  for (const std::string& name : ArmJointNames()) {
     const auto joint = model_->getJoint(name);
     ASSERT_TRUE(joint && joint->limits) << name;
-    const double range = std::string(name) == "elbow_joint" ? M_PI : 2 * M_PI;
+    const double range = name == "elbow_joint" ? M_PI : 2 * M_PI;
     EXPECT_NEAR(joint->limits->lower, -range, 1e-12) << name;
     EXPECT_NEAR(joint->limits->upper, range, 1e-12) << name;
     EXPECT_NEAR(joint->limits->velocity, M_PI, 1e-12) << name << ": 180 deg/s";
@@ -146,7 +140,38 @@ TEST_F(KinematicsTest, ChainJointsAreTheUrJointsInOrder) {
       names.push_back(segment.getJoint().getName());
   }
   ASSERT_EQ(names.size(), 6u);
-  for (int i = 0; i < 6; ++i) EXPECT_EQ(names[i], kJointNames[i]);
+  EXPECT_EQ(names, ArmJointNames());
+}
+
+TEST_F(KinematicsTest, ArmKinematicsIsTheChainWithTheUrdfLimits) {
+  const auto arm =
+      pruning_description::ArmKinematics::FromUrdfFile(PRUNING_URDF_PATH, "base_link", "tool0");
+  EXPECT_EQ(arm->joint_names(), ArmJointNames());
+  const KDL::Chain chain = Chain("base_link", "tool0");
+  std::mt19937 rng(11);
+  for (int n = 0; n < 100; ++n) {
+    const Eigen::Matrix<double, 6, 1> q = RandomWithinLimits(rng);
+    // The same KDL solver on the same chain: the same bits.
+    EXPECT_TRUE(arm->Fk(q).matrix() == Fk(chain, q).matrix());
+    EXPECT_TRUE(arm->WithinLimits(q));
+    const KDL::Frame frame = pruning_description::ToKdl(arm->Fk(q));
+    EXPECT_TRUE(ToEigen(frame).matrix() == arm->Fk(q).matrix()) << "the round trip is exact";
+  }
+  for (int i = 0; i < 6; ++i) {
+    const auto limits = model_->getJoint(ArmJointNames()[i])->limits;
+    EXPECT_EQ(arm->lower_limits()[i], limits->lower);
+    EXPECT_EQ(arm->upper_limits()[i], limits->upper);
+    EXPECT_EQ(arm->velocity_limits()[i], limits->velocity);
+  }
+  // Without a root link the chain starts at the URDF's root.
+  const auto from_world = pruning_description::ArmKinematics::FromUrdfString(
+      pruning_description::ReadFile(PRUNING_URDF_PATH), "tool0");
+  EXPECT_EQ(from_world->root_link(), "world");
+  EXPECT_THROW(pruning_description::ArmKinematics::FromUrdfFile(PRUNING_URDF_PATH, "base_link",
+                                                                "camera_link_typo"),
+               std::runtime_error);
+  EXPECT_THROW(pruning_description::ArmKinematics::FromUrdfString("<robot", "tool0"),
+               std::runtime_error);
 }
 
 TEST_F(KinematicsTest, OpticalAxisIsToolAxisAndTcpIsOnIt) {

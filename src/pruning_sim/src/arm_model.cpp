@@ -1,39 +1,35 @@
 #include "pruning_sim/arm_model.h"
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include <Eigen/Dense>
 
-#include <urdf_parser/urdf_parser.h>
+#include <urdf_model/model.h>
 #include <kdl/frames.hpp>
 #include <kdl/jntarray.hpp>
 #include <kdl/tree.hpp>
 #include <kdl/treefksolverpos_recursive.hpp>
-#include <kdl_parser/kdl_parser.hpp>
+
+#include "pruning_description/eigen_kdl.h"
 
 namespace pruning_sim {
 
-struct ArmModel::Impl {
-  urdf::ModelInterfaceSharedPtr model;
-  KDL::Tree tree;
-  std::unique_ptr<KDL::TreeFkSolverPos_recursive> fk;
+using pruning_description::ArmJointNames;
+
+// Forward kinematics of the whole tree (the shared model's chain reaches one tip only).
+struct ArmModel::TreeFk {
+  explicit TreeFk(const KDL::Tree& tree) : fk(tree) {}
+  KDL::TreeFkSolverPos_recursive fk;
+  unsigned int tree_joints = 0;
   std::vector<unsigned int> q_index;  // tree q_nr of each of the six joints
   std::vector<std::string> links;     // every segment name
 };
 
 namespace {
 
-Eigen::Isometry3d ToEigen(const KDL::Frame& f) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) t.linear()(r, c) = f.M(r, c);
-    t.translation()[r] = f.p[r];
-  }
-  return t;
-}
+// The chain whose joints are the arm's: the URDF's root to the flange's tool frame.
+constexpr char kChainTip[] = "tool0";
 
 Eigen::Isometry3d ToEigen(const urdf::Pose& p) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -45,49 +41,30 @@ Eigen::Isometry3d ToEigen(const urdf::Pose& p) {
 
 }  // namespace
 
-const std::vector<std::string>& ArmModel::JointNames() {
-  static const std::vector<std::string> names = {"shoulder_pan_joint", "shoulder_lift_joint",
-                                                 "elbow_joint",        "wrist_1_joint",
-                                                 "wrist_2_joint",      "wrist_3_joint"};
-  return names;
-}
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
-ArmModel::ArmModel(const std::string& urdf_xml) : impl_(new Impl) {
-  impl_->model = urdf::parseURDF(urdf_xml);
-  if (!impl_->model) throw std::runtime_error("ArmModel: the URDF does not parse");
-  if (!kdl_parser::treeFromUrdfModel(*impl_->model, impl_->tree)) {
-    throw std::runtime_error("ArmModel: kdl_parser cannot build a tree from the URDF");
+ArmModel::ArmModel(const std::string& urdf_xml)
+    : kinematics_(pruning_description::ArmKinematics::FromUrdfString(urdf_xml, kChainTip)) {
+  if (kinematics_->joint_names() != ArmJointNames()) {
+    throw std::runtime_error("ArmModel: the URDF's chain " + kinematics_->root_link() + " -> " +
+                             kChainTip + " is not the six UR joints in the UR order");
   }
-  root_ = impl_->tree.getRootSegment()->first;
-  impl_->fk.reset(new KDL::TreeFkSolverPos_recursive(impl_->tree));
-  for (const auto& s : impl_->tree.getSegments()) impl_->links.push_back(s.first);
-  for (const std::string& name : JointNames()) {
-    bool found = false;
-    for (const auto& s : impl_->tree.getSegments()) {
+  const KDL::Tree& tree = kinematics_->tree();
+  tree_fk_.reset(new TreeFk(tree));
+  tree_fk_->tree_joints = tree.getNrOfJoints();
+  for (const auto& s : tree.getSegments()) tree_fk_->links.push_back(s.first);
+  for (const std::string& name : ArmJointNames()) {
+    for (const auto& s : tree.getSegments()) {
       const KDL::TreeElement& e = s.second;
       if (e.segment.getJoint().getName() == name &&
           e.segment.getJoint().getType() != KDL::Joint::None) {
-        impl_->q_index.push_back(e.q_nr);
-        found = true;
+        tree_fk_->q_index.push_back(e.q_nr);
       }
     }
-    const urdf::JointConstSharedPtr joint = impl_->model->getJoint(name);
-    if (!found || !joint || !joint->limits) {
-      throw std::runtime_error("ArmModel: the URDF lacks the revolute joint " + name +
-                               " with limits");
-    }
+  }
+  for (int i = 0; i < pruning_description::kNumArmJoints; ++i) {
     JointLimit limit;
-    limit.min_position = joint->limits->lower;
-    limit.max_position = joint->limits->upper;
-    limit.max_velocity = joint->limits->velocity;
+    limit.min_position = kinematics_->lower_limits()[i];
+    limit.max_position = kinematics_->upper_limits()[i];
+    limit.max_velocity = kinematics_->velocity_limits()[i];
     urdf_limits_.push_back(limit);
   }
 }
@@ -96,23 +73,23 @@ ArmModel::~ArmModel() = default;
 
 std::map<std::string, Eigen::Isometry3d> ArmModel::LinkPoses(const Eigen::VectorXd& q) const {
   std::map<std::string, Eigen::Isometry3d> poses;
-  for (const std::string& link : impl_->links) poses[link] = LinkPose(link, q);
+  for (const std::string& link : tree_fk_->links) poses[link] = LinkPose(link, q);
   return poses;
 }
 
 Eigen::Isometry3d ArmModel::LinkPose(const std::string& link, const Eigen::VectorXd& q) const {
-  if (q.size() != static_cast<int>(JointNames().size())) {
+  if (q.size() != pruning_description::kNumArmJoints) {
     throw std::invalid_argument("ArmModel: need 6 joint positions");
   }
-  KDL::JntArray q_tree(impl_->tree.getNrOfJoints());
-  for (size_t i = 0; i < impl_->q_index.size(); ++i)
-    q_tree(impl_->q_index[i]) = q[static_cast<int>(i)];
+  KDL::JntArray q_tree(tree_fk_->tree_joints);
+  for (size_t i = 0; i < tree_fk_->q_index.size(); ++i)
+    q_tree(tree_fk_->q_index[i]) = q[static_cast<int>(i)];
   KDL::Frame frame;
-  if (link == root_) return Eigen::Isometry3d::Identity();
-  if (impl_->fk->JntToCart(q_tree, frame, link) < 0) {
+  if (link == root_link()) return Eigen::Isometry3d::Identity();
+  if (tree_fk_->fk.JntToCart(q_tree, frame, link) < 0) {
     throw std::invalid_argument("ArmModel: no link named " + link);
   }
-  return ToEigen(frame);
+  return pruning_description::ToEigen(frame);
 }
 
 bool ArmModel::SolvePose(const std::string& link, const Eigen::Isometry3d& rMl,
@@ -121,7 +98,7 @@ bool ArmModel::SolvePose(const std::string& link, const Eigen::Isometry3d& rMl,
   constexpr double kPositionTolerance = 1e-4, kAngleTolerance = 1e-3, kDamping = 1e-4,
                    kDelta = 1e-6;
   constexpr double kMaxStep = 0.2;  // [rad] per iteration: far goals are approached, not overshot
-  const int n = static_cast<int>(JointNames().size());
+  const int n = pruning_description::kNumArmJoints;
   auto pose_error = [&](const Eigen::VectorXd& joints) {
     const Eigen::Isometry3d current = LinkPose(link, joints);
     Eigen::Matrix<double, 6, 1> e;
@@ -161,7 +138,7 @@ bool ArmModel::SolvePose(const std::string& link, const Eigen::Isometry3d& rMl,
 std::vector<CollisionPart> ArmModel::CollisionParts(const std::vector<std::string>& exclude) const {
   std::vector<CollisionPart> parts;
   std::vector<urdf::LinkSharedPtr> links;
-  impl_->model->getLinks(links);
+  kinematics_->urdf_model().getLinks(links);
   for (const urdf::LinkSharedPtr& link : links) {
     if (std::find(exclude.begin(), exclude.end(), link->name) != exclude.end()) continue;
     for (const urdf::CollisionSharedPtr& c : link->collision_array) {

@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   pruning_sim::SimConfig config;  // defaults = config/pruning_sim.yaml: a row of 5 trees
-  pruning_sim::Simulator sim(config, pruning_sim::ReadFile(urdf_path));
+  pruning_sim::Simulator sim(config, pruning_description::ReadFile(urdf_path));
   std::cout << "renderer: " << sim.renderer().Description() << "\n";
   std::cout << "scene: " << sim.orchard().params.num_trees << " trees, "
             << sim.orchard().branches.size() << " branches, "
@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
   pruning_sim::SimConfig windy_config = config;
   windy_config.wind.amplitude = 0.03;
   windy_config.occluder.enabled = true;
-  pruning_sim::Simulator windy(windy_config, pruning_sim::ReadFile(urdf_path));
+  pruning_sim::Simulator windy(windy_config, pruning_description::ReadFile(urdf_path));
   t0 = std::chrono::steady_clock::now();
   for (int i = 0; i < frames; ++i) {
     windy.Step();

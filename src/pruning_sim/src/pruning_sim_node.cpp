@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
     pruning_sim::LoadConfig(pnh, &node_config, &sim_config);
     std::string urdf_path;
     if (pnh.getParam("urdf_path", urdf_path) && !urdf_path.empty()) {
-      urdf = pruning_sim::ReadFile(urdf_path);
+      urdf = pruning_description::ReadFile(urdf_path);
     } else if (!nh.getParam("robot_description", urdf)) {
       throw std::invalid_argument(
           "~urdf_path (pruning_sim.yaml): empty and no /robot_description parameter");

@@ -124,7 +124,7 @@ void LoadConfig(const ros::NodeHandle& pnh, NodeConfig* node, SimConfig* sim) {
   if (seed < 0) r.Bad("seed", "must be >= 0, got " + std::to_string(seed));
   sim->seed = static_cast<uint32_t>(seed);
 
-  const std::vector<std::string>& names = ArmModel::JointNames();
+  const std::vector<std::string>& names = pruning_description::ArmJointNames();
   if (r.Require("start_joint_positions", "is required (a map joint name -> rad)")) {
     for (size_t i = 0; i < names.size(); ++i) {
       const std::string key = "start_joint_positions/" + names[i];
@@ -325,8 +325,9 @@ void SimNode::Publish(PendingFrame&& frame) {
   ground_truth_pub_.publish(ToGroundTruth(frame.capture, frame.frame, frame.color.header.stamp));
   published_capture_ = std::move(frame.capture);  // 1.2 MB of depth: moved, not copied
   // The driver's joint states are fresh (500 Hz): the arm as it is now, not at the capture.
-  joint_pub_.publish(ToJointState(ArmModel::JointNames(), sim_->controller().position(),
-                                  sim_->controller().velocity(), now));
+  joint_pub_.publish(ToJointState(pruning_description::ArmJointNames(),
+                                  sim_->controller().position(), sim_->controller().velocity(),
+                                  now));
   std_msgs::Float64 scaling;
   scaling.data = sim_->controller().speed_scaling();
   speed_scaling_pub_.publish(scaling);
@@ -390,7 +391,7 @@ void SimNode::OnCommand(const trajectory_msgs::JointTrajectory::ConstPtr& msg) {
   }
   TrajectoryCommand command;
   std::string error;
-  if (!TrajectoryFromMsg(*msg, ArmModel::JointNames(), &command, &error)) {
+  if (!TrajectoryFromMsg(*msg, pruning_description::ArmJointNames(), &command, &error)) {
     ROS_WARN_STREAM_THROTTLE_NAMED(1.0, "pruning_sim", "ignoring command: " << error);
     return;
   }
@@ -429,8 +430,8 @@ bool SimNode::OnReset(pruning_msgs::ResetSim::Request& req, pruning_msgs::ResetS
   Eigen::VectorXd q = sim_->config().start_q;
   std::string error;
   if ((!req.joint_names.empty() || !req.joint_positions.empty()) &&
-      !JointPositionsByName(req.joint_names, req.joint_positions, ArmModel::JointNames(), q, &q,
-                            &error)) {
+      !JointPositionsByName(req.joint_names, req.joint_positions,
+                            pruning_description::ArmJointNames(), q, &q, &error)) {
     res.success = false;
     res.message = "reset refused: " + error;
     return true;
@@ -453,7 +454,7 @@ bool SimNode::OnReset(pruning_msgs::ResetSim::Request& req, pruning_msgs::ResetS
   published_since_reset_ = 0;
   paused_ = false;
   res.first_frame = sim_->frame() + 1;
-  res.joint_names = ArmModel::JointNames();
+  res.joint_names = pruning_description::ArmJointNames();
   res.joint_positions.assign(q.data(), q.data() + q.size());
   pending_.clear();  // frames of the old world are never published
   world_changed_ = true;

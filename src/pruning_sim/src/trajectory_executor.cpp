@@ -101,7 +101,7 @@ std::string TrajectoryExecutor::CheckPositionLimits(const Eigen::VectorXd& q) co
     const JointLimit& l = limits_[i];
     const double value = q[static_cast<int>(i)];
     if (value < l.min_position || value > l.max_position) {
-      const std::vector<std::string>& names = ArmModel::JointNames();
+      const std::vector<std::string>& names = pruning_description::ArmJointNames();
       std::ostringstream os;
       os << (names.size() == limits_.size() ? names[i] : "joint " + std::to_string(i)) << " at "
          << value << " rad is outside its limits [" << l.min_position << ", " << l.max_position

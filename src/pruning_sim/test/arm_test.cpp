@@ -10,7 +10,7 @@
 namespace pruning_sim {
 namespace {
 
-std::string Urdf() { return ReadFile(PRUNING_URDF_PATH); }
+std::string Urdf() { return pruning_description::ReadFile(PRUNING_URDF_PATH); }
 
 TEST(ArmModelTest, StartPoseLooksAtTheRow) {
   const ArmModel arm(Urdf());

@@ -27,7 +27,7 @@ Appearance Flat(float r, float g, float b) {
 }
 
 TEST_F(RendererTest, MarkerRendersAtItsProjectedPixel) {
-  const CameraIntrinsics cam;
+  const CameraIntrinsics cam = pruning_description::D435Intrinsics640x480();
   // Points in the optical frame (camera at the world origin), some at fractional pixels.
   const Eigen::Vector3d points[] = {{0.0, 0.0, 1.0},
                                     {0.1234, -0.0567, 0.8},
@@ -74,7 +74,7 @@ TEST_F(RendererTest, MarkerRendersAtItsProjectedPixel) {
 }
 
 TEST_F(RendererTest, D435DepthModelMatchesNoiseAndRange) {
-  const CameraIntrinsics cam;
+  const CameraIntrinsics cam = pruning_description::D435Intrinsics640x480();
   const DepthModel model;
   const double z = 1.5;
   Mesh wall;
@@ -140,7 +140,7 @@ TEST_F(RendererTest, BarkTextureHasHighFrequencyDetail) {
 }
 
 TEST(ProjectionTest, ConventionPixelCentreAtInteger) {
-  const CameraIntrinsics cam;
+  const CameraIntrinsics cam = pruning_description::D435Intrinsics640x480();
   double u, v;
   ASSERT_TRUE(ProjectPoint(cam, Eigen::Vector3d(0, 0, 1), &u, &v));
   EXPECT_DOUBLE_EQ(u, cam.cx);

@@ -9,7 +9,7 @@
 namespace pruning_sim {
 namespace {
 
-std::string Urdf() { return ReadFile(PRUNING_URDF_PATH); }
+std::string Urdf() { return pruning_description::ReadFile(PRUNING_URDF_PATH); }
 
 // The pruning points of a freshly built scene, projected into its first rendered frame.
 std::vector<PruningPointView> FirstFrameViews(const SimConfig& config) {

@@ -14,8 +14,8 @@
 #include <kdl/chainiksolverpos_nr_jl.hpp>
 #include <kdl/chainiksolvervel_pinv.hpp>
 
-#include "pruning_visp_servo/arm_model.h"
 #include "pruning_visp_servo/fast_ik_solver.h"
+#include "pruning_visp_servo/ik_types.h"
 #include "pruning_visp_servo/paper_ik_solver.h"
 #include "pruning_visp_servo/ur_analytic_ik.h"
 
@@ -29,14 +29,14 @@ using Clock = std::chrono::steady_clock;
 // A solver under test: target, seed -> (solved, q).
 using SolveFunction = std::function<bool(const Eigen::Isometry3d&, const Vector6d&, Vector6d*)>;
 
-bool WithinTolerance(const ArmModel& arm, const Eigen::Isometry3d& target, const Vector6d& q,
+bool WithinTolerance(const ArmKinematics& arm, const Eigen::Isometry3d& target, const Vector6d& q,
                      double tolerance) {
   const Vector6d error = PoseError(target, arm.Fk(q));
   return error.head<3>().norm() < tolerance && error.tail<3>().norm() < tolerance &&
          arm.WithinLimits(q);
 }
 
-void Run(const std::string& name, const ArmModel& arm,
+void Run(const std::string& name, const ArmKinematics& arm,
          const std::vector<Eigen::Isometry3d>& targets, const std::vector<Vector6d>& seeds,
          double check_tolerance, const SolveFunction& solve) {
   int solved = 0;
@@ -61,7 +61,7 @@ int Main(int argc, char** argv) {
   }
   const int samples = argc > 2 ? std::max(1, std::atoi(argv[2])) : 10000;
   const int cycle_samples = argc > 3 ? std::max(1, std::atoi(argv[3])) : 2000;
-  const auto arm = ArmModel::FromUrdfFile(argv[1], "base_link", "camera_color_optical_frame");
+  const auto arm = ArmKinematics::FromUrdfFile(argv[1], "base_link", "camera_color_optical_frame");
   std::mt19937 rng(2025);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
 
@@ -70,7 +70,7 @@ int Main(int argc, char** argv) {
   std::vector<Vector6d> seeds(samples, arm->MidLimits());
   for (int k = 0; k < samples; ++k) {
     Vector6d q;
-    for (int i = 0; i < kNumJoints; ++i) {
+    for (int i = 0; i < kNumArmJoints; ++i) {
       q[i] = arm->lower_limits()[i] + unit(rng) * (arm->upper_limits()[i] - arm->lower_limits()[i]);
     }
     targets.push_back(arm->Fk(q));
@@ -83,14 +83,14 @@ int Main(int argc, char** argv) {
 
   KDL::ChainFkSolverPos_recursive kdl_fk(arm->chain());
   KDL::ChainIkSolverVel_pinv kdl_vel(arm->chain());
-  KDL::JntArray kdl_min(kNumJoints), kdl_max(kNumJoints);
+  KDL::JntArray kdl_min(kNumArmJoints), kdl_max(kNumArmJoints);
   kdl_min.data = arm->lower_limits();
   kdl_max.data = arm->upper_limits();
   KDL::ChainIkSolverPos_NR_JL kdl_ik(arm->chain(), kdl_min, kdl_max, kdl_fk, kdl_vel, 100,
                                      kTolerance);
   Run("KDL ChainIkSolverPos_NR_JL (100 iterations)", *arm, targets, seeds, kTolerance,
       [&](const Eigen::Isometry3d& target, const Vector6d& seed, Vector6d* q) {
-        KDL::JntArray in(kNumJoints), out(kNumJoints);
+        KDL::JntArray in(kNumArmJoints), out(kNumArmJoints);
         in.data = seed;
         const int rc = kdl_ik.CartToJnt(in, ToKdl(target), out);
         *q = out.data;
@@ -100,7 +100,7 @@ int Main(int argc, char** argv) {
   Run("KDL NR_JL + random restarts until 5 ms", *arm, targets, seeds, kTolerance,
       [&](const Eigen::Isometry3d& target, const Vector6d& seed, Vector6d* q) {
         const auto start = Clock::now();
-        KDL::JntArray in(kNumJoints), out(kNumJoints);
+        KDL::JntArray in(kNumArmJoints), out(kNumArmJoints);
         in.data = seed;
         while (true) {
           if (kdl_ik.CartToJnt(in, ToKdl(target), out) >= 0) {
@@ -108,7 +108,7 @@ int Main(int argc, char** argv) {
             return true;
           }
           if (std::chrono::duration<double>(Clock::now() - start).count() > kTimeoutS) break;
-          for (int i = 0; i < kNumJoints; ++i) {
+          for (int i = 0; i < kNumArmJoints; ++i) {
             in(i) = kdl_min(i) + unit(restart_rng) * (kdl_max(i) - kdl_min(i));
           }
         }
@@ -161,7 +161,7 @@ int Main(int argc, char** argv) {
   const UrDhParameters dh;
   while (static_cast<int>(cycle_seeds.size()) < cycle_samples) {
     Vector6d q;
-    for (int i = 0; i < kNumJoints; ++i) q[i] = angle(rng);
+    for (int i = 0; i < kNumArmJoints; ++i) q[i] = angle(rng);
     if (std::abs(std::sin(q[4])) < 0.2) continue;  // wrist singularity
     if (std::abs(std::sin(q[2])) < 0.2) continue;  // elbow stretched
     // Shoulder singularity: the wrist centre on the cylinder of radius d4 about the base axis.
@@ -215,7 +215,7 @@ int Main(int argc, char** argv) {
     std::vector<Vector6d> any_seeds;
     for (int k = 0; k < cycle_samples; ++k) {
       Vector6d q;
-      for (int i = 0; i < kNumJoints; ++i) q[i] = angle(rng);
+      for (int i = 0; i < kNumArmJoints; ++i) q[i] = angle(rng);
       Eigen::Isometry3d cMcnext = Eigen::Isometry3d::Identity();
       cMcnext.translation() << 0.003, -0.002, 0.003;
       any_targets.push_back(arm->Fk(q) * cMcnext);

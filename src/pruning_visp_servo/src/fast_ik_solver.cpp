@@ -10,13 +10,13 @@
 
 namespace pruning_visp_servo {
 
-FastIkSolver::FastIkSolver(std::shared_ptr<const ArmModel> arm, const FastIkOptions& options)
+FastIkSolver::FastIkSolver(std::shared_ptr<const ArmKinematics> arm, const FastIkOptions& options)
     : arm_(std::move(arm)),
       options_(options),
       fk_solver_(arm_->chain()),
       jac_solver_(arm_->chain()),
-      joints_(kNumJoints),
-      jacobian_(kNumJoints) {
+      joints_(kNumArmJoints),
+      jacobian_(kNumArmJoints) {
   if (!(options_.position_tolerance > 0.0) || !(options_.rotation_tolerance > 0.0) ||
       options_.newton_iterations < 0 || !(options_.max_joint_step > 0.0)) {
     throw std::invalid_argument("FastIkSolver: invalid options");
@@ -28,7 +28,7 @@ FastIkSolver::FastIkSolver(std::shared_ptr<const ArmModel> arm, const FastIkOpti
   std::mt19937 rng(7);
   for (int trial = 0; trial < 20; ++trial) {
     Vector6d q;
-    for (int i = 0; i < kNumJoints; ++i) {
+    for (int i = 0; i < kNumArmJoints; ++i) {
       q[i] = std::uniform_real_distribution<double>(-M_PI, M_PI)(rng);
     }
     const Eigen::Isometry3d from_dh = rootMdhbase_ * UrDhFk(options_.dh, q) * dhtoolMtip_;
@@ -50,7 +50,7 @@ Eigen::Isometry3d FastIkSolver::Fk(const Vector6d& q) {
 bool FastIkSolver::MapIntoLimits(const Vector6d& seed, Vector6d* q) const {
   const Vector6d& lower = arm_->lower_limits();
   const Vector6d& upper = arm_->upper_limits();
-  for (int i = 0; i < kNumJoints; ++i) {
+  for (int i = 0; i < kNumArmJoints; ++i) {
     // Candidate nearest the seed, then the neighbours one turn away, first admissible wins.
     const double nearest = (*q)[i] + 2.0 * M_PI * std::round((seed[i] - (*q)[i]) / (2.0 * M_PI));
     double best = 0.0;
@@ -115,7 +115,7 @@ IkResult FastIkSolver::Solve(const Eigen::Isometry3d& rootMtarget, const Vector6
   for (int s = 0; s < count; ++s) {
     if (!MapIntoLimits(seed, &solutions[s])) continue;
     double distance = 0.0;
-    for (int i = 0; i < kNumJoints; ++i) {
+    for (int i = 0; i < kNumArmJoints; ++i) {
       const double weight = arm_->is_wrist()[i] ? options_.wrist_weight : 1.0;
       distance += weight * std::pow(solutions[s][i] - seed[i], 2);
     }

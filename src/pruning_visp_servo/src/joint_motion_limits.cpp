@@ -21,7 +21,7 @@ double JointStepScale(const Vector6d& step, const Vector6d& previous_step, doubl
     low = std::max(low, a);
     *upper = std::min(*upper, b);
   };
-  for (int i = 0; i < kNumJoints; ++i) {
+  for (int i = 0; i < kNumArmJoints; ++i) {
     if (limits.max_velocity > 0.0) {
       constrain(step[i], 0.0, limits.max_velocity * dt, &velocity_high);
       high = std::min(high, velocity_high);
@@ -38,7 +38,7 @@ double JointStepScale(const Vector6d& step, const Vector6d& previous_step, doubl
   const double radius = limits.max_acceleration * dt * dt;
   auto excess = [&](double s) {
     double worst = 0.0;
-    for (int i = 0; i < kNumJoints; ++i) {
+    for (int i = 0; i < kNumArmJoints; ++i) {
       worst = std::max(worst, std::abs(s * step[i] - previous_step[i]) - radius);
     }
     return worst;

@@ -73,7 +73,7 @@ bool JointPositionsByName(const sensor_msgs::JointState& state,
              std::to_string(state.position.size()) + " positions";
     return false;
   }
-  for (size_t j = 0; j < names.size() && j < kNumJoints; ++j) {
+  for (size_t j = 0; j < names.size() && j < kNumArmJoints; ++j) {
     bool found = false;
     for (size_t k = 0; k < state.name.size(); ++k) {
       if (state.name[k] == names[j]) {
@@ -120,8 +120,8 @@ trajectory_msgs::JointTrajectory ToJointTrajectory(const std::vector<std::string
   const double clock = std::max(speed_scaling, 0.1);
   auto point = [&](const Vector6d& q, const Vector6d& velocity, double time_from_start) {
     trajectory_msgs::JointTrajectoryPoint p;
-    p.positions.assign(q.data(), q.data() + kNumJoints);
-    p.velocities.assign(velocity.data(), velocity.data() + kNumJoints);
+    p.positions.assign(q.data(), q.data() + kNumArmJoints);
+    p.velocities.assign(velocity.data(), velocity.data() + kNumArmJoints);
     p.time_from_start = ros::Duration(time_from_start);
     trajectory.points.push_back(p);
   };
@@ -161,9 +161,9 @@ pruning_msgs::ServoState ToServoState(const CycleOutput& output, const ros::Time
   state.camera_twist.angular.y = output.twist[4];
   state.camera_twist.angular.z = output.twist[5];
   if (output.command == CommandKind::kMove) {
-    state.joint_command.assign(output.q_command.data(), output.q_command.data() + kNumJoints);
+    state.joint_command.assign(output.q_command.data(), output.q_command.data() + kNumArmJoints);
   } else if (output.command == CommandKind::kHold) {
-    state.joint_command.assign(output.q_stop.data(), output.q_stop.data() + kNumJoints);
+    state.joint_command.assign(output.q_stop.data(), output.q_stop.data() + kNumArmJoints);
   }
   state.command_sent = output.command != CommandKind::kNone;
   state.joint_names = names;

@@ -25,13 +25,26 @@ std::string ToString(IkStatus status) {
   return "unknown";
 }
 
-PaperIkSolver::PaperIkSolver(std::shared_ptr<const ArmModel> arm, const PaperIkOptions& options)
+Eigen::Vector3d LogSo3(const Eigen::Matrix3d& rotation) {
+  const Eigen::AngleAxisd angle_axis(rotation);
+  return angle_axis.angle() * angle_axis.axis();
+}
+
+Vector6d PoseError(const Eigen::Isometry3d& rootMtarget, const Eigen::Isometry3d& rootMcurrent) {
+  Vector6d error;
+  error.head<3>() = rootMtarget.translation() - rootMcurrent.translation();
+  error.tail<3>() = LogSo3(rootMtarget.linear() * rootMcurrent.linear().transpose());
+  return error;
+}
+
+PaperIkSolver::PaperIkSolver(std::shared_ptr<const ArmKinematics> arm,
+                             const PaperIkOptions& options)
     : arm_(std::move(arm)),
       options_(options),
       fk_solver_(arm_->chain()),
       jac_solver_(arm_->chain()),
-      joints_(kNumJoints),
-      jacobian_(kNumJoints) {
+      joints_(kNumArmJoints),
+      jacobian_(kNumArmJoints) {
   if (!(options_.damping >= 0.0) || !(options_.alpha_min > 0.0) ||
       !(options_.alpha_max >= options_.alpha_min) || !(options_.alpha_gain > 0.0) ||
       !(options_.max_joint_step > 0.0) || !(options_.max_wrist_step > 0.0) ||
@@ -59,7 +72,7 @@ Matrix6d PaperIkSolver::FiniteDifferenceJacobian(const Vector6d& q,
   // pose error (translation of the tip and rotation vector, both in the root frame).
   const double h = options_.finite_difference_step;
   Matrix6d jacobian;
-  for (int i = 0; i < kNumJoints; ++i) {
+  for (int i = 0; i < kNumArmJoints; ++i) {
     Vector6d q_plus = q;
     q_plus[i] += h;
     jacobian.col(i) = PoseError(Fk(q_plus), rootMtip) / h;
@@ -126,7 +139,7 @@ IkResult PaperIkSolver::Solve(const Eigen::Isometry3d& rootMtarget, const Vector
     if (jjt.determinant() < options_.singular_det) alpha *= options_.singular_step_scale;
     Vector6d step = alpha * dq;
     double scale = 1.0;
-    for (int i = 0; i < kNumJoints; ++i) {
+    for (int i = 0; i < kNumArmJoints; ++i) {
       const double limit = is_wrist[i] ? std::min(options_.max_wrist_step, options_.max_joint_step)
                                        : options_.max_joint_step;
       const double magnitude = std::abs(step[i]);

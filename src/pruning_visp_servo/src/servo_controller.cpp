@@ -34,7 +34,8 @@ PaperIkOptions IkOptions(const ServoParams& params) {
 
 }  // namespace
 
-ServoController::ServoController(std::shared_ptr<const ArmModel> arm, const ServoParams& params)
+ServoController::ServoController(std::shared_ptr<const ArmKinematics> arm,
+                                 const ServoParams& params)
     : arm_(std::move(arm)),
       params_(params),
       state_machine_(params),

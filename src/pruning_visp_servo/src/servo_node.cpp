@@ -140,7 +140,7 @@ bool LoadServoParams(const ros::NodeHandle& private_nh, ServoParams* p,
   return errors->size() == errors_before;
 }
 
-ServoNode::ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmModel> arm,
+ServoNode::ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmKinematics> arm,
                      const ServoParams& params)
     : nh_(nh), arm_(arm), controller_(arm, params) {
   // A publisher's queue is per subscriber: these let a slow recorder (a rosbag, the trial

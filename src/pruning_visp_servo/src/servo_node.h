@@ -34,7 +34,8 @@ bool LoadServoParams(const ros::NodeHandle& private_nh, ServoParams* params,
 // message with one ServoState stamped like it and, during a run, one JointTrajectory stamped now.
 class ServoNode {
  public:
-  ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmModel> arm, const ServoParams& params);
+  ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmKinematics> arm,
+            const ServoParams& params);
 
  private:
   void OnTrackedPoints(const pruning_msgs::TrackedPoints::ConstPtr& msg);
@@ -65,7 +66,7 @@ class ServoNode {
   void PublishState(const CycleOutput& output, const ros::Time& stamp);
 
   ros::NodeHandle nh_;
-  std::shared_ptr<const ArmModel> arm_;
+  std::shared_ptr<const ArmKinematics> arm_;
   ServoController controller_;
   std::optional<CameraIntrinsics> intrinsics_;
   bool have_joints_ = false;

@@ -6,7 +6,7 @@
 
 #include <ros/ros.h>
 
-#include "pruning_visp_servo/arm_model.h"
+#include "pruning_visp_servo/ik_types.h"
 #include "servo_node.h"
 
 int main(int argc, char** argv) {
@@ -26,8 +26,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   try {
-    const auto arm =
-        pruning_visp_servo::ArmModel::FromUrdfString(urdf, params.base_frame, params.camera_frame);
+    const auto arm = pruning_description::ArmKinematics::FromUrdfString(urdf, params.base_frame,
+                                                                        params.camera_frame);
     pruning_visp_servo::ServoNode node(nh, arm, params);
     ros::spin();
   } catch (const std::exception& error) {

@@ -10,24 +10,12 @@
 #include "pruning_sim/mesh.h"
 #include "pruning_sim/renderer.h"
 #include "pruning_sim/simulator.h"
-#include "pruning_visp_servo/arm_model.h"
 #include "pruning_visp_servo/fast_ik_solver.h"
 #include "pruning_visp_servo/hand_eye_calibration.h"
+#include "pruning_visp_servo/ik_types.h"
 
 namespace pruning_visp_servo {
 namespace {
-
-// The simulator's camera model as the calibration takes it.
-CameraIntrinsics ServoIntrinsics(const pruning_sim::CameraIntrinsics& camera) {
-  CameraIntrinsics intrinsics;
-  intrinsics.fx = camera.fx;
-  intrinsics.fy = camera.fy;
-  intrinsics.cx = camera.cx;
-  intrinsics.cy = camera.cy;
-  intrinsics.width = camera.width;
-  intrinsics.height = camera.height;
-  return intrinsics;
-}
 
 // rgb8 at 2 width x 2 height -> width x height, each pixel the mean of its 2 x 2 block.
 std::vector<uint8_t> Downsample2x2(const std::vector<uint8_t>& large, int width, int height) {
@@ -48,11 +36,11 @@ std::vector<uint8_t> Downsample2x2(const std::vector<uint8_t>& large, int width,
 }
 
 TEST(HandEyeCalibrationTest, RecoversTheCameraMountFromRenderedChessboardViews) {
-  const pruning_sim::ArmModel arm(pruning_sim::ReadFile(PRUNING_URDF_PATH));
+  const pruning_sim::ArmModel arm(pruning_description::ReadFile(PRUNING_URDF_PATH));
   // The camera is rendered at twice the resolution and averaged 2 x 2, the antialiasing a real
   // lens gives: without it, staircase edges move the corners by up to 0.2 px.
   pruning_sim::RendererOptions options;
-  const pruning_sim::CameraIntrinsics d435 = options.camera;
+  const CameraIntrinsics d435 = options.camera;
   options.camera.width = 2 * d435.width;
   options.camera.height = 2 * d435.height;
   options.camera.fx = 2 * d435.fx;
@@ -72,13 +60,13 @@ TEST(HandEyeCalibrationTest, RecoversTheCameraMountFromRenderedChessboardViews) 
   pruning_sim::AppendChessboard(board.inner_columns, board.inner_rows, board.square, &mesh);
   renderer.SetModelPose(renderer.AddMesh(mesh), wMo);
 
-  const CameraIntrinsics intrinsics = ServoIntrinsics(d435);
+  const CameraIntrinsics intrinsics = d435;
   // 24 views as a person would take them: the camera on a sphere around the board's centre,
   // tilted by up to 20 degrees about two axes and rolled by up to 30 degrees about its optical
   // axis (the rotations the calibration needs), always looking at the board's centre; the arm
   // gets there by the closed-form IK.
   const auto chain =
-      ArmModel::FromUrdfFile(PRUNING_URDF_PATH, "base_link", "camera_color_optical_frame");
+      ArmKinematics::FromUrdfFile(PRUNING_URDF_PATH, "base_link", "camera_color_optical_frame");
   FastIkSolver ik(chain, FastIkOptions());
   const Eigen::Isometry3d wMb = arm.LinkPose("base_link", q0);
   const Eigen::Vector3d centre =
@@ -132,7 +120,7 @@ TEST(HandEyeCalibrationTest, RecoversTheCameraMountFromRenderedChessboardViews) 
 TEST(HandEyeCalibrationTest, TooFewViewsOrNoBoardAreRefused) {
   EXPECT_FALSE(
       CalibrateHandEye({Eigen::Isometry3d::Identity()}, {Eigen::Isometry3d::Identity()}).ok);
-  const CameraIntrinsics intrinsics = ServoIntrinsics(pruning_sim::CameraIntrinsics());
+  const CameraIntrinsics intrinsics = pruning_description::D435Intrinsics640x480();
   const std::vector<uint8_t> grey(640 * 480 * 3, 128);
   EXPECT_FALSE(DetectChessboard(grey, intrinsics, ChessboardSpec()).has_value());
   EXPECT_FALSE(

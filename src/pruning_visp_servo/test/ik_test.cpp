@@ -11,8 +11,8 @@
 
 #include <gtest/gtest.h>
 
-#include "pruning_visp_servo/arm_model.h"
 #include "pruning_visp_servo/fast_ik_solver.h"
+#include "pruning_visp_servo/ik_types.h"
 #include "pruning_visp_servo/paper_ik_solver.h"
 #include "pruning_visp_servo/ur_analytic_ik.h"
 
@@ -22,14 +22,15 @@ namespace {
 class IkTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    arm_ = ArmModel::FromUrdfFile(PRUNING_URDF_PATH, "base_link", "camera_color_optical_frame");
+    arm_ =
+        ArmKinematics::FromUrdfFile(PRUNING_URDF_PATH, "base_link", "camera_color_optical_frame");
   }
 
   // A random configuration away from the joint limits and from the wrist / elbow singularities.
   Vector6d RandomConfiguration() {
     std::uniform_real_distribution<double> angle(-2.5, 2.5);
     Vector6d q;
-    for (int i = 0; i < kNumJoints; ++i) q[i] = angle(rng_);
+    for (int i = 0; i < kNumArmJoints; ++i) q[i] = angle(rng_);
     if (std::abs(std::sin(q[4])) < 0.2) q[4] = 1.2;   // wrist singularity
     if (std::abs(std::sin(q[2])) < 0.2) q[2] = -1.5;  // elbow stretched (workspace boundary)
     return q;
@@ -38,11 +39,11 @@ class IkTest : public ::testing::Test {
   Vector6d Perturbation(double magnitude) {
     std::uniform_real_distribution<double> delta(-magnitude, magnitude);
     Vector6d dq;
-    for (int i = 0; i < kNumJoints; ++i) dq[i] = delta(rng_);
+    for (int i = 0; i < kNumArmJoints; ++i) dq[i] = delta(rng_);
     return dq;
   }
 
-  std::shared_ptr<const ArmModel> arm_;
+  std::shared_ptr<const ArmKinematics> arm_;
   std::mt19937 rng_{42};
 };
 
@@ -57,7 +58,7 @@ TEST_F(IkTest, ModelHasTheUrJointsAndLimits) {
 }
 
 TEST_F(IkTest, UnknownLinkThrows) {
-  EXPECT_THROW(ArmModel::FromUrdfFile(PRUNING_URDF_PATH, "base_link", "no_such_link"),
+  EXPECT_THROW(ArmKinematics::FromUrdfFile(PRUNING_URDF_PATH, "base_link", "no_such_link"),
                std::runtime_error);
 }
 
@@ -113,7 +114,7 @@ TEST_F(IkTest, PaperSolverStepsRespectThePerIterationClamp) {
     const IkResult result = solver.Solve(arm_->Fk(q_far), seed);
     EXPECT_EQ(result.iterations, 1);
     const Vector6d step = result.q - seed;
-    for (int i = 0; i < kNumJoints; ++i) {
+    for (int i = 0; i < kNumArmJoints; ++i) {
       EXPECT_LE(std::abs(step[i]), arm_->is_wrist()[i] ? options.max_wrist_step + 1e-12
                                                        : options.max_joint_step + 1e-12)
           << "predictor " << predictor << " joint " << i;
@@ -181,7 +182,8 @@ TEST_F(IkTest, SolversStayInsideNarrowedLimits) {
   const size_t at = urdf.find(pan_limit, urdf.find("name=\"shoulder_pan_joint\""));
   ASSERT_NE(at, std::string::npos);
   urdf.replace(at, pan_limit.size(), "<limit lower=\"-0.5\" upper=\"0.5\"");
-  const auto narrow = ArmModel::FromUrdfString(urdf, "base_link", "camera_color_optical_frame");
+  const auto narrow =
+      ArmKinematics::FromUrdfString(urdf, "base_link", "camera_color_optical_frame");
   ASSERT_NEAR(narrow->upper_limits()[0], 0.5, 1e-12);
   Vector6d seed;
   seed << 0.3, -1.2, 1.5, -1.9, -1.57, 0.0;
@@ -254,7 +256,7 @@ TEST_F(IkTest, FastSolverSolvesRandomPosesFromMidLimits) {
   constexpr int kTrials = 500;
   for (int trial = 0; trial < kTrials; ++trial) {
     Vector6d q_true;
-    for (int i = 0; i < kNumJoints; ++i) {
+    for (int i = 0; i < kNumArmJoints; ++i) {
       q_true[i] = arm_->lower_limits()[i] +
                   unit(rng_) * (arm_->upper_limits()[i] - arm_->lower_limits()[i]);
     }

@@ -19,7 +19,8 @@ constexpr uint32_t kTargetId = 7;
 class ServoControllerTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    arm_ = ArmModel::FromUrdfFile(PRUNING_URDF_PATH, "base_link", "camera_color_optical_frame");
+    arm_ =
+        ArmKinematics::FromUrdfFile(PRUNING_URDF_PATH, "base_link", "camera_color_optical_frame");
     q0_ << 0.0, -1.2, 1.5, -1.9, -1.57, 0.0;
     intrinsics_ = D435();
   }
@@ -90,7 +91,7 @@ class ServoControllerTest : public ::testing::Test {
     return (arm_->Fk(from).inverse() * arm_->Fk(to)).translation();
   }
 
-  std::shared_ptr<const ArmModel> arm_;
+  std::shared_ptr<const ArmKinematics> arm_;
   Vector6d q0_;
   CameraIntrinsics intrinsics_;
   DepthImage depth_;

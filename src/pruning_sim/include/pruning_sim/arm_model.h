@@ -1,4 +1,6 @@
-// Kinematic UR5e (+ camera, shear) from the URDF: forward kinematics and link collision parts.
+// The simulator's view of the UR5e (+ camera, shear): the shared kinematic model
+// (pruning_description/arm_kinematics.h) with what only the simulator needs on top of it, the
+// poses of every link of the URDF tree, the collision parts of the links and a planning IK.
 #ifndef PRUNING_SIM_ARM_MODEL_H_
 #define PRUNING_SIM_ARM_MODEL_H_
 
@@ -9,6 +11,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
+#include "pruning_description/arm_kinematics.h"
 
 namespace pruning_sim {
 
@@ -33,17 +37,13 @@ struct JointLimit {
 // Forward kinematics of every link of the URDF tree (root: its first link, e.g. world).
 class ArmModel {
  public:
-  // The six UR joints in the UR order (docs/interfaces.md).
-  static const std::vector<std::string>& JointNames();
-
-  // Parses the URDF text; throws std::runtime_error on a bad model or missing joints.
+  // Parses the URDF text; throws std::runtime_error on a bad model or when the chain from the
+  // root to tool0 is not the six UR joints (pruning_description::ArmJointNames()) with limits.
   explicit ArmModel(const std::string& urdf_xml);
   ~ArmModel();
 
-  const std::string& root_link() const { return root_; }
-  // URDF limits (position, velocity) of the six joints (acceleration: the default above).
-  const std::vector<JointLimit>& urdf_limits() const { return urdf_limits_; }
-  // Poses of all links in the root frame for joint positions q (JointNames() order).
+  const std::string& root_link() const { return kinematics_->root_link(); }
+  // Poses of all links in the root frame for joint positions q (ArmJointNames() order).
   std::map<std::string, Eigen::Isometry3d> LinkPoses(const Eigen::VectorXd& q) const;
   Eigen::Isometry3d LinkPose(const std::string& link, const Eigen::VectorXd& q) const;
   // Joint positions that put `link` at the pose rMl (root frame), by damped least squares
@@ -55,14 +55,12 @@ class ArmModel {
   std::vector<CollisionPart> CollisionParts(const std::vector<std::string>& exclude) const;
 
  private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
-  std::string root_;
+  struct TreeFk;
+  std::shared_ptr<const pruning_description::ArmKinematics> kinematics_;
+  std::unique_ptr<TreeFk> tree_fk_;
+  // Position and velocity limits from the URDF; SolvePose keeps to the positions.
   std::vector<JointLimit> urdf_limits_;
 };
-
-// Reads a whole file; throws std::runtime_error when it cannot.
-std::string ReadFile(const std::string& path);
 
 }  // namespace pruning_sim
 

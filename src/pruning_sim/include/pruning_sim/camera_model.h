@@ -13,17 +13,13 @@
 
 #include <Eigen/Core>
 
+#include "pruning_description/camera_intrinsics.h"
+
 namespace pruning_sim {
 
-// Intrinsics of the distortion-free colour camera (depth is aligned to it).
-struct CameraIntrinsics {
-  int width = 640;    // [px]
-  int height = 480;   // [px]
-  double fx = 615.0;  // [px]
-  double fy = 615.0;  // [px]
-  double cx = 320.0;  // [px]
-  double cy = 240.0;  // [px]
-};
+// Intrinsics of the distortion-free colour camera (depth is aligned to it): the type the servo
+// reads from camera_info.
+using pruning_description::CameraIntrinsics;
 
 // D435 depth model: valid range and stereo noise RMS = noise_factor * z^2 * subpixel / (fx * B).
 struct DepthModel {

@@ -22,7 +22,7 @@ namespace pruning_sim {
 
 // Renderer settings.
 struct RendererOptions {
-  CameraIntrinsics camera;
+  CameraIntrinsics camera = pruning_description::D435Intrinsics640x480();
   double near_clip = 0.02;  // [m]
   double far_clip = 60.0;   // [m]
   Eigen::Vector3f sky_color = Eigen::Vector3f(0.62f, 0.74f, 0.90f);

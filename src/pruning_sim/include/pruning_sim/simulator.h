@@ -71,11 +71,11 @@ Eigen::VectorXd DefaultStartPose();
 struct SimConfig {
   uint32_t seed = 1;                             // orchard seed
   double dt = 1.0 / 30.0;                        // control period = camera frame period [s]
-  Eigen::VectorXd start_q = DefaultStartPose();  // JointNames() order [rad]
+  Eigen::VectorXd start_q = DefaultStartPose();  // ArmJointNames() order [rad]
   OrchardParams orchard;
-  CameraIntrinsics camera;
+  CameraIntrinsics camera = pruning_description::D435Intrinsics640x480();
   DepthModel depth;
-  std::vector<JointLimit> joint_limits = std::vector<JointLimit>(6);  // JointNames() order
+  std::vector<JointLimit> joint_limits = std::vector<JointLimit>(6);  // ArmJointNames() order
   double velocity_scale = 1.0;      // fraction of max_velocity the controller uses
   double acceleration_scale = 1.0;  // fraction of max_acceleration
   JointServoParams joint_servo;     // the UR joint servo's lag (servoj)

@@ -28,7 +28,8 @@
 
 namespace pruning_sim {
 
-// One point of a joint trajectory, in the executor's joint order (ArmModel::JointNames()).
+// One point of a joint trajectory, in the executor's joint order
+// (pruning_description::ArmJointNames()).
 struct TrajectoryPointCommand {
   double time_from_start = 0.0;   // [s] of trajectory (scaled) time after the start
   Eigen::VectorXd positions;      // [rad]

@@ -18,16 +18,13 @@
 
 #include <Eigen/Geometry>
 
-#include "pruning_visp_servo/arm_model.h"
+#include "pruning_description/camera_intrinsics.h"
+#include "pruning_visp_servo/ik_types.h"
 
 namespace pruning_visp_servo {
 
 // Pinhole intrinsics of the colour camera (from camera_info; no distortion used).
-struct CameraIntrinsics {
-  double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;  // [px]
-  int width = 0, height = 0;                      // [px]
-  bool Valid() const { return fx > 0.0 && fy > 0.0 && width > 0 && height > 0; }
-};
+using pruning_description::CameraIntrinsics;
 
 // The camera motion one law asks for the coming control period.
 struct CameraStep {

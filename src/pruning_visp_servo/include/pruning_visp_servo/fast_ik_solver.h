@@ -11,7 +11,6 @@
 #include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/jntarray.hpp>
 
-#include "pruning_visp_servo/arm_model.h"
 #include "pruning_visp_servo/ik_types.h"
 #include "pruning_visp_servo/ur_analytic_ik.h"
 
@@ -37,7 +36,7 @@ class FastIkSolver {
  public:
   // Throws std::runtime_error when the URDF chain does not match the DH parameters
   // (checked on random configurations) or the DH links are not in the chain.
-  FastIkSolver(std::shared_ptr<const ArmModel> arm, const FastIkOptions& options);
+  FastIkSolver(std::shared_ptr<const ArmKinematics> arm, const FastIkOptions& options);
 
   IkResult Solve(const Eigen::Isometry3d& rootMtarget, const Vector6d& seed);
 
@@ -52,7 +51,7 @@ class FastIkSolver {
   // false when a joint cannot be brought inside its limits.
   bool MapIntoLimits(const Vector6d& seed, Vector6d* q) const;
 
-  std::shared_ptr<const ArmModel> arm_;
+  std::shared_ptr<const ArmKinematics> arm_;
   FastIkOptions options_;
   Eigen::Isometry3d rootMdhbase_;
   Eigen::Isometry3d dhtoolMtip_;

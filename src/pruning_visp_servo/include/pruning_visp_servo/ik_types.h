@@ -1,12 +1,32 @@
-// Result and status types shared by the IK solvers. ROS-free.
+// The servo's kinematic vocabulary (the arm model of pruning_description, arm_kinematics.h),
+// the pose error of the paper's IK, and the result and status types shared by the IK solvers.
+// ROS-free.
 #ifndef PRUNING_VISP_SERVO_IK_TYPES_H_
 #define PRUNING_VISP_SERVO_IK_TYPES_H_
 
 #include <string>
 
-#include "pruning_visp_servo/arm_model.h"
+#include <Eigen/Geometry>
+
+#include "pruning_description/arm_kinematics.h"
+#include "pruning_description/eigen_kdl.h"
 
 namespace pruning_visp_servo {
+
+using pruning_description::ArmKinematics;
+using pruning_description::kNumArmJoints;
+using pruning_description::Matrix6d;
+using pruning_description::ToEigen;
+using pruning_description::ToKdl;
+using pruning_description::Vector6d;
+
+// Pose error of the paper's IK (docs/controller.md): [p_t - p_c ; Log_SO3(R_t R_c^T)], both poses
+// in the same (root) frame; the rotation part is the rotation vector taking R_c to R_t, in the root
+// frame.
+Vector6d PoseError(const Eigen::Isometry3d& rootMtarget, const Eigen::Isometry3d& rootMcurrent);
+
+// Log_SO3 as a rotation vector (axis * angle, angle in [0, pi]).
+Eigen::Vector3d LogSo3(const Eigen::Matrix3d& rotation);
 
 enum class IkStatus {
   kConverged,      // both residuals below tolerance, q within limits

@@ -9,7 +9,7 @@
 #ifndef PRUNING_VISP_SERVO_JOINT_MOTION_LIMITS_H_
 #define PRUNING_VISP_SERVO_JOINT_MOTION_LIMITS_H_
 
-#include "pruning_visp_servo/arm_model.h"
+#include "pruning_visp_servo/ik_types.h"
 
 namespace pruning_visp_servo {
 

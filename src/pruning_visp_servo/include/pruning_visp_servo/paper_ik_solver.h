@@ -25,7 +25,6 @@
 #include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/jntarray.hpp>
 
-#include "pruning_visp_servo/arm_model.h"
 #include "pruning_visp_servo/ik_types.h"
 
 namespace pruning_visp_servo {
@@ -55,7 +54,7 @@ struct PaperIkOptions {
 class PaperIkSolver {
  public:
   // Throws std::invalid_argument on non-positive tolerances, steps or iteration budget.
-  PaperIkSolver(std::shared_ptr<const ArmModel> arm, const PaperIkOptions& options);
+  PaperIkSolver(std::shared_ptr<const ArmKinematics> arm, const PaperIkOptions& options);
 
   // rootMtarget: desired pose of the chain tip in the chain root; seed: starting joints.
   IkResult Solve(const Eigen::Isometry3d& rootMtarget, const Vector6d& seed);
@@ -67,12 +66,12 @@ class PaperIkSolver {
   Matrix6d AnalyticJacobian(const Vector6d& q);
 
   const PaperIkOptions& options() const { return options_; }
-  const ArmModel& arm() const { return *arm_; }
+  const ArmKinematics& arm() const { return *arm_; }
 
  private:
   Eigen::Isometry3d Fk(const Vector6d& q);
 
-  std::shared_ptr<const ArmModel> arm_;
+  std::shared_ptr<const ArmKinematics> arm_;
   PaperIkOptions options_;
   KDL::ChainFkSolverPos_recursive fk_solver_;
   KDL::ChainJntToJacSolver jac_solver_;

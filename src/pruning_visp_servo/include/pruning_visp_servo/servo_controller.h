@@ -9,10 +9,10 @@
 #include <optional>
 #include <string>
 
-#include "pruning_visp_servo/arm_model.h"
 #include "pruning_visp_servo/control_law.h"
 #include "pruning_visp_servo/control_law_registry.h"
 #include "pruning_visp_servo/fast_ik_solver.h"
+#include "pruning_visp_servo/ik_types.h"
 #include "pruning_visp_servo/paper_ik_solver.h"
 #include "pruning_visp_servo/robust_depth.h"
 #include "pruning_visp_servo/servo_params.h"
@@ -35,7 +35,7 @@ struct CycleInput {
   double speed_scaling = 1.0;               // the arm controller's speed scaling factor [0, 1]
   std::optional<TargetObservation> target;  // nullopt: the target id is not in the message
   bool have_joints = false;
-  Vector6d q = Vector6d::Zero();  // current joints, ArmModel order
+  Vector6d q = Vector6d::Zero();  // current joints, ArmKinematics order
   double joints_stamp = 0.0;
   const DepthImage* depth = nullptr;  // the depth frame paired with the stamp, or null
 };
@@ -75,7 +75,7 @@ class ServoController {
  public:
   // Throws std::invalid_argument on invalid parameters (see ValidateServoParams) or when the
   // arm model's chain is not base_frame -> camera_frame.
-  ServoController(std::shared_ptr<const ArmModel> arm, const ServoParams& params);
+  ServoController(std::shared_ptr<const ArmKinematics> arm, const ServoParams& params);
 
   // Starts a run on a tracked id. law: a registered law's name, nullopt = the configured one.
   // Fails (false, message) for an unknown law or without camera intrinsics.
@@ -99,7 +99,7 @@ class ServoController {
   // The running (or last) run's law; the configured one before any run.
   const std::string& law() const { return law_name_; }
   const ServoParams& params() const { return params_; }
-  const ArmModel& arm() const { return *arm_; }
+  const ArmKinematics& arm() const { return *arm_; }
 
  private:
   // The cycle's inputs reduced to facts for the state machine; fills out's error, depth and
@@ -130,7 +130,7 @@ class ServoController {
   bool SolveIk(const Eigen::Isometry3d& baseMcamera, const Vector6d& q, Vector6d* q_command,
                int* iterations, std::string* reason, bool* too_far);
 
-  std::shared_ptr<const ArmModel> arm_;
+  std::shared_ptr<const ArmKinematics> arm_;
   ServoParams params_;
   ServoStateMachine state_machine_;
   PaperIkSolver paper_ik_;

@@ -9,7 +9,7 @@
 
 #include <array>
 
-#include "pruning_visp_servo/arm_model.h"
+#include "pruning_visp_servo/ik_types.h"
 
 namespace pruning_visp_servo {
 
