@@ -33,8 +33,8 @@ catkin_package(
   DEPENDS BULLET EIGEN3 orocos_kdl urdfdom
 )
 
-# pruning_description's headers (the arm's kinematics, the camera intrinsics) come with
-# catkin's.
+# pruning_description's headers (the arm's kinematics, the camera intrinsics, the parameter
+# reader) come with catkin's.
 include_directories(SYSTEM ${catkin_INCLUDE_DIRS})
 
 # ROS-free core: orchard, meshes, EGL renderer, arm model, controller, contacts, simulator.
@@ -45,6 +45,7 @@ add_library(${PROJECT_NAME}_core
   src/mesh.cpp
   src/orchard.cpp
   src/renderer.cpp
+  src/sim_params.cpp
   src/simulator.cpp
   src/trajectory_executor.cpp
 )
@@ -82,10 +83,13 @@ if(CATKIN_ENABLE_TESTING)
     test/arm_test.cpp
     test/orchard_test.cpp
     test/renderer_test.cpp
+    test/sim_params_test.cpp
     test/simulator_test.cpp
     test/trajectory_executor_test.cpp)
   target_compile_definitions(${PROJECT_NAME}_core_test PRIVATE
-    PRUNING_URDF_PATH="${PROJECT_SOURCE_DIR}/../pruning_description/urdf/ur5e_pruning.urdf")
+    PRUNING_URDF_PATH="${PROJECT_SOURCE_DIR}/../pruning_description/urdf/ur5e_pruning.urdf"
+    PRUNING_SIM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+    PRUNING_DESCRIPTION_CONFIG_DIR="${PROJECT_SOURCE_DIR}/../pruning_description/config")
   target_link_libraries(${PROJECT_NAME}_core_test ${PROJECT_NAME}_core gtest_main)
   add_rostest(test/sim_node.test)
 endif()

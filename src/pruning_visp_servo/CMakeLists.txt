@@ -97,7 +97,7 @@ if(CATKIN_ENABLE_TESTING)
     test/robust_depth_test.cpp test/servo_controller_test.cpp
     test/servo_params_test.cpp)
   target_compile_definitions(${PROJECT_NAME}_control_test PRIVATE
-    PRUNING_URDF_PATH="${PRUNING_URDF_PATH}")
+    PRUNING_URDF_PATH="${PRUNING_URDF_PATH}" PRUNING_SERVO_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
   target_link_libraries(${PROJECT_NAME}_control_test ${PROJECT_NAME}_control gtest_main)
 
   catkin_add_gtest(${PROJECT_NAME}_msg_conversion_test
@@ -111,7 +111,7 @@ if(CATKIN_ENABLE_TESTING)
   find_package(pruning_sim REQUIRED)
   catkin_add_gtest(${PROJECT_NAME}_calibration_test test/hand_eye_calibration_test.cpp)
   target_compile_definitions(${PROJECT_NAME}_calibration_test PRIVATE
-    PRUNING_URDF_PATH="${PRUNING_URDF_PATH}")
+    PRUNING_URDF_PATH="${PRUNING_URDF_PATH}" PRUNING_SERVO_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
   target_include_directories(${PROJECT_NAME}_calibration_test SYSTEM PRIVATE ${pruning_sim_INCLUDE_DIRS})
   target_link_libraries(${PROJECT_NAME}_calibration_test ${PROJECT_NAME}_calibration
     ${PROJECT_NAME}_ik ${pruning_sim_LIBRARIES} gtest_main)

@@ -7,6 +7,8 @@
 
 #include <Eigen/Geometry>
 
+#include "pruning_description/param_reader.h"
+
 namespace pruning_sim {
 namespace {
 
@@ -104,9 +106,9 @@ Eigen::Vector3f RandomSwayDirection(Rng* rng) {
 }  // namespace
 
 std::vector<std::string> OrchardParamErrors(const OrchardParams& p) {
-  std::vector<std::string> errors;
-  const auto Require = [&errors](bool ok, const std::string& field, const std::string& rule) {
-    if (!ok) errors.push_back("orchard/" + field + ": " + rule);
+  pruning_description::ParamChecks checks;
+  const auto Require = [&checks](bool ok, const std::string& field, const std::string& rule) {
+    checks.Rule(ok, "orchard/" + field, rule);
   };
   Require(p.num_trees >= 1 && p.num_trees <= 50, "num_trees", "must be in [1, 50]");
   Require(p.spacing_min > 0.2 && p.spacing_max >= p.spacing_min, "spacing_min/spacing_max",
@@ -137,7 +139,7 @@ std::vector<std::string> OrchardParamErrors(const OrchardParams& p) {
   Require(p.trees_per_post >= 1, "trees_per_post", "must be >= 1");
   Require(p.post_diameter > 0 && p.post_height > 0, "post_diameter/post_height", "must be > 0");
   Require(p.tube_sides >= 3 && p.tube_sides <= 32, "tube_sides", "must be in [3, 32]");
-  return errors;
+  return checks.errors();
 }
 
 void ValidateOrchardParams(const OrchardParams& params) {

@@ -5,24 +5,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "pruning_description/param_reader.h"
+
 namespace pruning_sim {
-namespace {
-
-// Collects "key: rule, got value" messages.
-class Checker {
- public:
-  template <typename T>
-  void operator()(bool ok, const std::string& key, const std::string& rule, const T& value) {
-    if (ok) return;
-    std::ostringstream os;
-    os << key << ": " << rule << ", got " << value;
-    errors.push_back(os.str());
-  }
-  std::vector<std::string> errors;
-};
-
-}  // namespace
-
 Eigen::VectorXd DefaultStartPose() {
   Eigen::VectorXd q(6);
   q << 0.451293, -2.382420, 2.498280, -0.115853, 0.451293, -1.570796;
@@ -30,77 +15,81 @@ Eigen::VectorXd DefaultStartPose() {
 }
 
 std::vector<std::string> SimConfigErrors(const SimConfig& c) {
-  Checker Check;
-  Check(c.dt > 0 && c.dt <= 1.0, "dt", "must be in (0, 1] s", c.dt);
-  Check(c.start_q.size() == 6, "start_joint_positions", "needs 6 values", c.start_q.size());
+  pruning_description::ParamChecks checks;
+  checks.Check(c.dt > 0 && c.dt <= 1.0, "dt", "must be in (0, 1] s", c.dt);
+  checks.Check(c.start_q.size() == 6, "start_joint_positions", "needs 6 values", c.start_q.size());
   for (int i = 0; i < c.start_q.size(); ++i) {
-    Check(std::isfinite(c.start_q[i]), "start_joint_positions", "must be finite", c.start_q[i]);
+    checks.Check(std::isfinite(c.start_q[i]), "start_joint_positions", "must be finite",
+                 c.start_q[i]);
   }
-  for (const std::string& error : OrchardParamErrors(c.orchard)) Check.errors.push_back(error);
-  Check(c.camera.width > 0 && c.camera.height > 0, "camera/image_width,image_height", "must be > 0",
-        c.camera.width);
-  Check(c.camera.fx > 0 && c.camera.fy > 0, "camera/fx,fy", "must be > 0", c.camera.fx);
-  Check(c.depth.min_z > 0 && c.depth.max_z > c.depth.min_z, "camera/depth/min_z,max_z",
-        "need 0 < min_z < max_z", c.depth.min_z);
-  Check(c.depth.baseline > 0, "camera/depth/baseline", "must be > 0", c.depth.baseline);
-  Check(c.depth.subpixel >= 0, "camera/depth/subpixel", "must be >= 0", c.depth.subpixel);
-  Check(c.depth.noise_factor >= 0, "camera/depth/noise_factor", "must be >= 0",
-        c.depth.noise_factor);
-  Check(c.depth.depth_unit > 0, "camera/depth/depth_unit", "must be > 0", c.depth.depth_unit);
-  Check(c.depth.max_z / c.depth.depth_unit <= 65535.0, "camera/depth/max_z",
-        "must fit 16 bits of depth_unit", c.depth.max_z);
-  Check(c.joint_limits.size() == 6, "joint_limits", "needs the 6 UR joints", c.joint_limits.size());
+  checks.Add(OrchardParamErrors(c.orchard));
+  checks.Check(c.camera.width > 0 && c.camera.height > 0, "camera/image_width,image_height",
+               "must be > 0", c.camera.width);
+  checks.Check(c.camera.fx > 0 && c.camera.fy > 0, "camera/fx,fy", "must be > 0", c.camera.fx);
+  checks.Check(c.depth.min_z > 0 && c.depth.max_z > c.depth.min_z, "camera/depth/min_z,max_z",
+               "need 0 < min_z < max_z", c.depth.min_z);
+  checks.Check(c.depth.baseline > 0, "camera/depth/baseline", "must be > 0", c.depth.baseline);
+  checks.Check(c.depth.subpixel >= 0, "camera/depth/subpixel", "must be >= 0", c.depth.subpixel);
+  checks.Check(c.depth.noise_factor >= 0, "camera/depth/noise_factor", "must be >= 0",
+               c.depth.noise_factor);
+  checks.Check(c.depth.depth_unit > 0, "camera/depth/depth_unit", "must be > 0",
+               c.depth.depth_unit);
+  checks.Check(c.depth.max_z / c.depth.depth_unit <= 65535.0, "camera/depth/max_z",
+               "must fit 16 bits of depth_unit", c.depth.max_z);
+  checks.Check(c.joint_limits.size() == 6, "joint_limits", "needs the 6 UR joints",
+               c.joint_limits.size());
   for (const JointLimit& l : c.joint_limits) {
-    Check(l.max_position > l.min_position, "joint_limits/*/max_position", "must be > min_position",
-          l.max_position);
-    Check(l.max_velocity > 0, "joint_limits/*/max_velocity", "must be > 0", l.max_velocity);
-    Check(l.max_acceleration > 0, "joint_limits/*/max_acceleration", "must be > 0",
-          l.max_acceleration);
+    checks.Check(l.max_position > l.min_position, "joint_limits/*/max_position",
+                 "must be > min_position", l.max_position);
+    checks.Check(l.max_velocity > 0, "joint_limits/*/max_velocity", "must be > 0", l.max_velocity);
+    checks.Check(l.max_acceleration > 0, "joint_limits/*/max_acceleration", "must be > 0",
+                 l.max_acceleration);
   }
-  Check(c.velocity_scale > 0 && c.velocity_scale <= 1.0, "controller/velocity_scale",
-        "must be in (0, 1]", c.velocity_scale);
-  Check(c.acceleration_scale > 0 && c.acceleration_scale <= 1.0, "controller/acceleration_scale",
-        "must be in (0, 1]", c.acceleration_scale);
-  Check(c.joint_servo.lookahead_time >= 0.03 && c.joint_servo.lookahead_time <= 0.2,
-        "controller/servoj_lookahead_time", "must be in [0.03, 0.2] s (ur_robot_driver's range)",
-        c.joint_servo.lookahead_time);
-  Check(c.joint_servo.gain >= 100 && c.joint_servo.gain <= 2000, "controller/servoj_gain",
-        "must be in [100, 2000] (ur_robot_driver's range)", c.joint_servo.gain);
-  Check(c.speed_scaling >= 0 && c.speed_scaling <= 1, "controller/speed_scaling",
-        "must be in [0, 1]", c.speed_scaling);
-  Check(c.wind.amplitude >= 0 && c.wind.amplitude <= 0.5, "wind/amplitude", "must be in [0, 0.5] m",
-        c.wind.amplitude);
-  Check(c.wind.frequency >= 0 && c.wind.frequency <= 10, "wind/frequency", "must be in [0, 10] Hz",
-        c.wind.frequency);
+  checks.Check(c.velocity_scale > 0 && c.velocity_scale <= 1.0, "controller/velocity_scale",
+               "must be in (0, 1]", c.velocity_scale);
+  checks.Check(c.acceleration_scale > 0 && c.acceleration_scale <= 1.0,
+               "controller/acceleration_scale", "must be in (0, 1]", c.acceleration_scale);
+  checks.Check(c.joint_servo.lookahead_time >= 0.03 && c.joint_servo.lookahead_time <= 0.2,
+               "controller/servoj_lookahead_time",
+               "must be in [0.03, 0.2] s (ur_robot_driver's range)", c.joint_servo.lookahead_time);
+  checks.Check(c.joint_servo.gain >= 100 && c.joint_servo.gain <= 2000, "controller/servoj_gain",
+               "must be in [100, 2000] (ur_robot_driver's range)", c.joint_servo.gain);
+  checks.Check(c.speed_scaling >= 0 && c.speed_scaling <= 1, "controller/speed_scaling",
+               "must be in [0, 1]", c.speed_scaling);
+  checks.Check(c.wind.amplitude >= 0 && c.wind.amplitude <= 0.5, "wind/amplitude",
+               "must be in [0, 0.5] m", c.wind.amplitude);
+  checks.Check(c.wind.frequency >= 0 && c.wind.frequency <= 10, "wind/frequency",
+               "must be in [0, 10] Hz", c.wind.frequency);
   const OccluderParams& o = c.occluder;
-  Check(o.length > 0, "occluder/length", "must be > 0", o.length);
-  Check(o.diameter > 0, "occluder/diameter", "must be > 0", o.diameter);
-  Check(o.sweep >= 0, "occluder/sweep", "must be >= 0", o.sweep);
-  Check(o.period > 0, "occluder/period", "must be > 0", o.period);
-  Check(c.calibration_board.inner_columns >= 1 && c.calibration_board.inner_rows >= 1,
-        "calibration_board/inner_columns,inner_rows", "must be >= 1",
-        c.calibration_board.inner_columns);
-  Check(c.calibration_board.square > 0 && c.calibration_board.square < 0.5,
-        "calibration_board/square", "must be in (0, 0.5) m", c.calibration_board.square);
-  Check(c.approach.corridor_radius > 0 && c.approach.corridor_radius <= 0.1,
-        "approach/corridor_radius", "must be in (0, 0.1]", c.approach.corridor_radius);
-  Check(c.approach.centring_samples >= 1 && c.approach.centring_samples <= 100,
-        "approach/centring_samples", "must be in [1, 100]", c.approach.centring_samples);
-  Check(c.approach.end_margin > c.approach.corridor_radius && c.approach.end_margin <= 0.5,
-        "approach/end_margin", "must be > approach/corridor_radius and <= 0.5",
-        c.approach.end_margin);
-  Check(c.approach.stop_depth > 0.0 && c.approach.stop_depth <= 1.0, "approach/stop_depth",
-        "must be in (0, 1]", c.approach.stop_depth);
-  Check(c.approach.advance_samples >= 1 && c.approach.advance_samples <= 100,
-        "approach/advance_samples", "must be in [1, 100]", c.approach.advance_samples);
-  Check(c.renderer.near_clip > 0 && c.renderer.far_clip > c.renderer.near_clip,
-        "renderer/near_clip,far_clip", "need 0 < near_clip < far_clip", c.renderer.near_clip);
-  Check(c.renderer.near_clip < c.depth.min_z, "renderer/near_clip", "must be < camera/depth/min_z",
-        c.renderer.near_clip);
+  checks.Check(o.length > 0, "occluder/length", "must be > 0", o.length);
+  checks.Check(o.diameter > 0, "occluder/diameter", "must be > 0", o.diameter);
+  checks.Check(o.sweep >= 0, "occluder/sweep", "must be >= 0", o.sweep);
+  checks.Check(o.period > 0, "occluder/period", "must be > 0", o.period);
+  checks.Check(c.calibration_board.inner_columns >= 1 && c.calibration_board.inner_rows >= 1,
+               "calibration_board/inner_columns,inner_rows", "must be >= 1",
+               c.calibration_board.inner_columns);
+  checks.Check(c.calibration_board.square > 0 && c.calibration_board.square < 0.5,
+               "calibration_board/square", "must be in (0, 0.5) m", c.calibration_board.square);
+  checks.Check(c.approach.corridor_radius > 0 && c.approach.corridor_radius <= 0.1,
+               "approach/corridor_radius", "must be in (0, 0.1]", c.approach.corridor_radius);
+  checks.Check(c.approach.centring_samples >= 1 && c.approach.centring_samples <= 100,
+               "approach/centring_samples", "must be in [1, 100]", c.approach.centring_samples);
+  checks.Check(c.approach.end_margin > c.approach.corridor_radius && c.approach.end_margin <= 0.5,
+               "approach/end_margin", "must be > approach/corridor_radius and <= 0.5",
+               c.approach.end_margin);
+  checks.Check(c.approach.stop_depth > 0.0 && c.approach.stop_depth <= 1.0, "approach/stop_depth",
+               "must be in (0, 1]", c.approach.stop_depth);
+  checks.Check(c.approach.advance_samples >= 1 && c.approach.advance_samples <= 100,
+               "approach/advance_samples", "must be in [1, 100]", c.approach.advance_samples);
+  checks.Check(c.renderer.near_clip > 0 && c.renderer.far_clip > c.renderer.near_clip,
+               "renderer/near_clip,far_clip", "need 0 < near_clip < far_clip",
+               c.renderer.near_clip);
+  checks.Check(c.renderer.near_clip < c.depth.min_z, "renderer/near_clip",
+               "must be < camera/depth/min_z", c.renderer.near_clip);
   const std::string& d = c.renderer.egl_device;
-  Check(d == "auto" || d == "device" || d == "surfaceless", "renderer/egl_device",
-        "must be auto | device | surfaceless", d);
-  return Check.errors;
+  checks.Check(d == "auto" || d == "device" || d == "surfaceless", "renderer/egl_device",
+               "must be auto | device | surfaceless", d);
+  return checks.errors();
 }
 
 void ValidateSimConfig(const SimConfig& config) {

@@ -111,4 +111,28 @@ HandEyeResult CalibrateHandEye(const std::vector<Eigen::Isometry3d>& rMe,
   return result;
 }
 
+void ReadHandEyeCalibrationParams(pruning_description::ParamReader* r,
+                                  HandEyeCalibrationParams* c) {
+  r->Get("board/inner_columns", &c->board.inner_columns);
+  r->Get("board/inner_rows", &c->board.inner_rows);
+  r->Get("board/square", &c->board.square);
+  r->Get("frames/base", &c->base_frame);
+  r->Get("frames/tool", &c->tool_frame);
+  r->Get("output", &c->output);
+  r->Get("min_views", &c->min_views);
+  r->RefuseUnknownKeys();
+  pruning_description::ParamChecks check;
+  check.Check(c->board.inner_columns >= 3, "board/inner_columns", "must be >= 3",
+              c->board.inner_columns);
+  check.Check(c->board.inner_rows >= 3, "board/inner_rows", "must be >= 3", c->board.inner_rows);
+  check.Rule(c->board.inner_columns != c->board.inner_rows, "board/inner_rows",
+             "must differ from board/inner_columns (a square board has no orientation)");
+  check.Check(c->board.square > 0.0 && c->board.square < 0.5, "board/square",
+              "must be in (0, 0.5) m", c->board.square);
+  check.Check(!c->output.empty() && c->output[0] == '/', "output", "must be an absolute path",
+              "'" + c->output + "'");
+  check.Check(c->min_views >= 3, "min_views", "must be >= 3", c->min_views);
+  r->AddChecks(check.errors());
+}
+
 }  // namespace pruning_visp_servo

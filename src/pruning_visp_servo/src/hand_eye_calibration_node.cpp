@@ -20,41 +20,16 @@
 #include "pruning_visp_servo/hand_eye_calibration.h"
 
 namespace pruning_visp_servo {
+
 namespace {
 
-constexpr char kConfigFile[] = "hand_eye_calibration.yaml";
-
-// Everything the node reads from its ~parameters (config/hand_eye_calibration.yaml).
-struct CalibrationConfig {
-  ChessboardSpec board;
-  std::string base_frame = "base_link";
-  std::string tool_frame = "tool0";
-  std::string output;
-  int min_views = 8;
-};
-
-bool LoadConfig(const ros::NodeHandle& pnh, CalibrationConfig* c, std::string* error) {
-  pnh.param("board/inner_columns", c->board.inner_columns, c->board.inner_columns);
-  pnh.param("board/inner_rows", c->board.inner_rows, c->board.inner_rows);
-  pnh.param("board/square", c->board.square, c->board.square);
-  pnh.param("frames/base", c->base_frame, c->base_frame);
-  pnh.param("frames/tool", c->tool_frame, c->tool_frame);
-  pnh.param("output", c->output, c->output);
-  pnh.param("min_views", c->min_views, c->min_views);
-  auto bad = [&](const std::string& key, const std::string& rule) {
-    *error = "~" + key + " (" + kConfigFile + "): " + rule;
-    return false;
-  };
-  if (c->board.inner_columns < 3 || c->board.inner_rows < 3)
-    return bad("board/inner_columns, inner_rows", "must be >= 3");
-  if (c->board.inner_columns == c->board.inner_rows)
-    return bad("board/inner_rows",
-               "must differ from inner_columns (a square board has no orientation)");
-  if (!(c->board.square > 0.0 && c->board.square < 0.5))
-    return bad("board/square", "must be in (0, 0.5) m");
-  if (c->output.empty() || c->output[0] != '/') return bad("output", "must be an absolute path");
-  if (c->min_views < 3) return bad("min_views", "must be >= 3");
-  return true;
+// Every problem of the node's ~parameters, none when they are good.
+std::vector<std::string> LoadConfig(const ros::NodeHandle& pnh, HandEyeCalibrationParams* config) {
+  XmlRpc::XmlRpcValue tree;  // stays empty (all defaults) when the node has no parameters
+  ros::param::get(pnh.getNamespace(), tree);
+  pruning_description::ParamReader reader(tree, kHandEyeConfigFile);
+  ReadHandEyeCalibrationParams(&reader, config);
+  return reader.errors();
 }
 
 Eigen::Isometry3d ToEigen(const geometry_msgs::Transform& t) {
@@ -67,7 +42,8 @@ Eigen::Isometry3d ToEigen(const geometry_msgs::Transform& t) {
 
 class HandEyeCalibrationNode {
  public:
-  HandEyeCalibrationNode(ros::NodeHandle nh, ros::NodeHandle pnh, const CalibrationConfig& config)
+  HandEyeCalibrationNode(ros::NodeHandle nh, ros::NodeHandle pnh,
+                         const HandEyeCalibrationParams& config)
       : config_(config), listener_(buffer_) {
     image_sub_ = nh.subscribe("camera/color/image_raw", 1, &HandEyeCalibrationNode::OnImage, this);
     info_sub_ = nh.subscribe("camera/color/camera_info", 1, &HandEyeCalibrationNode::OnInfo, this);
@@ -197,7 +173,7 @@ class HandEyeCalibrationNode {
     return true;
   }
 
-  CalibrationConfig config_;
+  HandEyeCalibrationParams config_;
   tf2_ros::Buffer buffer_;
   tf2_ros::TransformListener listener_;
   ros::Subscriber image_sub_, info_sub_;
@@ -214,12 +190,10 @@ class HandEyeCalibrationNode {
 int main(int argc, char** argv) {
   ros::init(argc, argv, "hand_eye_calibration");
   ros::NodeHandle nh, pnh("~");
-  pruning_visp_servo::CalibrationConfig config;
-  std::string error;
-  if (!pruning_visp_servo::LoadConfig(pnh, &config, &error)) {
-    ROS_FATAL_STREAM("hand_eye_calibration: " << error);
-    return 1;
-  }
+  pruning_visp_servo::HandEyeCalibrationParams config;
+  const std::vector<std::string> errors = pruning_visp_servo::LoadConfig(pnh, &config);
+  for (const std::string& error : errors) ROS_FATAL_STREAM("hand_eye_calibration: " << error);
+  if (!errors.empty()) return 1;
   pruning_visp_servo::HandEyeCalibrationNode node(nh, pnh, config);
   ros::AsyncSpinner spinner(2);  // services wait for tf while images keep coming
   spinner.start();

@@ -2,142 +2,29 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 
 #include <trajectory_msgs/JointTrajectory.h>
 
 #include "msg_conversion.h"
+#include "pruning_description/param_reader.h"
 #include "pruning_visp_servo/robot_status.h"
 
 namespace pruning_visp_servo {
+
 namespace {
 
 constexpr char kLogger[] = "visp_servo";
-constexpr char kConfigFile[] = "visp_servo.yaml";
-
-// Reads typed ~parameters, remembering every key it knows.
-class ParamReader {
- public:
-  ParamReader(const ros::NodeHandle& nh, std::vector<std::string>* errors)
-      : nh_(nh), errors_(errors) {}
-
-  template <typename T>
-  void Get(const std::string& key, T* value) {
-    known_.insert(key);
-    if (!nh_.hasParam(key)) return;
-    T read;
-    if (!nh_.getParam(key, read)) {
-      errors_->push_back(Name(key) + ": wrong type");
-      return;
-    }
-    *value = read;
-  }
-
-  template <typename T>
-  void GetEnum(const std::string& key, bool (*parse)(const std::string&, T*),
-               const std::string& allowed, T* value) {
-    std::string text;
-    known_.insert(key);
-    if (!nh_.hasParam(key)) return;
-    if (!nh_.getParam(key, text) || !parse(text, value)) {
-      errors_->push_back(Name(key) + ": must be one of " + allowed + ", got '" + text + "'");
-    }
-  }
-
-  void CheckUnknownKeys() {
-    std::vector<std::string> names;
-    if (!ros::param::getParamNames(names)) return;
-    const std::string prefix = nh_.getNamespace() + "/";
-    for (const std::string& name : names) {
-      if (name.compare(0, prefix.size(), prefix) != 0) continue;
-      const std::string key = name.substr(prefix.size());
-      if (known_.count(key) == 0) errors_->push_back(Name(key) + ": unknown parameter");
-    }
-  }
-
-  static std::string Name(const std::string& key) { return "~" + key + " (" + kConfigFile + ")"; }
-
- private:
-  const ros::NodeHandle& nh_;
-  std::vector<std::string>* errors_;
-  std::set<std::string> known_;
-};
 
 }  // namespace
 
-bool LoadServoParams(const ros::NodeHandle& private_nh, ServoParams* p,
+bool LoadServoParams(const ros::NodeHandle& private_nh, ServoParams* params,
                      std::vector<std::string>* errors) {
-  const size_t errors_before = errors->size();
-  ParamReader r(private_nh, errors);
-  r.Get("control_law", &p->control_law);  // checked against the registry by validation
-  r.Get("control_period", &p->control_period);
-  r.Get("stop_depth", &p->stop_depth);
-  r.Get("stop_depth_tolerance", &p->stop_depth_tolerance);
-  r.Get("stop/compensate_branch_radius", &p->compensate_branch_radius);
-  r.Get("align_before_approach", &p->align_before_approach);
-  r.Get("align_threshold_px", &p->align_threshold_px);
-  r.Get("realign_threshold_px", &p->realign_threshold_px);
-  r.Get("reach_pixel_tolerance_px", &p->reach_pixel_tolerance_px);
-  r.Get("reach_settle_cycles", &p->reach_settle_cycles);
-  r.Get("reference_resync_distance", &p->reference_resync_distance);
-  r.Get("paper/gain_lateral", &p->paper.gain_lateral);
-  r.Get("paper/gain_vertical", &p->paper.gain_vertical);
-  r.Get("paper/forward_step", &p->paper.forward_step);
-  r.Get("paper/max_lateral_step", &p->paper.max_lateral_step);
-  r.Get("paper/land_on_stop_depth", &p->paper.land_on_stop_depth);
-  r.Get("ibvs/gain_at_zero", &p->ibvs.gain_at_zero);
-  r.Get("ibvs/gain_at_infinity", &p->ibvs.gain_at_infinity);
-  r.Get("ibvs/gain_slope_at_zero", &p->ibvs.gain_slope_at_zero);
-  r.Get("ibvs/max_linear_velocity", &p->ibvs.max_linear_velocity);
-  r.Get("ibvs/max_align_velocity", &p->ibvs.max_align_velocity);
-  r.Get("ibvs/max_angular_velocity", &p->ibvs.max_angular_velocity);
-  r.Get("ibvs/translation_only", &p->ibvs.translation_only);
-  r.GetEnum("ibvs/interaction", &ParseInteractionMatrixType, "current | desired | mean",
-            &p->ibvs.interaction);
-  r.Get("depth/window_half_size", &p->depth.window_half_size);
-  r.Get("depth/min_z", &p->depth.min_z);
-  r.Get("depth/max_z", &p->depth.max_z);
-  r.Get("depth/min_valid_fraction", &p->depth.min_valid_fraction);
-  r.Get("depth/branch_depth_band", &p->depth.branch_depth_band);
-  r.Get("depth/max_branch_radius", &p->depth.max_branch_radius);
-  r.Get("depth/branch_max_z", &p->depth.branch_max_z);
-  r.Get("depth/branch_samples", &p->depth.branch_samples);
-  r.Get("safety/min_confidence", &p->min_confidence);
-  r.Get("safety/lost_after_frames", &p->lost_after_frames);
-  r.Get("safety/lost_timeout", &p->lost_timeout);
-  r.Get("safety/stale_timeout", &p->stale_timeout);
-  r.Get("safety/fault_timeout", &p->fault_timeout);
-  r.Get("safety/run_timeout", &p->run_timeout);
-  r.Get("safety/depth_memory", &p->depth_memory);
-  r.Get("safety/depth_timeout", &p->depth_timeout);
-  r.Get("safety/max_ik_failures", &p->max_ik_failures);
-  r.Get("safety/max_joint_step", &p->max_joint_step);
-  r.Get("output/holds_after_run", &p->holds_after_run);
-  r.GetEnum("ik/solver", &ParseIkSolver, "paper | fast", &p->ik_solver);
-  r.GetEnum("ik/jacobian", &ParseJacobianType, "finite_difference | analytic",
-            &p->paper_ik.jacobian);
-  r.Get("ik/max_iterations", &p->paper_ik.max_iterations);
-  r.Get("ik/position_tolerance", &p->paper_ik.position_tolerance);
-  r.Get("ik/rotation_tolerance", &p->paper_ik.rotation_tolerance);
-  r.Get("ik/damping", &p->paper_ik.damping);
-  r.Get("ik/max_joint_step", &p->paper_ik.max_joint_step);
-  r.Get("ik/max_wrist_step", &p->paper_ik.max_wrist_step);
-  r.Get("ik/predictor_step", &p->paper_ik.predictor_step);
-  r.Get("motion/max_joint_velocity", &p->joint_motion.max_velocity);
-  r.Get("motion/max_joint_acceleration", &p->joint_motion.max_acceleration);
-  r.Get("ik/timeout", &p->ik_timeout);
-  r.Get("frames/base", &p->base_frame);
-  r.Get("frames/camera", &p->camera_frame);
-  r.Get("input/depth_buffer_size", &p->depth_buffer_size);
-  r.Get("input/depth_stamp_tolerance", &p->depth_stamp_tolerance);
-  r.Get("input/depth_unit", &p->depth_unit);
-  r.Get("input/depth_wait", &p->depth_wait);
-  r.CheckUnknownKeys();
-  for (const std::string& error : ValidateServoParams(*p)) {
-    const size_t colon = error.find(": ");
-    errors->push_back(ParamReader::Name(error.substr(0, colon)) + error.substr(colon));
-  }
-  return errors->size() == errors_before;
+  XmlRpc::XmlRpcValue tree;  // stays empty (all defaults) when the node has no parameters
+  ros::param::get(private_nh.getNamespace(), tree);
+  pruning_description::ParamReader reader(tree, kServoConfigFile);
+  ReadServoParams(&reader, params);
+  errors->insert(errors->end(), reader.errors().begin(), reader.errors().end());
+  return reader.errors().empty();
 }
 
 ServoNode::ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmKinematics> arm,

@@ -24,9 +24,8 @@
 
 namespace pruning_visp_servo {
 
-// Reads every ~parameter into ServoParams (defaults for absent keys); appends
-// "~key (visp_servo.yaml): ..." for wrong types, unknown values and unknown keys, then the
-// messages of ValidateServoParams. Returns true when there is no error.
+// Reads the node's ~parameters into ServoParams with ReadServoParams (defaults for absent keys)
+// and appends every problem to errors. Returns true when there is none.
 bool LoadServoParams(const ros::NodeHandle& private_nh, ServoParams* params,
                      std::vector<std::string>* errors);
 

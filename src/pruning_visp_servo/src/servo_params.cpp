@@ -1,45 +1,9 @@
 #include "pruning_visp_servo/servo_params.h"
 
-#include <cmath>
-#include <sstream>
-
+#include "pruning_description/param_reader.h"
 #include "pruning_visp_servo/control_law_registry.h"
 
 namespace pruning_visp_servo {
-namespace {
-
-// Collects "key: must be ..., got value" messages.
-class Checker {
- public:
-  void Positive(const std::string& key, double value) {
-    if (!(value > 0.0) || !std::isfinite(value)) Fail(key, "must be > 0", value);
-  }
-  void NonNegative(const std::string& key, double value) {
-    if (!(value >= 0.0) || !std::isfinite(value)) Fail(key, "must be >= 0", value);
-  }
-  void InRange(const std::string& key, double value, double lower, double upper) {
-    if (!(value >= lower && value <= upper)) {
-      std::ostringstream rule;
-      rule << "must be in [" << lower << ", " << upper << "]";
-      Fail(key, rule.str(), value);
-    }
-  }
-  void Rule(bool ok, const std::string& key, const std::string& message) {
-    if (!ok) errors_.push_back(key + ": " + message);
-  }
-  void Fail(const std::string& key, const std::string& rule, double value) {
-    std::ostringstream message;
-    message << key << ": " << rule << ", got " << value;
-    errors_.push_back(message.str());
-  }
-  std::vector<std::string> errors() const { return errors_; }
-
- private:
-  std::vector<std::string> errors_;
-};
-
-}  // namespace
-
 bool ParseIkSolver(const std::string& name, IkSolverType* type) {
   if (name == "paper") {
     *type = IkSolverType::kPaper;
@@ -63,7 +27,7 @@ bool ParseJacobianType(const std::string& name, JacobianType* type) {
 }
 
 std::vector<std::string> ValidateServoParams(const ServoParams& p) {
-  Checker check;
+  pruning_description::ParamChecks check;
   check.Rule(
       IsControlLaw(p.control_law), "control_law",
       "must be a registered law (" + ControlLawNameList() + "), got '" + p.control_law + "'");
@@ -150,6 +114,93 @@ std::vector<std::string> ValidateServoParams(const ServoParams& p) {
   check.InRange("input/depth_unit", p.depth_unit, 1e-6, 1.0);
   check.InRange("input/depth_wait", p.depth_wait, 0.0, 0.5);
   return check.errors();
+}
+
+namespace {
+
+// The law and its stop (control_law, ..., stop/, paper/, ibvs/).
+void ReadControl(pruning_description::ParamReader* r, ServoParams* p) {
+  r->Get("control_law", &p->control_law);  // checked against the registry by validation
+  r->Get("control_period", &p->control_period);
+  r->Get("stop_depth", &p->stop_depth);
+  r->Get("stop_depth_tolerance", &p->stop_depth_tolerance);
+  r->Get("stop/compensate_branch_radius", &p->compensate_branch_radius);
+  r->Get("align_before_approach", &p->align_before_approach);
+  r->Get("align_threshold_px", &p->align_threshold_px);
+  r->Get("realign_threshold_px", &p->realign_threshold_px);
+  r->Get("reach_pixel_tolerance_px", &p->reach_pixel_tolerance_px);
+  r->Get("reach_settle_cycles", &p->reach_settle_cycles);
+  r->Get("reference_resync_distance", &p->reference_resync_distance);
+  r->Get("paper/gain_lateral", &p->paper.gain_lateral);
+  r->Get("paper/gain_vertical", &p->paper.gain_vertical);
+  r->Get("paper/forward_step", &p->paper.forward_step);
+  r->Get("paper/max_lateral_step", &p->paper.max_lateral_step);
+  r->Get("paper/land_on_stop_depth", &p->paper.land_on_stop_depth);
+  r->Get("ibvs/gain_at_zero", &p->ibvs.gain_at_zero);
+  r->Get("ibvs/gain_at_infinity", &p->ibvs.gain_at_infinity);
+  r->Get("ibvs/gain_slope_at_zero", &p->ibvs.gain_slope_at_zero);
+  r->Get("ibvs/max_linear_velocity", &p->ibvs.max_linear_velocity);
+  r->Get("ibvs/max_align_velocity", &p->ibvs.max_align_velocity);
+  r->Get("ibvs/max_angular_velocity", &p->ibvs.max_angular_velocity);
+  r->Get("ibvs/translation_only", &p->ibvs.translation_only);
+  r->GetEnum("ibvs/interaction", &ParseInteractionMatrixType, "current | desired | mean",
+             &p->ibvs.interaction);
+}
+
+// The robust depth and the safety checks (depth/, safety/, output/).
+void ReadDepthAndSafety(pruning_description::ParamReader* r, ServoParams* p) {
+  r->Get("depth/window_half_size", &p->depth.window_half_size);
+  r->Get("depth/min_z", &p->depth.min_z);
+  r->Get("depth/max_z", &p->depth.max_z);
+  r->Get("depth/min_valid_fraction", &p->depth.min_valid_fraction);
+  r->Get("depth/branch_depth_band", &p->depth.branch_depth_band);
+  r->Get("depth/max_branch_radius", &p->depth.max_branch_radius);
+  r->Get("depth/branch_max_z", &p->depth.branch_max_z);
+  r->Get("depth/branch_samples", &p->depth.branch_samples);
+  r->Get("safety/min_confidence", &p->min_confidence);
+  r->Get("safety/lost_after_frames", &p->lost_after_frames);
+  r->Get("safety/lost_timeout", &p->lost_timeout);
+  r->Get("safety/stale_timeout", &p->stale_timeout);
+  r->Get("safety/fault_timeout", &p->fault_timeout);
+  r->Get("safety/run_timeout", &p->run_timeout);
+  r->Get("safety/depth_memory", &p->depth_memory);
+  r->Get("safety/depth_timeout", &p->depth_timeout);
+  r->Get("safety/max_ik_failures", &p->max_ik_failures);
+  r->Get("safety/max_joint_step", &p->max_joint_step);
+  r->Get("output/holds_after_run", &p->holds_after_run);
+}
+
+// The IK, the joint motion, the frames and the inputs (ik/, motion/, frames/, input/).
+void ReadIkAndInputs(pruning_description::ParamReader* r, ServoParams* p) {
+  r->GetEnum("ik/solver", &ParseIkSolver, "paper | fast", &p->ik_solver);
+  r->GetEnum("ik/jacobian", &ParseJacobianType, "finite_difference | analytic",
+             &p->paper_ik.jacobian);
+  r->Get("ik/max_iterations", &p->paper_ik.max_iterations);
+  r->Get("ik/position_tolerance", &p->paper_ik.position_tolerance);
+  r->Get("ik/rotation_tolerance", &p->paper_ik.rotation_tolerance);
+  r->Get("ik/damping", &p->paper_ik.damping);
+  r->Get("ik/max_joint_step", &p->paper_ik.max_joint_step);
+  r->Get("ik/max_wrist_step", &p->paper_ik.max_wrist_step);
+  r->Get("ik/predictor_step", &p->paper_ik.predictor_step);
+  r->Get("motion/max_joint_velocity", &p->joint_motion.max_velocity);
+  r->Get("motion/max_joint_acceleration", &p->joint_motion.max_acceleration);
+  r->Get("ik/timeout", &p->ik_timeout);
+  r->Get("frames/base", &p->base_frame);
+  r->Get("frames/camera", &p->camera_frame);
+  r->Get("input/depth_buffer_size", &p->depth_buffer_size);
+  r->Get("input/depth_stamp_tolerance", &p->depth_stamp_tolerance);
+  r->Get("input/depth_unit", &p->depth_unit);
+  r->Get("input/depth_wait", &p->depth_wait);
+}
+
+}  // namespace
+
+void ReadServoParams(pruning_description::ParamReader* r, ServoParams* p) {
+  ReadControl(r, p);
+  ReadDepthAndSafety(r, p);
+  ReadIkAndInputs(r, p);
+  r->RefuseUnknownKeys();
+  r->AddChecks(ValidateServoParams(*p));
 }
 
 }  // namespace pruning_visp_servo

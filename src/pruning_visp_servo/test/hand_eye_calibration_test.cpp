@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "pruning_description/yaml_params.h"
 #include "pruning_sim/arm_model.h"
 #include "pruning_sim/mesh.h"
 #include "pruning_sim/renderer.h"
@@ -125,6 +126,30 @@ TEST(HandEyeCalibrationTest, TooFewViewsOrNoBoardAreRefused) {
   EXPECT_FALSE(DetectChessboard(grey, intrinsics, ChessboardSpec()).has_value());
   EXPECT_FALSE(
       DetectChessboard(std::vector<uint8_t>(10), intrinsics, ChessboardSpec()).has_value());
+}
+
+TEST(HandEyeCalibrationTest, TheShippedYamlHoldsTheCodeDefaultsAndBadValuesAreAllNamed) {
+  XmlRpc::XmlRpcValue tree = pruning_description::LoadYamlParams(
+      std::string(PRUNING_SERVO_CONFIG_DIR) + "/hand_eye_calibration.yaml");
+  tree["output"] = std::string("/tmp/eMc.yaml");  // as launch/hand_eye_calibration.launch sets it
+  pruning_description::ParamReader reader(tree, kHandEyeConfigFile);
+  HandEyeCalibrationParams params;
+  ReadHandEyeCalibrationParams(&reader, &params);
+  EXPECT_TRUE(reader.errors().empty()) << reader.errors().front();
+  EXPECT_EQ(reader.differing_defaults(), std::vector<std::string>{"output"});
+
+  tree["board"]["inner_rows"] = 7;
+  tree["min_view"] = 3;
+  tree["output"] = std::string("eMc.yaml");
+  pruning_description::ParamReader bad(tree, kHandEyeConfigFile);
+  ReadHandEyeCalibrationParams(&bad, &params);
+  const std::vector<std::string> expected = {
+      "~min_view (hand_eye_calibration.yaml): unknown parameter (misspelt?)",
+      "~board/inner_rows (hand_eye_calibration.yaml): must differ from board/inner_columns (a "
+      "square board has no orientation)",
+      "~output (hand_eye_calibration.yaml): must be an absolute path, got 'eMc.yaml'",
+  };
+  EXPECT_EQ(bad.errors(), expected);
 }
 
 }  // namespace

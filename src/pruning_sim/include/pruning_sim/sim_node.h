@@ -17,25 +17,13 @@
 #include <std_srvs/Trigger.h>
 #include <trajectory_msgs/JointTrajectory.h>
 
+#include "pruning_sim/sim_params.h"
 #include "pruning_sim/simulator.h"
 
 namespace pruning_sim {
 
-// Node-level settings (the rest is SimConfig).
-struct NodeConfig {
-  std::string mode = "lockstep";  // lockstep | realtime
-  double lockstep_timeout = 1.0;  // bounded wall-clock wait for the answer to a frame [s]
-  // The topic whose message names the image it answered (header.stamp) and says whether a
-  // command went with it (command_sent): the servo's state.
-  std::string answer_topic = "/servo/state";
-  double camera_latency = 0.0;  // capture to publish [s]; the images keep the capture stamp
-  std::string camera_frame = "camera_color_optical_frame";
-};
-
-// Loads ~ parameters (pruning_sim.yaml, ~camera from d435_640x480.yaml, ~joint_limits from
-// ur5e_joint_limits.yaml) into the typed configs and validates them; throws
-// std::invalid_argument listing every problem at once, each as "~key (pruning_sim.yaml): what"
-// (unknown keys included).
+// Loads the node's ~parameters with ReadSimParams (sim_params.h); throws std::invalid_argument
+// listing every problem at once, each as "~key (pruning_sim.yaml): what" (unknown keys included).
 void LoadConfig(const ros::NodeHandle& pnh, NodeConfig* node, SimConfig* sim);
 
 // Publishes frames, applies commands, serves reset / list; single-threaded (GL thread).

@@ -11,6 +11,7 @@
 
 #include <Eigen/Geometry>
 
+#include "pruning_description/param_reader.h"
 #include "pruning_visp_servo/control_law.h"
 
 namespace pruning_visp_servo {
@@ -43,6 +44,24 @@ struct HandEyeResult {
 // view. Needs 3 views or more, rotated about at least two different axes.
 HandEyeResult CalibrateHandEye(const std::vector<Eigen::Isometry3d>& rMe,
                                const std::vector<Eigen::Isometry3d>& cMo);
+
+// Everything the calibration node reads from its ~parameters (config/hand_eye_calibration.yaml).
+struct HandEyeCalibrationParams {
+  ChessboardSpec board;                  // board/inner_columns, board/inner_rows, board/square
+  std::string base_frame = "base_link";  // frames/base
+  std::string tool_frame = "tool0";      // frames/tool
+  std::string output;                    // output: absolute path of the YAML ~solve writes
+  int min_views = 8;                     // min_views
+};
+
+// The file the calibration node's parameters come from, named in every message.
+constexpr char kHandEyeConfigFile[] = "hand_eye_calibration.yaml";
+
+// Reads every key of hand_eye_calibration.yaml from the reader's tree into params (absent keys
+// keep the defaults above), refuses unknown keys and checks the values: the reader then holds
+// every problem, each as "~key (hand_eye_calibration.yaml): rule, got value".
+void ReadHandEyeCalibrationParams(pruning_description::ParamReader* reader,
+                                  HandEyeCalibrationParams* params);
 
 }  // namespace pruning_visp_servo
 

@@ -1,11 +1,13 @@
-// Every parameter of the servo (laws, stop, safety, IK), as one typed struct, and its
-// validation. ROS-free: the node fills the struct from the parameter server in one place.
+// Every parameter of the servo (laws, stop, safety, IK), as one typed struct, its validation and
+// its reading from the node's parameter tree (pruning_description/param_reader.h). ROS-free: the
+// node hands over the tree of the parameter server, the tests the one of config/visp_servo.yaml.
 #ifndef PRUNING_VISP_SERVO_SERVO_PARAMS_H_
 #define PRUNING_VISP_SERVO_SERVO_PARAMS_H_
 
 #include <string>
 #include <vector>
 
+#include "pruning_description/param_reader.h"
 #include "pruning_visp_servo/control_law.h"
 #include "pruning_visp_servo/joint_motion_limits.h"
 #include "pruning_visp_servo/paper_ik_solver.h"
@@ -85,6 +87,14 @@ struct ServoParams {
 // One message per bad value, each starting with its key, e.g.
 // "paper/gain_lateral: must be > 0, got -1". Empty when the parameters are valid.
 std::vector<std::string> ValidateServoParams(const ServoParams& params);
+
+// The file the node's parameters come from, named in every message.
+constexpr char kServoConfigFile[] = "visp_servo.yaml";
+
+// Reads every key of visp_servo.yaml from the reader's tree into params (absent keys keep the
+// defaults above), refuses unknown keys and adds the messages of ValidateServoParams: the
+// reader then holds every problem, each as "~key (visp_servo.yaml): rule, got value".
+void ReadServoParams(pruning_description::ParamReader* reader, ServoParams* params);
 
 }  // namespace pruning_visp_servo
 
