@@ -15,9 +15,13 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
 
+#include "pruning_description/topics.h"
 #include "pruning_sim/msg_conversion.h"
 
 namespace pruning_sim {
+
+namespace topics = pruning_description::topics;
+using pruning_description::topics::Global;
 
 void LoadConfig(const ros::NodeHandle& pnh, NodeConfig* node, SimConfig* sim) {
   XmlRpc::XmlRpcValue tree;  // stays empty (all defaults) when the node has no parameters
@@ -38,34 +42,37 @@ SimNode::SimNode(ros::NodeHandle nh, const NodeConfig& node_config, const SimCon
   // loaded machine (the lockstep waits for the servo, not for it) gets every message late
   // rather than some never (docs/evaluation.md, "Nothing dropped").
   constexpr uint32_t kRecordedQueue = 1000;
-  clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
-  joint_pub_ = nh_.advertise<sensor_msgs::JointState>("/joint_states", kRecordedQueue);
-  color_pub_ = nh_.advertise<sensor_msgs::Image>("/camera/color/image_raw", 2);
+  clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>(Global(topics::kClock), 10);
+  joint_pub_ = nh_.advertise<sensor_msgs::JointState>(Global(topics::kJointStates), kRecordedQueue);
+  color_pub_ = nh_.advertise<sensor_msgs::Image>(Global(topics::kColorImage), 2);
   color_info_pub_ =
-      nh_.advertise<sensor_msgs::CameraInfo>("/camera/color/camera_info", kRecordedQueue);
-  depth_pub_ = nh_.advertise<sensor_msgs::Image>("/camera/aligned_depth_to_color/image_raw", 2);
-  depth_info_pub_ =
-      nh_.advertise<sensor_msgs::CameraInfo>("/camera/aligned_depth_to_color/camera_info", 2);
-  points_pub_ = nh_.advertise<pruning_msgs::PruningPoints>("/sim/pruning_points", 1, true);
-  contacts_pub_ = nh_.advertise<pruning_msgs::Contacts>("/sim/contacts", kRecordedQueue);
-  status_pub_ = nh_.advertise<pruning_msgs::SimStatus>("/sim/status", kRecordedQueue);
-  ground_truth_pub_ = nh_.advertise<pruning_msgs::GroundTruth>("/sim/ground_truth", kRecordedQueue);
+      nh_.advertise<sensor_msgs::CameraInfo>(Global(topics::kColorInfo), kRecordedQueue);
+  depth_pub_ = nh_.advertise<sensor_msgs::Image>(Global(topics::kDepthImage), 2);
+  depth_info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>(Global(topics::kDepthInfo), 2);
+  points_pub_ =
+      nh_.advertise<pruning_msgs::PruningPoints>(Global(topics::kSimPruningPoints), 1, true);
+  contacts_pub_ =
+      nh_.advertise<pruning_msgs::Contacts>(Global(topics::kSimContacts), kRecordedQueue);
+  status_pub_ = nh_.advertise<pruning_msgs::SimStatus>(Global(topics::kSimStatus), kRecordedQueue);
+  ground_truth_pub_ =
+      nh_.advertise<pruning_msgs::GroundTruth>(Global(topics::kSimGroundTruth), kRecordedQueue);
   // As ur_robot_driver: the speed scaling state controller publishes in the root namespace,
   // the hardware interface whether the robot program runs (latched).
-  speed_scaling_pub_ = nh_.advertise<std_msgs::Float64>("/speed_scaling_factor", 10);
+  speed_scaling_pub_ = nh_.advertise<std_msgs::Float64>(Global(topics::kSpeedScaling), 10);
   program_running_pub_ =
-      nh_.advertise<std_msgs::Bool>("/ur_hardware_interface/robot_program_running", 1, true);
-  command_sub_ = nh_.subscribe("/scaled_pos_joint_traj_controller/command", 10, &SimNode::OnCommand,
+      nh_.advertise<std_msgs::Bool>(Global(topics::kRobotProgramRunning), 1, true);
+  command_sub_ = nh_.subscribe(Global(topics::kJointTrajectoryCommand), 10, &SimNode::OnCommand,
                                this, ros::TransportHints().tcpNoDelay());
   answer_sub_ = nh_.subscribe(config_.answer_topic, 10, &SimNode::OnAnswer, this,
                               ros::TransportHints().tcpNoDelay());
   // The pendant's speed slider and its play / stop buttons, for tests and experiments.
-  speed_scaling_sub_ = nh_.subscribe("/sim/set_speed_scaling", 1, &SimNode::OnSpeedScaling, this);
-  program_running_sub_ =
-      nh_.subscribe("/sim/set_robot_program_running", 1, &SimNode::OnProgramRunning, this);
-  reset_srv_ = nh_.advertiseService("/sim/reset", &SimNode::OnReset, this);
-  list_srv_ = nh_.advertiseService("/sim/list_pruning_points", &SimNode::OnList, this);
-  resume_srv_ = nh_.advertiseService("/sim/resume", &SimNode::OnResume, this);
+  speed_scaling_sub_ =
+      nh_.subscribe(Global(topics::kSimSetSpeedScaling), 1, &SimNode::OnSpeedScaling, this);
+  program_running_sub_ = nh_.subscribe(Global(topics::kSimSetRobotProgramRunning), 1,
+                                       &SimNode::OnProgramRunning, this);
+  reset_srv_ = nh_.advertiseService(Global(topics::kSimReset), &SimNode::OnReset, this);
+  list_srv_ = nh_.advertiseService(Global(topics::kSimListPruningPoints), &SimNode::OnList, this);
+  resume_srv_ = nh_.advertiseService(Global(topics::kSimResume), &SimNode::OnResume, this);
   ROS_INFO_STREAM_NAMED("pruning_sim", "pruning_sim: " << sim_->renderer().Description() << ", "
                                                        << sim_->renderer().triangle_count()
                                                        << " triangles, mode " << config_.mode

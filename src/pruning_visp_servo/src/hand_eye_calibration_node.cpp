@@ -17,10 +17,12 @@
 #include <tf2_ros/transform_listener.h>
 
 #include "msg_conversion.h"
+#include "pruning_description/topics.h"
 #include "pruning_visp_servo/hand_eye_calibration.h"
 
 namespace pruning_visp_servo {
 
+namespace topics = pruning_description::topics;
 namespace {
 
 // Every problem of the node's ~parameters, none when they are good.
@@ -45,8 +47,8 @@ class HandEyeCalibrationNode {
   HandEyeCalibrationNode(ros::NodeHandle nh, ros::NodeHandle pnh,
                          const HandEyeCalibrationParams& config)
       : config_(config), listener_(buffer_) {
-    image_sub_ = nh.subscribe("camera/color/image_raw", 1, &HandEyeCalibrationNode::OnImage, this);
-    info_sub_ = nh.subscribe("camera/color/camera_info", 1, &HandEyeCalibrationNode::OnInfo, this);
+    image_sub_ = nh.subscribe(topics::kColorImage, 1, &HandEyeCalibrationNode::OnImage, this);
+    info_sub_ = nh.subscribe(topics::kColorInfo, 1, &HandEyeCalibrationNode::OnInfo, this);
     capture_srv_ = pnh.advertiseService("capture", &HandEyeCalibrationNode::OnCapture, this);
     solve_srv_ = pnh.advertiseService("solve", &HandEyeCalibrationNode::OnSolve, this);
     clear_srv_ = pnh.advertiseService("clear", &HandEyeCalibrationNode::OnClear, this);

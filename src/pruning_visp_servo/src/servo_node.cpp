@@ -7,10 +7,12 @@
 
 #include "msg_conversion.h"
 #include "pruning_description/param_reader.h"
+#include "pruning_description/topics.h"
 #include "pruning_visp_servo/robot_status.h"
 
 namespace pruning_visp_servo {
 
+namespace topics = pruning_description::topics;
 namespace {
 
 constexpr char kLogger[] = "visp_servo";
@@ -33,27 +35,25 @@ ServoNode::ServoNode(ros::NodeHandle nh, std::shared_ptr<const ArmKinematics> ar
   // A publisher's queue is per subscriber: these let a slow recorder (a rosbag, the trial
   // manager) fall behind by seconds without losing a message, and cost the controller's own
   // connection nothing while it keeps up.
-  command_pub_ = nh_.advertise<trajectory_msgs::JointTrajectory>(
-      "scaled_pos_joint_traj_controller/command", 100);
-  state_pub_ = nh_.advertise<pruning_msgs::ServoState>("servo/state", 1000);
-  info_sub_ = nh_.subscribe("camera/color/camera_info", 1, &ServoNode::OnCameraInfo, this);
-  depth_sub_ =
-      nh_.subscribe("camera/aligned_depth_to_color/image_raw", 5, &ServoNode::OnDepth, this);
-  joints_sub_ = nh_.subscribe("joint_states", 10, &ServoNode::OnJointStates, this);
+  command_pub_ =
+      nh_.advertise<trajectory_msgs::JointTrajectory>(topics::kJointTrajectoryCommand, 100);
+  state_pub_ = nh_.advertise<pruning_msgs::ServoState>(topics::kServoState, 1000);
+  info_sub_ = nh_.subscribe(topics::kColorInfo, 1, &ServoNode::OnCameraInfo, this);
+  depth_sub_ = nh_.subscribe(topics::kDepthImage, 5, &ServoNode::OnDepth, this);
+  joints_sub_ = nh_.subscribe(topics::kJointStates, 10, &ServoNode::OnJointStates, this);
   // Under simulated time, /clock also on this node's own queue: roscpp updates ros::Time on a
   // thread of its own, which a loaded machine can starve while this queue delivers the joint
   // states and tracked points of later frames (docs/controller.md, "Inputs").
-  if (ros::Time::isSimTime()) clock_sub_ = nh_.subscribe("/clock", 10, &ServoNode::OnClock, this);
-  points_sub_ = nh_.subscribe("tracker/points", 10, &ServoNode::OnTrackedPoints, this);
+  if (ros::Time::isSimTime())
+    clock_sub_ = nh_.subscribe(topics::Global(topics::kClock), 10, &ServoNode::OnClock, this);
+  points_sub_ = nh_.subscribe(topics::kTrackedPoints, 10, &ServoNode::OnTrackedPoints, this);
   // ur_robot_driver: the speed scaling state controller (root namespace) and the hardware
   // interface's flag for the External Control program.
-  speed_scaling_sub_ = nh_.subscribe("speed_scaling_factor", 1, &ServoNode::OnSpeedScaling, this);
-  program_sub_ = nh_.subscribe("ur_hardware_interface/robot_program_running", 1,
-                               &ServoNode::OnProgramRunning, this);
-  safety_sub_ =
-      nh_.subscribe("ur_hardware_interface/safety_mode", 1, &ServoNode::OnSafetyMode, this);
-  start_srv_ = nh_.advertiseService("servo/start", &ServoNode::OnStart, this);
-  abort_srv_ = nh_.advertiseService("servo/abort", &ServoNode::OnAbort, this);
+  speed_scaling_sub_ = nh_.subscribe(topics::kSpeedScaling, 1, &ServoNode::OnSpeedScaling, this);
+  program_sub_ = nh_.subscribe(topics::kRobotProgramRunning, 1, &ServoNode::OnProgramRunning, this);
+  safety_sub_ = nh_.subscribe(topics::kSafetyMode, 1, &ServoNode::OnSafetyMode, this);
+  start_srv_ = nh_.advertiseService(topics::kServoStart, &ServoNode::OnStart, this);
+  abort_srv_ = nh_.advertiseService(topics::kServoAbort, &ServoNode::OnAbort, this);
   watchdog_ = nh_.createTimer(ros::Duration(0.1), &ServoNode::OnWatchdog, this);
   depth_wait_timer_ = nh_.createWallTimer(ros::WallDuration(DepthWaitTimerPeriod()),
                                           &ServoNode::OnDepthWaitTimeout, this,

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "pruning_description/param_reader.h"
+#include "pruning_description/topics.h"
 #include "pruning_sim/simulator.h"
 
 namespace pruning_sim {
@@ -21,7 +22,8 @@ struct NodeConfig {
   double lockstep_timeout = 1.0;  // bounded wall-clock wait for the answer to a frame [s]
   // The topic whose message names the image it answered (header.stamp) and says whether a
   // command went with it (command_sent): the servo's state.
-  std::string answer_topic = "/servo/state";
+  std::string answer_topic =
+      pruning_description::topics::Global(pruning_description::topics::kServoState);
   // Capture to publish [s]; the images keep the capture stamp. The D435's colour latency.
   double camera_latency = 0.066;
   std::string camera_frame = "camera_color_optical_frame";
