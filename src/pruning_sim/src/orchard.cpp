@@ -147,133 +147,155 @@ void ValidateOrchardParams(const OrchardParams& params) {
   if (!errors.empty()) throw std::invalid_argument(errors.front());
 }
 
-Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
-  ValidateOrchardParams(params);
-  Rng rng(seed);
-  Orchard orchard;
-  orchard.seed = seed;
-  orchard.params = params;
+namespace {
 
-  // Trunk positions: the middle tree at center_x, neighbours at random spacings.
+// The ids GenerateOrchard hands out, in the order it grows the branches and cuts.
+struct IdCounter {
+  uint32_t next_branch = 0;
+  uint32_t next_point = 0;
+};
+
+// Trunk positions: the middle tree at center_x, neighbours at random spacings.
+void PlaceTrunks(const OrchardParams& params, Rng* rng, Orchard* orchard) {
   std::vector<double> spacing(std::max(0, params.num_trees - 1));
-  for (double& s : spacing) s = rng.Uniform(params.spacing_min, params.spacing_max);
-  orchard.trunk_x.assign(params.num_trees, params.center_x);
+  for (double& s : spacing) s = rng->Uniform(params.spacing_min, params.spacing_max);
+  orchard->trunk_x.assign(params.num_trees, params.center_x);
   const int mid = params.num_trees / 2;
   for (int t = mid + 1; t < params.num_trees; ++t)
-    orchard.trunk_x[t] = orchard.trunk_x[t - 1] + spacing[t - 1];
-  for (int t = mid - 1; t >= 0; --t) orchard.trunk_x[t] = orchard.trunk_x[t + 1] - spacing[t];
+    orchard->trunk_x[t] = orchard->trunk_x[t - 1] + spacing[t - 1];
+  for (int t = mid - 1; t >= 0; --t) orchard->trunk_x[t] = orchard->trunk_x[t + 1] - spacing[t];
+}
 
-  uint32_t next_branch_id = 0;
-  uint32_t next_point_id = 0;
-  const SwayMode no_sway;
-  for (int t = 0; t < params.num_trees; ++t) {
-    const double x0 = orchard.trunk_x[t] + rng.Normal(0.01);
-    const double y0 = params.row_y + rng.Normal(0.01);
-    const double height = rng.Uniform(params.leader_height_min, params.leader_height_max);
-    const double r_base = 0.5 * params.leader_base_diameter * rng.Uniform(0.9, 1.1);
-    const double r_top = 0.5 * params.leader_top_diameter;
-
-    Branch leader;
-    leader.id = next_branch_id++;
-    leader.tree_id = static_cast<uint32_t>(t);
-    leader.type = Branch::Type::kLeader;
-    Grow(Eigen::Vector3d(x0, y0, orchard.ground_z), Eigen::Vector3d::UnitZ(), height, r_base, r_top,
-         kLeaderSegments, 0.015, 0.0, &rng, &leader);
-    leader.sway.assign(leader.points.size(), {no_sway, no_sway});
-    orchard.branches.push_back(leader);
-
-    double h = rng.Uniform(params.first_lateral_min, params.first_lateral_max);
-    while (h < height - 0.3) {
-      Eigen::Vector3d attach, leader_axis;
-      double leader_r = 0.0;
-      std::pair<SwayMode, SwayMode> unused;
-      PointAt(leader, h, &attach, &leader_axis, &leader_r, &unused);
-
-      double azimuth;
-      if (rng.Uniform(0, 1) < params.along_row_fraction) {
-        azimuth = (rng.Uniform(0, 1) < 0.5 ? 0.0 : M_PI) + rng.Normal(0.45);
-      } else {
-        azimuth = rng.Uniform(-M_PI, M_PI);
-      }
-      const double from_vertical = rng.Uniform(35.0, 115.0) * M_PI / 180.0;
-      const Eigen::Vector3d dir(std::sin(from_vertical) * std::cos(azimuth),
-                                std::sin(from_vertical) * std::sin(azimuth),
-                                std::cos(from_vertical));
-      // Laterals higher up are shorter and thinner (spindle shape).
-      const double rel =
-          (h - params.first_lateral_min) / std::max(0.1, height - params.first_lateral_min);
-      const double length =
-          params.lateral_length_min +
-          (params.lateral_length_max - params.lateral_length_min) *
-              std::min(1.0, std::max(0.0, (1.0 - 0.7 * rel) * rng.Uniform(0.5, 1.0) +
-                                              0.15 * rng.Uniform(0, 1)));
-      const double diameter =
-          std::min(params.lateral_diameter_max,
-                   params.lateral_diameter_min +
-                       (params.lateral_diameter_max - params.lateral_diameter_min) *
-                           rng.Uniform(0.0, 1.0) * (1.0 - 0.5 * rel));
-      const double r_lat = std::min(0.5 * diameter, 0.9 * leader_r);
-
-      Branch lateral;
-      lateral.id = next_branch_id++;
-      lateral.tree_id = static_cast<uint32_t>(t);
-      lateral.parent_id = static_cast<int>(leader.id);
-      lateral.type = Branch::Type::kLateral;
-      // Start on the leader axis, so the tube grows out of the trunk without a gap.
-      Grow(attach, dir, length + leader_r, r_lat, 0.35 * r_lat, kLateralSegments, 0.09,
-           0.03 * length, &rng, &lateral);
-      SetSway(RandomSwayDirection(&rng), static_cast<float>(rng.Uniform(0, 2 * M_PI)), no_sway,
-              &lateral);
-      orchard.branches.push_back(lateral);
-
-      PruningPointGt cut;
-      cut.id = next_point_id++;
-      cut.tree_id = lateral.tree_id;
-      cut.branch_id = lateral.id;
-      cut.branch_name = orchard.BranchName(lateral);
-      double r_cut = 0.0;
-      PointAt(lateral, leader_r + params.stub_length, &cut.axis_point, &cut.axis, &r_cut,
-              &cut.sway);
-      cut.diameter = 2.0 * r_cut;
-      // Move the cut to the surface facing the robot (the row's side at y = 0): the part of
-      // that direction perpendicular to the branch is the surface normal there.
-      const Eigen::Vector3d toward_robot(0.0, params.row_y > 0.0 ? -1.0 : 1.0, 0.0);
-      Eigen::Vector3d normal = toward_robot - toward_robot.dot(cut.axis) * cut.axis;
-      normal = normal.norm() > 1e-6 ? normal.normalized() : Eigen::Vector3d(0.0, 0.0, -1.0);
-      cut.position = cut.axis_point + r_cut * normal;
-      orchard.pruning_points.push_back(cut);
-
-      const int subs = rng.Int(0, params.max_sub_branches);
-      const double lat_len = Length(lateral);
-      for (int s = 0; s < subs; ++s) {
-        const double at = lat_len * rng.Uniform(0.35, 0.9);
-        Eigen::Vector3d p, tangent;
-        double r_parent = 0.0;
-        std::pair<SwayMode, SwayMode> parent_sway;
-        PointAt(lateral, at, &p, &tangent, &r_parent, &parent_sway);
-        Eigen::Vector3d side =
-            tangent.cross(Eigen::Vector3d(rng.Normal(1), rng.Normal(1), rng.Normal(1)));
-        if (side.norm() < 1e-3) side = tangent.unitOrthogonal();
-        const Eigen::Vector3d sub_dir =
-            (tangent + 1.2 * side.normalized() + 0.5 * Eigen::Vector3d::UnitZ()).normalized();
-        Branch sub;
-        sub.id = next_branch_id++;
-        sub.tree_id = static_cast<uint32_t>(t);
-        sub.parent_id = static_cast<int>(lateral.id);
-        sub.type = Branch::Type::kSubBranch;
-        const double r_sub = std::max(0.002, r_parent * rng.Uniform(0.4, 0.7));
-        Grow(p, sub_dir, rng.Uniform(0.08, 0.25), r_sub, 0.4 * r_sub, kSubSegments, 0.08, 0.01,
-             &rng, &sub);
-        SetSway(RandomSwayDirection(&rng), static_cast<float>(rng.Uniform(0, 2 * M_PI)),
-                parent_sway.first, &sub);
-        orchard.branches.push_back(sub);
-      }
-      h += rng.Uniform(params.lateral_gap_min, params.lateral_gap_max);
-    }
+// The direction a lateral grows in from the leader: mostly along the row (+-x), some at any
+// azimuth (along_row_fraction), 35-115 degrees from vertical.
+Eigen::Vector3d LateralDirection(const OrchardParams& params, Rng* rng) {
+  double azimuth;
+  if (rng->Uniform(0, 1) < params.along_row_fraction) {
+    azimuth = (rng->Uniform(0, 1) < 0.5 ? 0.0 : M_PI) + rng->Normal(0.45);
+  } else {
+    azimuth = rng->Uniform(-M_PI, M_PI);
   }
+  const double from_vertical = rng->Uniform(35.0, 115.0) * M_PI / 180.0;
+  return Eigen::Vector3d(std::sin(from_vertical) * std::cos(azimuth),
+                         std::sin(from_vertical) * std::sin(azimuth), std::cos(from_vertical));
+}
 
-  // Trellis: wires along the row behind the trunks, posts every few trees.
-  const double x_lo = orchard.trunk_x.front() - 0.6, x_hi = orchard.trunk_x.back() + 0.6;
+// The pruning point of a lateral: stub_length beyond the leader's surface, on the branch's
+// surface facing the robot.
+void AddPruningPoint(const Branch& lateral, double leader_r, const OrchardParams& params,
+                     IdCounter* ids, Orchard* orchard) {
+  PruningPointGt cut;
+  cut.id = ids->next_point++;
+  cut.tree_id = lateral.tree_id;
+  cut.branch_id = lateral.id;
+  cut.branch_name = orchard->BranchName(lateral);
+  double r_cut = 0.0;
+  PointAt(lateral, leader_r + params.stub_length, &cut.axis_point, &cut.axis, &r_cut, &cut.sway);
+  cut.diameter = 2.0 * r_cut;
+  // Move the cut to the surface facing the robot (the row's side at y = 0): the part of
+  // that direction perpendicular to the branch is the surface normal there.
+  const Eigen::Vector3d toward_robot(0.0, params.row_y > 0.0 ? -1.0 : 1.0, 0.0);
+  Eigen::Vector3d normal = toward_robot - toward_robot.dot(cut.axis) * cut.axis;
+  normal = normal.norm() > 1e-6 ? normal.normalized() : Eigen::Vector3d(0.0, 0.0, -1.0);
+  cut.position = cut.axis_point + r_cut * normal;
+  orchard->pruning_points.push_back(cut);
+}
+
+void GrowSubBranches(const Branch& lateral, const OrchardParams& params, Rng* rng, IdCounter* ids,
+                     Orchard* orchard) {
+  const int subs = rng->Int(0, params.max_sub_branches);
+  const double lat_len = Length(lateral);
+  for (int s = 0; s < subs; ++s) {
+    const double at = lat_len * rng->Uniform(0.35, 0.9);
+    Eigen::Vector3d p, tangent;
+    double r_parent = 0.0;
+    std::pair<SwayMode, SwayMode> parent_sway;
+    PointAt(lateral, at, &p, &tangent, &r_parent, &parent_sway);
+    Eigen::Vector3d side =
+        tangent.cross(Eigen::Vector3d(rng->Normal(1), rng->Normal(1), rng->Normal(1)));
+    if (side.norm() < 1e-3) side = tangent.unitOrthogonal();
+    const Eigen::Vector3d sub_dir =
+        (tangent + 1.2 * side.normalized() + 0.5 * Eigen::Vector3d::UnitZ()).normalized();
+    Branch sub;
+    sub.id = ids->next_branch++;
+    sub.tree_id = lateral.tree_id;
+    sub.parent_id = static_cast<int>(lateral.id);
+    sub.type = Branch::Type::kSubBranch;
+    const double r_sub = std::max(0.002, r_parent * rng->Uniform(0.4, 0.7));
+    Grow(p, sub_dir, rng->Uniform(0.08, 0.25), r_sub, 0.4 * r_sub, kSubSegments, 0.08, 0.01, rng,
+         &sub);
+    SetSway(RandomSwayDirection(rng), static_cast<float>(rng->Uniform(0, 2 * M_PI)),
+            parent_sway.first, &sub);
+    orchard->branches.push_back(sub);
+  }
+}
+
+// One lateral at height h of the leader (of a tree `height` tall), its pruning point and its
+// sub-branches.
+void GrowLateral(const Branch& leader, double h, double height, const OrchardParams& params,
+                 Rng* rng, IdCounter* ids, Orchard* orchard) {
+  Eigen::Vector3d attach, leader_axis;
+  double leader_r = 0.0;
+  std::pair<SwayMode, SwayMode> unused;
+  PointAt(leader, h, &attach, &leader_axis, &leader_r, &unused);
+  const Eigen::Vector3d dir = LateralDirection(params, rng);
+  // Laterals higher up are shorter and thinner (spindle shape).
+  const double rel =
+      (h - params.first_lateral_min) / std::max(0.1, height - params.first_lateral_min);
+  const double length = params.lateral_length_min +
+                        (params.lateral_length_max - params.lateral_length_min) *
+                            std::min(1.0, std::max(0.0, (1.0 - 0.7 * rel) * rng->Uniform(0.5, 1.0) +
+                                                            0.15 * rng->Uniform(0, 1)));
+  const double diameter = std::min(
+      params.lateral_diameter_max,
+      params.lateral_diameter_min + (params.lateral_diameter_max - params.lateral_diameter_min) *
+                                        rng->Uniform(0.0, 1.0) * (1.0 - 0.5 * rel));
+  const double r_lat = std::min(0.5 * diameter, 0.9 * leader_r);
+
+  Branch lateral;
+  lateral.id = ids->next_branch++;
+  lateral.tree_id = leader.tree_id;
+  lateral.parent_id = static_cast<int>(leader.id);
+  lateral.type = Branch::Type::kLateral;
+  // Start on the leader axis, so the tube grows out of the trunk without a gap.
+  Grow(attach, dir, length + leader_r, r_lat, 0.35 * r_lat, kLateralSegments, 0.09, 0.03 * length,
+       rng, &lateral);
+  const SwayMode no_sway;
+  SetSway(RandomSwayDirection(rng), static_cast<float>(rng->Uniform(0, 2 * M_PI)), no_sway,
+          &lateral);
+  orchard->branches.push_back(lateral);
+  AddPruningPoint(lateral, leader_r, params, ids, orchard);
+  GrowSubBranches(lateral, params, rng, ids, orchard);
+}
+
+// Tree t: its leader, then laterals from first_lateral up to 0.3 m below its top.
+void GrowTree(int t, const OrchardParams& params, Rng* rng, IdCounter* ids, Orchard* orchard) {
+  const double x0 = orchard->trunk_x[t] + rng->Normal(0.01);
+  const double y0 = params.row_y + rng->Normal(0.01);
+  const double height = rng->Uniform(params.leader_height_min, params.leader_height_max);
+  const double r_base = 0.5 * params.leader_base_diameter * rng->Uniform(0.9, 1.1);
+  const double r_top = 0.5 * params.leader_top_diameter;
+
+  Branch leader;
+  leader.id = ids->next_branch++;
+  leader.tree_id = static_cast<uint32_t>(t);
+  leader.type = Branch::Type::kLeader;
+  Grow(Eigen::Vector3d(x0, y0, orchard->ground_z), Eigen::Vector3d::UnitZ(), height, r_base, r_top,
+       kLeaderSegments, 0.015, 0.0, rng, &leader);
+  const SwayMode no_sway;
+  leader.sway.assign(leader.points.size(), {no_sway, no_sway});
+  orchard->branches.push_back(leader);
+
+  double h = rng->Uniform(params.first_lateral_min, params.first_lateral_max);
+  while (h < height - 0.3) {
+    GrowLateral(leader, h, height, params, rng, ids, orchard);
+    h += rng->Uniform(params.lateral_gap_min, params.lateral_gap_max);
+  }
+}
+
+// Trellis: wires along the row behind the trunks.
+void AddWires(const OrchardParams& params, Orchard* orchard) {
+  const double x_lo = orchard->trunk_x.front() - 0.6, x_hi = orchard->trunk_x.back() + 0.6;
   for (int w = 0; w < params.num_wires; ++w) {
     const double z =
         params.num_wires == 1
@@ -284,8 +306,12 @@ Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
     wire.p0 = Eigen::Vector3d(x_lo, params.row_y + params.wire_offset_y, z);
     wire.p1 = Eigen::Vector3d(x_hi, params.row_y + params.wire_offset_y, z);
     wire.radius = 0.5 * params.wire_diameter;
-    orchard.wires.push_back(wire);
+    orchard->wires.push_back(wire);
   }
+}
+
+// Trellis: posts every few trees and at both row ends.
+void AddPosts(const OrchardParams& params, Orchard* orchard) {
   std::vector<int> post_slots;  // slot t: between tree t-1 and t (0 and num_trees: row ends)
   for (int t = 0; t < params.num_trees; t += params.trees_per_post) post_slots.push_back(t);
   post_slots.push_back(params.num_trees);
@@ -293,19 +319,34 @@ Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
     const int t = post_slots[i];
     double x;
     if (t == 0)
-      x = orchard.trunk_x.front() - 0.5 * params.spacing_min;
+      x = orchard->trunk_x.front() - 0.5 * params.spacing_min;
     else if (t >= params.num_trees)
-      x = orchard.trunk_x.back() + 0.5 * params.spacing_min;
+      x = orchard->trunk_x.back() + 0.5 * params.spacing_min;
     else
-      x = 0.5 * (orchard.trunk_x[t - 1] + orchard.trunk_x[t]);
+      x = 0.5 * (orchard->trunk_x[t - 1] + orchard->trunk_x[t]);
     CollisionCylinder post;
     post.name = "post_" + std::to_string(i);
     post.p0 = Eigen::Vector3d(x, params.row_y + params.wire_offset_y + 0.5 * params.post_diameter,
-                              orchard.ground_z);
+                              orchard->ground_z);
     post.p1 = post.p0 + Eigen::Vector3d(0, 0, params.post_height);
     post.radius = 0.5 * params.post_diameter;
-    orchard.posts.push_back(post);
+    orchard->posts.push_back(post);
   }
+}
+
+}  // namespace
+
+Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
+  ValidateOrchardParams(params);
+  Rng rng(seed);
+  Orchard orchard;
+  orchard.seed = seed;
+  orchard.params = params;
+  PlaceTrunks(params, &rng, &orchard);
+  IdCounter ids;
+  for (int t = 0; t < params.num_trees; ++t) GrowTree(t, params, &rng, &ids, &orchard);
+  AddWires(params, &orchard);
+  AddPosts(params, &orchard);
   return orchard;
 }
 

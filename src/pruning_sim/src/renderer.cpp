@@ -190,6 +190,13 @@ struct Renderer::Impl {
       throw std::runtime_error("Renderer: eglMakeCurrent failed");
     }
   }
+  // The steps of the constructor, in its order. The EGL ones leave context empty when their
+  // path gives no OpenGL 3.3 core context.
+  void OpenEglDevice(const std::string& want);
+  void OpenSurfaceless(const std::string& want);
+  void BuildProgram();
+  void BuildFramebuffer(int width, int height);
+  void UploadBarkTexture(uint32_t seed);
 };
 
 namespace {
@@ -220,7 +227,9 @@ bool TryContext(EGLDisplay display, EGLContext* context) {
 
 }  // namespace
 
-Renderer::Renderer(const RendererOptions& options) : options_(options), impl_(new Impl) {
+namespace {
+
+void CheckOptions(const RendererOptions& options) {
   const CameraIntrinsics& cam = options.camera;
   if (cam.width <= 0 || cam.height <= 0 || !(cam.fx > 0) || !(cam.fy > 0)) {
     throw std::invalid_argument("Renderer: bad camera intrinsics");
@@ -233,13 +242,18 @@ Renderer::Renderer(const RendererOptions& options) : options_(options), impl_(ne
     throw std::invalid_argument("Renderer: egl_device must be auto | device | surfaceless, got " +
                                 want);
   }
-  // 1) A hardware EGL device (NVIDIA): the first device that is not Mesa's software one.
+}
+
+}  // namespace
+
+void Renderer::Impl::OpenEglDevice(const std::string& want) {
+  // A hardware EGL device (NVIDIA): the first device that is not Mesa's software one.
   if ((want == "auto" || want == "device") &&
       epoxy_has_egl_extension(EGL_NO_DISPLAY, "EGL_EXT_device_enumeration")) {
     EGLDeviceEXT devices[16];
     EGLint count = 0;
     if (eglQueryDevicesEXT(16, devices, &count)) {
-      for (int pass = 0; pass < 2 && impl_->context == EGL_NO_CONTEXT; ++pass) {
+      for (int pass = 0; pass < 2 && context == EGL_NO_CONTEXT; ++pass) {
         for (EGLint i = 0; i < count; ++i) {
           const char* ext = eglQueryDeviceStringEXT(devices[i], EGL_EXTENSIONS);
           const bool software = ext && std::strstr(ext, "EGL_MESA_device_software");
@@ -247,80 +261,84 @@ Renderer::Renderer(const RendererOptions& options) : options_(options), impl_(ne
           if (software != (pass == 1)) continue;
           if (pass == 1 && want != "device") continue;
           EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr);
-          if (TryContext(d, &impl_->context)) {
-            impl_->display = d;
-            impl_->egl_path = software ? "EGL device (software)" : "EGL device";
+          if (TryContext(d, &context)) {
+            display = d;
+            egl_path = software ? "EGL device (software)" : "EGL device";
             break;
           }
         }
       }
     }
   }
-  // 2) Mesa's surfaceless platform (llvmpipe without a GPU).
-  if (impl_->context == EGL_NO_CONTEXT && (want == "auto" || want == "surfaceless") &&
+}
+
+void Renderer::Impl::OpenSurfaceless(const std::string& want) {
+  // Mesa's surfaceless platform (llvmpipe without a GPU).
+  if (context == EGL_NO_CONTEXT && (want == "auto" || want == "surfaceless") &&
       epoxy_has_egl_extension(EGL_NO_DISPLAY, "EGL_MESA_platform_surfaceless")) {
     EGLDisplay d =
         eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
-    if (TryContext(d, &impl_->context)) {
-      impl_->display = d;
-      impl_->egl_path = "EGL_MESA_platform_surfaceless";
+    if (TryContext(d, &context)) {
+      display = d;
+      egl_path = "EGL_MESA_platform_surfaceless";
     }
   }
-  if (impl_->context == EGL_NO_CONTEXT) {
-    throw std::runtime_error(
-        "Renderer: no EGL display gives an OpenGL 3.3 core context (egl_device=" + want + ")");
-  }
-  impl_->MakeCurrent();
+}
 
+void Renderer::Impl::BuildProgram() {
   GLuint vs = Compile(GL_VERTEX_SHADER, kVertexShader);
   GLuint fs = Compile(GL_FRAGMENT_SHADER, kFragmentShader);
-  impl_->program = glCreateProgram();
-  glAttachShader(impl_->program, vs);
-  glAttachShader(impl_->program, fs);
-  glLinkProgram(impl_->program);
+  program = glCreateProgram();
+  glAttachShader(program, vs);
+  glAttachShader(program, fs);
+  glLinkProgram(program);
   GLint ok = 0;
-  glGetProgramiv(impl_->program, GL_LINK_STATUS, &ok);
+  glGetProgramiv(program, GL_LINK_STATUS, &ok);
   if (!ok) throw std::runtime_error("Renderer: shader link failed");
   glDeleteShader(vs);
   glDeleteShader(fs);
-  impl_->loc_projection = glGetUniformLocation(impl_->program, "u_projection");
-  impl_->loc_view = glGetUniformLocation(impl_->program, "u_view");
-  impl_->loc_model = glGetUniformLocation(impl_->program, "u_model");
-  impl_->loc_wind = glGetUniformLocation(impl_->program, "u_wind");
-  impl_->loc_sun = glGetUniformLocation(impl_->program, "u_sun");
-  impl_->loc_camera = glGetUniformLocation(impl_->program, "u_camera_position");
-  impl_->loc_bark = glGetUniformLocation(impl_->program, "u_bark");
+  loc_projection = glGetUniformLocation(program, "u_projection");
+  loc_view = glGetUniformLocation(program, "u_view");
+  loc_model = glGetUniformLocation(program, "u_model");
+  loc_wind = glGetUniformLocation(program, "u_wind");
+  loc_sun = glGetUniformLocation(program, "u_sun");
+  loc_camera = glGetUniformLocation(program, "u_camera_position");
+  loc_bark = glGetUniformLocation(program, "u_bark");
+}
 
+void Renderer::Impl::BuildFramebuffer(int width, int height) {
   // Off-screen framebuffer: RGBA8 colour, R32F linear depth, 24-bit z-buffer.
-  glGenFramebuffers(1, &impl_->fbo);
-  glBindFramebuffer(GL_FRAMEBUFFER, impl_->fbo);
-  glGenRenderbuffers(1, &impl_->color_rb);
-  glBindRenderbuffer(GL_RENDERBUFFER, impl_->color_rb);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, cam.width, cam.height);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, impl_->color_rb);
-  glGenRenderbuffers(1, &impl_->depth_rb);
-  glBindRenderbuffer(GL_RENDERBUFFER, impl_->depth_rb);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_R32F, cam.width, cam.height);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, impl_->depth_rb);
-  glGenRenderbuffers(1, &impl_->zbuf_rb);
-  glBindRenderbuffer(GL_RENDERBUFFER, impl_->zbuf_rb);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, cam.width, cam.height);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, impl_->zbuf_rb);
+  glGenFramebuffers(1, &fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  glGenRenderbuffers(1, &color_rb);
+  glBindRenderbuffer(GL_RENDERBUFFER, color_rb);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_rb);
+  glGenRenderbuffers(1, &depth_rb);
+  glBindRenderbuffer(GL_RENDERBUFFER, depth_rb);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_R32F, width, height);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, depth_rb);
+  glGenRenderbuffers(1, &zbuf_rb);
+  glBindRenderbuffer(GL_RENDERBUFFER, zbuf_rb);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, zbuf_rb);
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
     throw std::runtime_error("Renderer: framebuffer incomplete");
   }
   const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
   glDrawBuffers(2, buffers);
-  glViewport(0, 0, cam.width, cam.height);
+  glViewport(0, 0, width, height);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glDisable(GL_CULL_FACE);
+}
 
+void Renderer::Impl::UploadBarkTexture(uint32_t seed) {
   // Bark texture, mipmapped, repeating.
   const int tex_size = 512;
-  const std::vector<uint8_t> bark = MakeBarkTexture(tex_size, options.texture_seed);
-  glGenTextures(1, &impl_->texture);
-  glBindTexture(GL_TEXTURE_2D, impl_->texture);
+  const std::vector<uint8_t> bark = MakeBarkTexture(tex_size, seed);
+  glGenTextures(1, &texture);
+  glBindTexture(GL_TEXTURE_2D, texture);
   glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, tex_size, tex_size, 0, GL_RGBA, GL_UNSIGNED_BYTE,
                bark.data());
   glGenerateMipmap(GL_TEXTURE_2D);
@@ -330,6 +348,22 @@ Renderer::Renderer(const RendererOptions& options) : options_(options), impl_(ne
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   glTexParameterf(GL_TEXTURE_2D, GL_TEXTURE_LOD_BIAS, -0.7f);  // keep the fine bark detail
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
+}
+
+Renderer::Renderer(const RendererOptions& options) : options_(options), impl_(new Impl) {
+  CheckOptions(options);
+  const std::string& want = options.egl_device;
+  // 1) A hardware EGL device (NVIDIA), 2) Mesa's surfaceless platform (llvmpipe without a GPU).
+  impl_->OpenEglDevice(want);
+  if (impl_->context == EGL_NO_CONTEXT) impl_->OpenSurfaceless(want);
+  if (impl_->context == EGL_NO_CONTEXT) {
+    throw std::runtime_error(
+        "Renderer: no EGL display gives an OpenGL 3.3 core context (egl_device=" + want + ")");
+  }
+  impl_->MakeCurrent();
+  impl_->BuildProgram();
+  impl_->BuildFramebuffer(options.camera.width, options.camera.height);
+  impl_->UploadBarkTexture(options.texture_seed);
   if (glGetError() != GL_NO_ERROR) throw std::runtime_error("Renderer: GL error during setup");
 }
 
