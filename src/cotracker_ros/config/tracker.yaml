@@ -72,6 +72,26 @@ klt:
   reanchor_scale: 1.5
   # Smoothing of the velocity used to predict a lost point, in [0, 1) (0 = last motion only).
   velocity_smoothing: 0.5
+  # Support points (docs/tracker.md, "Thin straight branches"): on a straight branch with
+  # streaked bark the point's own window cannot tell motion along the branch (the aperture
+  # problem) and slides; corners around it can. Up to support_points corners [0, 100] (0 = off)
+  # within support_radius_px of the point (outside its window), at least
+  # support_min_distance_px apart, each well conditioned itself (smaller over larger
+  # eigenvalue of its structure tensor >= support_corner_ratio, (0, 1]), are tracked with it;
+  # a zoom-and-shift fit of their motion (outliers beyond support_outlier_px dropped: corners at
+  # another depth) predicts the point's.
+  support_points: 12
+  support_radius_px: 100.0
+  support_min_distance_px: 6.0
+  support_corner_ratio: 0.3
+  support_outlier_px: 1.0
+  # The prediction corrects the estimate along the point's ill-conditioned direction only, when
+  # the point's own ratio is below aperture_ratio [0, 1] (the more, the lower it is), and only
+  # when it agrees with the estimate across that direction (where the point's own LK is
+  # reliable) within support_agreement_px [px, > 0]: otherwise the corners move otherwise than
+  # the branch (another depth) and say nothing about it.
+  aperture_ratio: 0.3
+  support_agreement_px: 0.2
 
 cotracker3:
   # scaled_online.pth (plain state dict, loaded strictly with weights_only=True). Empty = the

@@ -2,12 +2,13 @@
 
 import math
 
+import cv2
 import numpy as np
 import pytest
 
 from point_tracking.interface import QueryError
 from point_tracking.klt import KltOptions, KltTracker
-from point_tracking.synthetic import MovingPlaneSequence
+from point_tracking.synthetic import MovingPlaneSequence, smooth_texture
 
 NUM_FRAMES = 72
 
@@ -189,3 +190,44 @@ def test_a_jump_beyond_the_motion_gate_is_not_followed():
         assert point.visible, "not re-acquired after the jump (frame %d)" % k
         error = math.hypot(point.u - truth[k][0] - jump_px, point.v - truth[k][1])
         assert error < 0.5, "frame %d: %.2f px from the truth" % (k, error)
+
+
+STREAK_SIGMA = 25.0
+
+
+def streaked_branch_sequence(frames_count, shift_per_frame, seed=11):
+    """A horizontal branch 24 px thick whose bark is streaked along it (noise blurred much
+    more along the branch than across it: little texture along its axis, the aperture
+    problem) on a textured background, the whole scene translating by shift_per_frame (x, y)
+    [px] per frame. Returns the colour frames and truth(k, x0, y0): the image position at
+    frame k of the point (x0, y0) of frame 0."""
+    width, height, margin = 640, 480, 150
+    canvas = smooth_texture(height + 2 * margin, width + 2 * margin, seed).astype(np.float32)
+    noise = np.random.default_rng(seed).standard_normal((24, width + 2 * margin))
+    bark = cv2.GaussianBlur(noise.astype(np.float32), (0, 0), sigmaX=STREAK_SIGMA, sigmaY=1.5)
+    top = margin + 228
+    canvas[top:top + 24, :] = 128.0 + 40.0 * bark / bark.std()
+    frames = []
+    for k in range(frames_count):
+        dx, dy = k * shift_per_frame[0], k * shift_per_frame[1]
+        warp = np.float32([[1, 0, dx - margin], [0, 1, dy - margin]])
+        gray = cv2.warpAffine(canvas, warp, (width, height), flags=cv2.INTER_LINEAR)
+        frames.append(cv2.cvtColor(np.clip(gray, 0, 255).astype(np.uint8), cv2.COLOR_GRAY2BGR))
+    return frames, lambda k, x0, y0: (x0 + k * shift_per_frame[0], y0 + k * shift_per_frame[1])
+
+
+def test_a_point_on_a_streaked_branch_does_not_slide_along_it():
+    """LK inside the point's window sees no motion along a streaked branch and stays behind
+    (trial 23 of seeds 21000 ended 27 px off that way, 5.6 px here); the corners around the
+    point (support points) see the motion and correct the estimate along the branch's axis."""
+    frames_count = 80
+    frames, truth = streaked_branch_sequence(frames_count, (0.75, 0.2))
+    x0, y0 = 320.0, 240.0
+    final = {}
+    for support_points in (12, 0):
+        outputs = run(KltTracker(KltOptions(support_points=support_points)), frames,
+                      {1: (x0, y0)})
+        x, y = truth(frames_count - 1, x0, y0)
+        final[support_points] = math.hypot(outputs[-1][1].u - x, outputs[-1][1].v - y)
+    assert final[0] > 3.0, "the test's branch must show the aperture problem: %r" % final
+    assert final[12] < 0.5, "final error on the streaked branch %.2f px" % final[12]

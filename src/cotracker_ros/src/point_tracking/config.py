@@ -152,6 +152,20 @@ def parse_config(params, source="tracker.yaml"):
           "must be >= klt/search_radius_px", k.max_search_radius_px)
     check(0.0 <= k.velocity_smoothing < 1.0, "klt/velocity_smoothing", "must be in [0, 1)",
           k.velocity_smoothing)
+    check(0 <= k.support_points <= 100, "klt/support_points", "must be in [0, 100] (0 = off)",
+          k.support_points)
+    check(k.support_radius_px > k.win_size, "klt/support_radius_px", "must be > klt/win_size",
+          k.support_radius_px)
+    check(k.support_min_distance_px > 0, "klt/support_min_distance_px", "must be > 0",
+          k.support_min_distance_px)
+    check(0.0 < k.support_corner_ratio <= 1.0, "klt/support_corner_ratio", "must be in (0, 1]",
+          k.support_corner_ratio)
+    check(k.support_outlier_px > 0, "klt/support_outlier_px", "must be > 0",
+          k.support_outlier_px)
+    check(0.0 <= k.aperture_ratio <= 1.0, "klt/aperture_ratio", "must be in [0, 1]",
+          k.aperture_ratio)
+    check(k.support_agreement_px > 0, "klt/support_agreement_px", "must be > 0",
+          k.support_agreement_px)
     c = cfg.cotracker3
     check(c.device in DEVICES or c.device.startswith("cuda:"), "cotracker3/device",
           "must be auto, cpu, cuda or cuda:N", c.device)

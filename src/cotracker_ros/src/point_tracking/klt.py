@@ -10,6 +10,10 @@ Per frame and query:
    an approaching camera zooms by 2-3x; anchoring to the key frame renewed at every ~10 % of
    zoom instead inherits the estimate's error at each renewal, and those errors add up
    (docs/tracker.md). With `scale_anchor: false`, the LK from the key frame (below);
+   then, where the point's own window is ill-conditioned (a straight branch: the aperture
+   problem), the estimate is moved along the branch's axis towards what the corners around
+   the point (support points, tracked with it) say its motion was (docs/tracker.md, "Thin
+   straight branches");
 4. appearance check: normalised cross-correlation (NCC) between the query's template (a square
    patch of its key frame) and the patch at the estimate;
 5. key-frame renewal: when that NCC drops below `ncc_refresh` while the point is tracked well,
@@ -64,13 +68,20 @@ class KltOptions:
     scale_anchor: bool = True
     scale_step: float = 0.02
     reanchor_scale: float = 1.5
+    support_points: int = 12
+    support_radius_px: float = 100.0
+    support_min_distance_px: float = 6.0
+    support_corner_ratio: float = 0.3
+    support_outlier_px: float = 1.0
+    aperture_ratio: float = 0.3
+    support_agreement_px: float = 0.2
 
 
 class _Query:
     """State of one query: key frame, template and the current estimate."""
 
     __slots__ = ("key_gray", "key_origin", "key_pt", "template", "pos", "vel", "visible",
-                 "conf", "lost", "last_patch", "ref_gray", "ref_pt", "scale")
+                 "conf", "lost", "last_patch", "ref_gray", "ref_pt", "scale", "support")
 
     def __init__(self, key_pt):
         # Set by KltTracker._renew_key_frame and _set_reference when the query is added.
@@ -87,6 +98,7 @@ class _Query:
         self.ref_gray = None  # crop of the drift anchor's reference frame around the point
         self.ref_pt = None  # the point in that crop's pixels
         self.scale = 1.0  # image scale now relative to the reference frame (zoom)
+        self.support = np.zeros((0, 2))  # corners around the point, tracked with it
 
 
 def _ncc(a, b, weights=None):
@@ -201,6 +213,94 @@ class KltTracker(PointTracker):
         h, w = gray.shape
         return 0.0 <= pt[0] <= w - 1 and 0.0 <= pt[1] <= h - 1
 
+    # -- support points (the aperture problem, docs/tracker.md "Thin straight branches") ----
+    def _conditioning(self, gray, pt):
+        """Smaller over larger eigenvalue of the centre-weighted structure tensor (sum of
+        gradient outer products) of the template window at pt, and the eigenvector of the
+        smaller: near 0 on a straight edge, whose direction that vector is (LK determines the
+        point across the edge only), near 1 on a corner."""
+        size = self.opt.template_size + 2
+        patch = cv2.getRectSubPix(gray, (size, size), (float(pt[0]), float(pt[1])),
+                                  patchType=cv2.CV_32F)
+        gx = cv2.Sobel(patch, cv2.CV_32F, 1, 0, ksize=3)[1:-1, 1:-1]
+        gy = cv2.Sobel(patch, cv2.CV_32F, 0, 1, ksize=3)[1:-1, 1:-1]
+        wgt = self._weights
+        tensor = np.array([[float((wgt * gx * gx).sum()), float((wgt * gx * gy).sum())],
+                           [float((wgt * gx * gy).sum()), float((wgt * gy * gy).sum())]])
+        values, vectors = np.linalg.eigh(tensor)  # ascending
+        return (values[0] / values[1] if values[1] > 1e-9 else 0.0), vectors[:, 0]
+
+    def _detect_support(self, q, gray):
+        """Corners (support_corner_ratio) around the point, not on it, tracked with it."""
+        q.support = np.zeros((0, 2))
+        if self.opt.support_points == 0:
+            return
+        mask = np.zeros(gray.shape, np.uint8)
+        centre = (int(round(q.pos[0])), int(round(q.pos[1])))
+        cv2.circle(mask, centre, int(round(self.opt.support_radius_px)), 255, -1)
+        cv2.circle(mask, centre, self.opt.win_size, 0, -1)  # the point's own window
+        corners = cv2.goodFeaturesToTrack(gray, 4 * self.opt.support_points, 0.01,
+                                          self.opt.support_min_distance_px, mask=mask)
+        if corners is None:
+            return
+        kept = [c for c in corners.reshape(-1, 2).astype(np.float64)
+                if self._conditioning(gray, c)[0] >= self.opt.support_corner_ratio]
+        q.support = np.array(kept[:self.opt.support_points]).reshape(-1, 2)
+
+    def _support_displacement(self, q, prev_gray, gray):
+        """The point's displacement since the previous frame as its support points see it: a
+        zoom and shift about the point, fitted with Tukey weights so that corners at another
+        depth (parallax) drop out. None with fewer than 3 that agree."""
+        if len(q.support) == 0:
+            return None
+        pts = q.support
+        fwd, ok_f = self._lk(prev_gray, gray, pts, guess=pts + q.vel)
+        back, ok_b = self._lk(gray, prev_gray, fwd, guess=fwd - q.vel)
+        h, w = gray.shape
+        good = (ok_f & ok_b & np.all(np.isfinite(fwd), axis=1)
+                & (np.linalg.norm(back - pts, axis=1) < self.opt.fb_threshold_px)
+                & (fwd[:, 0] >= 0) & (fwd[:, 0] <= w - 1) & (fwd[:, 1] >= 0) & (fwd[:, 1] <= h - 1))
+        pts, fwd = pts[good], fwd[good]
+        q.support = fwd
+        if len(pts) < 3:
+            return None
+        d = (pts - q.pos).reshape(-1)
+        design = np.zeros((len(d), 3))  # x' - x0 = s (x - x0) + t
+        design[:, 0] = d
+        design[0::2, 1] = 1.0
+        design[1::2, 2] = 1.0
+        target = (fwd - q.pos).reshape(-1)
+        shift = np.median(fwd - pts, axis=0)  # start: the median shift, no zoom
+        params = np.array([1.0, shift[0], shift[1]])
+        cutoff = self.opt.support_outlier_px
+        for _ in range(5):
+            error = np.linalg.norm((target - design @ params).reshape(-1, 2), axis=1)
+            weights = np.where(error < cutoff, (1.0 - (error / cutoff) ** 2) ** 2, 0.0)
+            if np.count_nonzero(weights) < 3:
+                return None
+            root = np.sqrt(np.repeat(weights, 2))
+            params = np.linalg.lstsq(design * root[:, None], target * root, rcond=None)[0]
+        error = np.linalg.norm((target - design @ params).reshape(-1, 2), axis=1)
+        if np.count_nonzero(error < cutoff) < 3:
+            return None
+        q.support = fwd[error < cutoff]
+        return params[1:]
+
+    def _aperture_correction(self, gray, est, predicted):
+        """est moved towards the support's prediction along the direction in which the point's
+        own window is ill-conditioned (the branch's axis), the more the worse it is
+        conditioned; a window with a ratio >= aperture_ratio keeps its own estimate."""
+        ratio, weak = self._conditioning(gray, est)
+        if ratio >= self.opt.aperture_ratio:
+            return est
+        strong = np.array([-weak[1], weak[0]])
+        if abs(float(strong @ (predicted - est))) > self.opt.support_agreement_px:
+            # The support moves otherwise than the point where the point's own motion is
+            # measured well: they are at another depth (parallax), so it says nothing here.
+            return est
+        trust_prediction = 1.0 - ratio / self.opt.aperture_ratio
+        return est + trust_prediction * weak * float(weak @ (predicted - est))
+
     # -- per-frame step ----------------------------------------------------------------------
     def _step(self, prev_gray, gray, queries):
         """Advances the given queries from the previous frame to the current one."""
@@ -215,6 +315,7 @@ class KltTracker(PointTracker):
             back, ok_b = self._lk(gray, prev_gray, fwd, guess=fwd - vel)
             fb = np.linalg.norm(back - pts, axis=1)
             for i, q in enumerate(tracked):
+                support_shift = self._support_displacement(q, prev_gray, gray)
                 est = fwd[i]
                 ok = ok_f[i] and ok_b[i] and np.all(np.isfinite(est))
                 # Motion gate: LK along a branch is ill-conditioned (the aperture problem) and
@@ -228,6 +329,8 @@ class KltTracker(PointTracker):
                     anchored = ok_r and np.linalg.norm(ref - est) < self.opt.anchor_max_jump_px
                     if anchored:
                         est = ref
+                    if support_shift is not None:
+                        est = self._aperture_correction(gray, est, pts[i] + support_shift)
                 ok = ok and self._inside(est, gray)
                 patch = self._patch(gray, est) if ok else None
                 # Visibility from the centre-weighted NCC (robust to background at the patch
@@ -252,7 +355,10 @@ class KltTracker(PointTracker):
                     q.pos = est
                     q.visible = True
                     q.conf = max(ncc, 0.0) * math.exp(-fb[i] / self.opt.fb_threshold_px)
+                    if len(q.support) < max(3, self.opt.support_points // 2):
+                        self._detect_support(q, gray)
                 else:
+                    q.support = np.zeros((0, 2))
                     q.lost = 1
                     q.visible = False
                     q.conf = 0.0
@@ -326,6 +432,7 @@ class KltTracker(PointTracker):
         q.lost = 0
         q.visible = True
         q.conf = max(_ncc(q.template, self._patch(gray, found)), 0.0)
+        self._detect_support(q, gray)
 
     # -- PointTracker ------------------------------------------------------------------------
     def _process_frame(self, image, frame_index):
@@ -347,6 +454,7 @@ class KltTracker(PointTracker):
         q = _Query(key_pt)
         self._set_reference(q, key_gray, key_pt)
         self._renew_key_frame(q, key_gray, key_pt)
+        self._detect_support(q, key_gray)
         # Catch up through the frames held after the key frame.
         prev_gray = key_gray
         for _, gray in frames[1:]:
