@@ -72,15 +72,17 @@ klt:
   reanchor_scale: 1.5
   # Smoothing of the velocity used to predict a lost point, in [0, 1) (0 = last motion only).
   velocity_smoothing: 0.5
-  # Support points (docs/tracker.md, "Thin straight branches"): on a straight branch with
-  # streaked bark the point's own window cannot tell motion along the branch (the aperture
-  # problem) and slides; corners around it can. Up to support_points corners [0, 100] (0 = off)
+  # Support points (docs/tracker.md, "Thin straight branches"), off by default: in closed loop
+  # they changed the arm's path and two trials of seeds 1000 then lost their target to a
+  # re-acquisition elsewhere (docs/tracker.md). On a straight branch with streaked bark the
+  # point's own window cannot tell motion along the branch (the aperture problem) and slides;
+  # corners around it can. Up to support_points corners [0, 100] (0 = off; 12 is what was tried)
   # within support_radius_px of the point (outside its window), at least
   # support_min_distance_px apart, each well conditioned itself (smaller over larger
   # eigenvalue of its structure tensor >= support_corner_ratio, (0, 1]), are tracked with it;
   # a zoom-and-shift fit of their motion (outliers beyond support_outlier_px dropped: corners at
   # another depth) predicts the point's.
-  support_points: 12
+  support_points: 0
   support_radius_px: 100.0
   support_min_distance_px: 6.0
   support_corner_ratio: 0.3

@@ -10,10 +10,10 @@ Per frame and query:
    an approaching camera zooms by 2-3x; anchoring to the key frame renewed at every ~10 % of
    zoom instead inherits the estimate's error at each renewal, and those errors add up
    (docs/tracker.md). With `scale_anchor: false`, the LK from the key frame (below);
-   then, where the point's own window is ill-conditioned (a straight branch: the aperture
-   problem), the estimate is moved along the branch's axis towards what the corners around
-   the point (support points, tracked with it) say its motion was (docs/tracker.md, "Thin
-   straight branches");
+   then, with `support_points` > 0 (off by default), where the point's own window is
+   ill-conditioned (a straight branch: the aperture problem), the estimate is moved along the
+   branch's axis towards what the corners around the point (support points, tracked with it)
+   say its motion was (docs/tracker.md, "Thin straight branches");
 4. appearance check: normalised cross-correlation (NCC) between the query's template (a square
    patch of its key frame) and the patch at the estimate;
 5. key-frame renewal: when that NCC drops below `ncc_refresh` while the point is tracked well,
@@ -68,7 +68,7 @@ class KltOptions:
     scale_anchor: bool = True
     scale_step: float = 0.02
     reanchor_scale: float = 1.5
-    support_points: int = 12
+    support_points: int = 0
     support_radius_px: float = 100.0
     support_min_distance_px: float = 6.0
     support_corner_ratio: float = 0.3
