@@ -8,6 +8,7 @@
   <arg name="base_seed" default="1000" doc="trial i uses world seed base_seed + i"/>
   <arg name="control_law" default="ibvs" doc="paper | ibvs"/>
   <arg name="align_before_approach" default="" doc="servo: centre the target before advancing (true; false: as the paper's law); empty = the servo config's (true) or its profile's"/>
+  <arg name="scenario" default="" doc="simulator: a scenario of pruning_sim/config/scenarios/ (wind_1cm_05hz, ...); empty = the still orchard"/>
   <arg name="servo_profile" default="" doc="servo: a profile of pruning_visp_servo/config/profiles/ loaded over its config, e.g. paper_reproduction (with control_law:=paper); empty = none"/>
   <arg name="tracker_backend" default="klt" doc="klt | cotracker3 | auto"/>
   <arg name="checkpoint" default="" doc="path of CoTracker3's scaled_online.pth"/>
@@ -20,6 +21,7 @@
     <arg name="control_law" value="$(arg control_law)"/>
     <arg name="align_before_approach" value="$(arg align_before_approach)"/>
     <arg name="servo_profile" value="$(arg servo_profile)"/>
+    <arg name="scenario" value="$(arg scenario)"/>
     <arg name="tracker_backend" value="$(arg tracker_backend)"/>
     <arg name="checkpoint" value="$(arg checkpoint)"/>
     <arg name="seed" value="$(arg base_seed)"/>

@@ -3,6 +3,7 @@
        Lockstep by default: results do not depend on the machine's speed (docs/architecture.md, "The lockstep handshake"). -->
   <arg name="control_law" default="ibvs" doc="paper | ibvs: the servo's control law"/>
   <arg name="align_before_approach" default="" doc="servo: centre the target before advancing (true; false: advance from the first cycle, as the paper's law does); empty = the servo config's (true) or its profile's"/>
+  <arg name="scenario" default="" doc="simulator: a scenario of pruning_sim/config/scenarios/ loaded over its config, e.g. wind_1cm_05hz; empty = the still orchard"/>
   <arg name="servo_profile" default="" doc="servo: a profile of pruning_visp_servo/config/profiles/ loaded over its config, e.g. paper_reproduction (with control_law:=paper); empty = none"/>
   <arg name="tracker_backend" default="klt" doc="klt | cotracker3 | auto (cotracker3 when a checkpoint is found)"/>
   <arg name="checkpoint" default="" doc="path of CoTracker3's scaled_online.pth (backend cotracker3/auto)"/>
@@ -19,6 +20,7 @@
     <arg name="lockstep_timeout" value="$(arg lockstep_timeout)"/>
     <arg name="camera_latency" value="$(arg camera_latency)"/>
     <arg name="speed_scaling" value="$(arg speed_scaling)"/>
+    <arg name="scenario" value="$(arg scenario)"/>
   </include>
   <include file="$(find cotracker_ros)/launch/tracker_node.launch">
     <arg name="backend" value="$(arg tracker_backend)"/>

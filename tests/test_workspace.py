@@ -175,15 +175,20 @@ def _flat_keys(tree, prefix=""):
     return flat
 
 
-def _servo_params_of_campaign(*args):
+def _campaign_params(node, *args):
+    """The parameters of node (e.g. "visp_servo") as the campaign launch file sets them."""
     result = subprocess.run(["roslaunch", "--dump-params",
                              os.path.join(WORKSPACE, "launch", "campaign.launch"),
                              "run_dir:=/tmp/x"] + list(args),
                             env=ENV, capture_output=True, text=True, timeout=60)
     assert result.returncode == 0, result.stdout + result.stderr
     dumped = yaml.safe_load(result.stdout)
-    return {key[len("/visp_servo/"):]: value for key, value in dumped.items()
-            if key.startswith("/visp_servo/")}
+    prefix = "/%s/" % node
+    return {key[len(prefix):]: value for key, value in dumped.items() if key.startswith(prefix)}
+
+
+def _servo_params_of_campaign(*args):
+    return _campaign_params("visp_servo", *args)
 
 
 def test_the_paper_reproduction_profile_is_shipped():
@@ -216,6 +221,38 @@ def test_a_servo_profile_changes_only_known_keys_and_the_campaign_loads_it(profi
         forced = _servo_params_of_campaign("servo_profile:=" + name,
                                            "align_before_approach:=%s" % str(explicit).lower())
         assert forced["align_before_approach"] == explicit
+
+
+SIM_CONFIG_DIR = os.path.join(WORKSPACE, "src", "pruning_sim", "config")
+SIM_SCENARIOS = sorted(glob.glob(os.path.join(SIM_CONFIG_DIR, "scenarios", "*.yaml")))
+
+
+def test_the_wind_scenarios_are_shipped():
+    names = [os.path.splitext(os.path.basename(path))[0] for path in SIM_SCENARIOS]
+    assert {"wind_1cm_05hz", "wind_1cm_1hz", "wind_2cm_05hz"} <= set(names), names
+
+
+@needs_sourced_workspace
+@pytest.mark.parametrize("scenario", SIM_SCENARIOS, ids=os.path.basename)
+def test_a_scenario_changes_only_known_keys_and_the_campaign_loads_it(scenario):
+    """Every key of a scenario is one of pruning_sim.yaml (the simulator rejects others), and
+    scenario:= puts its values on the simulator while the others stay the config's."""
+    with open(os.path.join(SIM_CONFIG_DIR, "pruning_sim.yaml")) as f:
+        config = _flat_keys(yaml.safe_load(f))
+    with open(scenario) as f:
+        overrides = _flat_keys(yaml.safe_load(f))
+    assert overrides and set(overrides) <= set(config), sorted(set(overrides) - set(config))
+    name = os.path.splitext(os.path.basename(scenario))[0]
+    loaded = _campaign_params("pruning_sim", "scenario:=" + name)
+    plain = _campaign_params("pruning_sim")
+    changed = {key for key in overrides if overrides[key] != config[key]}
+    assert changed, "the scenario changes nothing"
+    for key, value in overrides.items():
+        assert loaded[key] == value, key
+    for key in changed:
+        assert plain[key] == config[key], key
+    assert {key: value for key, value in loaded.items() if key not in overrides} == {
+        key: value for key, value in plain.items() if key not in overrides}
 
 
 @needs_sourced_workspace

@@ -4,6 +4,7 @@ import math
 import os
 import sys
 
+import numpy as np
 import pytest
 import rosbag
 import rospy
@@ -45,6 +46,19 @@ def test_recomputes_known_metrics(trial_bag):
     assert trial.initial_offset_px > 50.0
     assert len(series.previews) == 9 and len(series.time) == 45
     assert series.tf_gaps == 0
+
+
+def test_with_wind_the_error_is_against_the_target_where_it_is_then(tmp_path):
+    """The simulator records each frame's moving target position with wind: the camera here
+    follows a target that sways 8 mm along world z, and the figures are against the target
+    at the stop frame and at rest, not at its rest position."""
+    path = str(tmp_path / "trial_003.bag")
+    write_trial_bag(path, wind_offset=lambda k: np.array([0.0, 0.0, 0.008 * math.sin(0.2 * k)]))
+    trial, _ = bag_reader.analyse_bag(path)
+    assert trial.e_pos_stop_mm == pytest.approx(1000 * LATERAL_MISS, abs=1e-6)
+    assert trial.e_pos_mm == pytest.approx(1000 * (LATERAL_MISS + REST_DRIFT), abs=1e-6)
+    assert trial.final_pixel_error_true == pytest.approx(FX * LATERAL_MISS / 0.20, abs=1e-6)
+    assert trial.mean_tracker_error == pytest.approx(math.hypot(*TRACKER_OFFSET), abs=1e-6)
 
 
 def test_report_writes_every_artefact_and_skips_bad_bags(tmp_path):

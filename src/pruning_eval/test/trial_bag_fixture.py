@@ -6,7 +6,7 @@ import numpy as np
 import rosbag
 import rospy
 from cv_bridge import CvBridge
-from geometry_msgs.msg import Pose, TransformStamped
+from geometry_msgs.msg import Point, Pose, TransformStamped
 from pruning_description.urdf_builder import ARM_JOINTS
 from pruning_msgs.msg import (Contact, Contacts, GroundTruth, PruningPoint, PruningPoints,
                               ServoState, SimStatus, TrackedPoint, TrackedPoints, TrialResult)
@@ -52,10 +52,10 @@ def pose(position, rotation):
     return message
 
 
-def camera_position(k, reached_at):
+def camera_position(k, reached_at, target=TARGET):
     """The synthetic camera's position at frame k: a straight approach that stops LATERAL_MISS
     off the target at frame reached_at, then drifts REST_DRIFT over SETTLE_FRAMES frames."""
-    final_camera = TARGET - 0.20 * world_R_camera[:, 2] + LATERAL_MISS * world_R_camera[:, 0]
+    final_camera = target - 0.20 * world_R_camera[:, 2] + LATERAL_MISS * world_R_camera[:, 0]
     start_camera = final_camera + np.array([0.10, -0.35, -0.06])
     alpha = min(1.0, k / float(reached_at))
     settled = min(max(k - reached_at, 0), SETTLE_FRAMES) / float(SETTLE_FRAMES)
@@ -64,9 +64,12 @@ def camera_position(k, reached_at):
 
 
 def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, contacts=None,
-                    drop=None):
+                    drop=None, wind_offset=None):
     """A trial bag as the trial manager records it. contacts: {frame: [(link, object,
-    penetration [m])]}; drop: {topic: set of frames whose message is left out} (a gap)."""
+    penetration [m])]}; drop: {topic: set of frames whose message is left out} (a gap);
+    wind_offset: a function of the frame, the target's displacement from its rest position
+    [m, world] (recorded in the ground truth as the simulator does with wind; the camera
+    follows the displaced target)."""
     contacts = contacts or {}
     drop = drop or {}
     jpeg = CvBridge().cv2_to_compressed_imgmsg(np.full((120, 160, 3), 90, np.uint8),
@@ -81,8 +84,12 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
         start = TrialResult(trial_index=3, seed=11, target_id=target_id, control_law="ibvs",
                             tracker_backend="klt", outcome="STARTED", rest_speed=0.002,
                             rest_frames=REST_FRAMES, shear_links=["shear_link"])
-        camera = camera_position(0, reached_at)
-        in_camera = world_R_camera.T @ (TARGET - camera)
+
+        def target_at(k):
+            return TARGET + (wind_offset(k) if wind_offset else 0.0)
+
+        camera = camera_position(0, reached_at, target_at(0))
+        in_camera = world_R_camera.T @ (target_at(0) - camera)
         start.initial_u = FX * in_camera[0] / in_camera[2] + CX
         start.initial_v = FY * in_camera[1] / in_camera[2] + CY
         start.header.stamp = t0
@@ -98,7 +105,7 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
         for k in range(frames):
             stamp = rospy.Time(100.0 + k * DT)
             published = stamp + rospy.Duration(LATENCY)
-            camera = camera_position(k, reached_at)
+            camera = camera_position(k, reached_at, target_at(k))
             moving = k < reached_at + SETTLE_FRAMES
             status = SimStatus(frame=k + 1, mode="lockstep", camera_latency=LATENCY)
             status.header.stamp = stamp
@@ -106,6 +113,9 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
             truth = GroundTruth(frame=k + 1, camera_pose=pose(camera, world_R_camera),
                                 tcp_pose=pose(camera + 0.20 * world_R_camera[:, 2], world_R_camera),
                                 max_joint_speed=0.3 if moving else 0.0)
+            if wind_offset:
+                truth.pruning_point_ids = [8, target_id]
+                truth.pruning_point_positions = [Point(x=5.0), Point(*target_at(k))]
             truth.header.stamp = stamp
             write(bag, bag_reader.GROUND_TRUTH, k, truth, stamp)
             joints = JointState(name=[ARM_JOINTS[0]], position=[0.01 * k])
@@ -122,7 +132,7 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
             info = CameraInfo(width=640, height=480, K=[FX, 0, CX, 0, FY, CY, 0, 0, 1])
             info.header.stamp = stamp
             bag.write(bag_reader.CAMERA_INFO, info, stamp)
-            in_camera = world_R_camera.T @ (TARGET - camera)
+            in_camera = world_R_camera.T @ (target_at(k) - camera)
             u, v = FX * in_camera[0] / in_camera[2] + CX, FY * in_camera[1] / in_camera[2] + CY
             tracked = TrackedPoints(points=[TrackedPoint(id=target_id, u=u + TRACKER_OFFSET[0],
                                                          v=v + TRACKER_OFFSET[1], visible=True,

@@ -5,3 +5,8 @@ uint64 frame                 # k
 geometry_msgs/Pose camera_pose   # camera_color_optical_frame in the world at t_k
 geometry_msgs/Pose tcp_pose      # pruner_tcp in the world at t_k
 float64 max_joint_speed      # largest |joint velocity| of the arm at t_k [rad/s]
+# With wind, where each pruning point is at t_k [m, world]: its branch sways and carries it
+# (the rendered and collision geometry move the same way). Parallel lists, every point of the
+# world; empty in still air, where /sim/pruning_points' rest positions hold.
+uint32[] pruning_point_ids
+geometry_msgs/Point[] pruning_point_positions

@@ -65,6 +65,9 @@ orchard:                   # one row along world x; lengths [m]
   post_diameter: 0.10
   post_height: 3.2
   tube_sides: 10           # facets of a branch tube in the render mesh [3, 32]
+  leader_sway: 0.0         # with wind, each tree sways too: its leader's top by this times
+                           # wind/amplitude, horizontally, as (z / height)^2, carrying its
+                           # laterals and pruning points [0, 10]; 0 = still leaders
 
 wind:                      # branch sway: displacement amplitude * (s/L)^2 * sin(2 pi f t + phase)
   amplitude: 0.0           # at branch tips [m], [0, 0.5]; 0 = still air

@@ -7,6 +7,7 @@
   <arg name="speed_scaling" default="" doc="initial speed scaling factor [0, 1]; empty = the config's"/>
   <arg name="calibration_board" default="false" doc="render the chessboard of the config's calibration_board (hand-eye calibration)"/>
   <arg name="config" default="$(find pruning_sim)/config/pruning_sim.yaml" doc="simulator parameters"/>
+  <arg name="scenario" default="" doc="name of a YAML in config/scenarios/ loaded over the config (only its keys change), e.g. wind_1cm_05hz; empty = the still orchard"/>
   <arg name="description" default="true" doc="also load robot_description and start robot_state_publisher"/>
   <arg name="debug" default="false" doc="run the node under gdb"/>
   <arg unless="$(arg debug)" name="launch_prefix" value=""/>
@@ -24,6 +25,8 @@
   <node pkg="pruning_sim" type="pruning_sim_node" name="pruning_sim" output="screen" required="true"
         launch-prefix="$(arg launch_prefix)">
     <rosparam command="load" file="$(arg config)"/>
+    <rosparam if="$(eval scenario != '')" command="load"
+              file="$(find pruning_sim)/config/scenarios/$(arg scenario).yaml"/>
     <rosparam command="load" ns="camera" file="$(find pruning_description)/config/d435_640x480.yaml"/>
     <rosparam command="load" ns="joint_limits" file="$(find pruning_description)/config/ur5e_joint_limits.yaml"/>
     <param name="mode" value="$(arg mode)"/>

@@ -114,7 +114,8 @@ geometry_msgs::Pose ToPose(const Eigen::Isometry3d& pose) {
   return msg;
 }
 
-pruning_msgs::GroundTruth ToGroundTruth(const CaptureState& capture, uint64_t frame,
+pruning_msgs::GroundTruth ToGroundTruth(const CaptureState& capture,
+                                        const std::vector<PruningPointGt>& points, uint64_t frame,
                                         const ros::Time& stamp) {
   pruning_msgs::GroundTruth msg;
   msg.header.stamp = stamp;
@@ -123,6 +124,10 @@ pruning_msgs::GroundTruth ToGroundTruth(const CaptureState& capture, uint64_t fr
   msg.camera_pose = ToPose(capture.wMc);
   msg.tcp_pose = ToPose(capture.wMt);
   msg.max_joint_speed = capture.max_joint_speed;
+  for (size_t i = 0; i < capture.pruning_point_positions.size() && i < points.size(); ++i) {
+    msg.pruning_point_ids.push_back(points[i].id);
+    msg.pruning_point_positions.push_back(ToPoint(capture.pruning_point_positions[i]));
+  }
   return msg;
 }
 

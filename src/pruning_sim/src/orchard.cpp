@@ -1,6 +1,7 @@
 #include "pruning_sim/orchard.h"
 
 #include <cmath>
+#include <map>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -139,6 +140,7 @@ std::vector<std::string> OrchardParamErrors(const OrchardParams& p) {
   Require(p.trees_per_post >= 1, "trees_per_post", "must be >= 1");
   Require(p.post_diameter > 0 && p.post_height > 0, "post_diameter/post_height", "must be > 0");
   Require(p.tube_sides >= 3 && p.tube_sides <= 32, "tube_sides", "must be in [3, 32]");
+  Require(p.leader_sway >= 0 && p.leader_sway <= 10, "leader_sway", "must be in [0, 10]");
   return checks.errors();
 }
 
@@ -336,6 +338,66 @@ void AddPosts(const OrchardParams& params, Orchard* orchard) {
 
 }  // namespace
 
+// The sway of tree t at height z: its own mode (horizontal, leader_sway at the top) times
+// (z / height)^2.
+SwayMode TreeSwayAt(const SwayMode& top, double ground_z, double height, double z) {
+  const double h = std::min(1.0, std::max(0.0, (z - ground_z) / height));
+  SwayMode mode = top;
+  mode.direction *= static_cast<float>(h * h);
+  return mode;
+}
+
+// leader_sway > 0: every tree sways as a whole too. The leader takes the tree's mode as its
+// own; a lateral (whose parent mode was the still leader's) takes the tree's mode at its base
+// as its parent mode, and so does its pruning point; a sub-branch, whose two modes are its own
+// and its lateral's, swings in phase with its lateral (the two merge into one) and takes the
+// tree's mode at the lateral's base. The draws come from their own stream, so the world is
+// the same as with still leaders but for the sway.
+void AddTreeSway(const OrchardParams& params, uint32_t seed, Orchard* orchard) {
+  if (params.leader_sway <= 0) return;
+  Rng rng(seed ^ 0x5bd1e995u);
+  std::map<uint32_t, const Branch*> by_id;
+  std::map<uint32_t, std::pair<SwayMode, double>> tree;  // tree id -> (mode at the top, height)
+  for (const Branch& b : orchard->branches) {
+    by_id[b.id] = &b;
+    if (b.type != Branch::Type::kLeader) continue;
+    const double angle = rng.Uniform(0, 2 * M_PI);
+    SwayMode top;
+    top.direction = static_cast<float>(params.leader_sway) *
+                    Eigen::Vector3f(std::cos(angle), std::sin(angle), 0.0f);
+    top.phase = static_cast<float>(rng.Uniform(0, 2 * M_PI));
+    tree[b.tree_id] = {top, b.points.back().z() - orchard->ground_z};
+  }
+  const auto tree_at = [&](uint32_t tree_id, double z) {
+    const auto& t = tree.at(tree_id);
+    return TreeSwayAt(t.first, orchard->ground_z, t.second, z);
+  };
+  // The height of the base of the lateral a branch (lateral or sub-branch) belongs to.
+  const auto lateral_base_z = [&](const Branch& b) {
+    const Branch* lateral =
+        b.type == Branch::Type::kSubBranch ? by_id.at(static_cast<uint32_t>(b.parent_id)) : &b;
+    return lateral->points.front().z();
+  };
+  std::map<uint32_t, SwayMode> lateral_parent;  // branch id -> the tree's mode at its base
+  for (Branch& b : orchard->branches) {
+    if (b.type == Branch::Type::kLeader) {
+      for (size_t i = 0; i < b.points.size(); ++i)
+        b.sway[i].first = tree_at(b.tree_id, b.points[i].z());
+      continue;
+    }
+    const SwayMode base = tree_at(b.tree_id, lateral_base_z(b));
+    lateral_parent[b.id] = base;
+    for (auto& modes : b.sway) {
+      if (b.type == Branch::Type::kSubBranch) {
+        modes.first.direction += modes.second.direction;
+        modes.first.phase = modes.second.phase;
+      }
+      modes.second = base;
+    }
+  }
+  for (PruningPointGt& p : orchard->pruning_points) p.sway.second = lateral_parent.at(p.branch_id);
+}
+
 Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
   ValidateOrchardParams(params);
   Rng rng(seed);
@@ -345,6 +407,7 @@ Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
   PlaceTrunks(params, &rng, &orchard);
   IdCounter ids;
   for (int t = 0; t < params.num_trees; ++t) GrowTree(t, params, &rng, &ids, &orchard);
+  AddTreeSway(params, seed, &orchard);
   AddWires(params, &orchard);
   AddPosts(params, &orchard);
   return orchard;

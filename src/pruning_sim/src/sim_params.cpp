@@ -100,6 +100,7 @@ void ReadOrchard(ParamReader* r, OrchardParams* o) {
   r->Get("orchard/post_diameter", &o->post_diameter);
   r->Get("orchard/post_height", &o->post_height);
   r->Get("orchard/tube_sides", &o->tube_sides);
+  r->Get("orchard/leader_sway", &o->leader_sway);
 }
 
 // What moves in the scene besides the arm (wind, the occluder) and the calibration board.

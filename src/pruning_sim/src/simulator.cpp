@@ -235,10 +235,20 @@ void Simulator::Render(RenderOutput* out, std::vector<uint16_t>* depth_counts) {
   last_capture_.wMt = LinkPose("pruner_tcp");
   last_capture_.max_joint_speed = executor_->velocity().cwiseAbs().maxCoeff();
   last_capture_.trial_time = trial_time();
+  last_capture_.pruning_point_positions.clear();
+  if (config_.wind.amplitude > 0) {
+    for (const PruningPointGt& p : orchard_.pruning_points)
+      last_capture_.pruning_point_positions.push_back(PruningPointPosition(p, trial_time()));
+  }
   renderer_->Render(last_capture_.wMc, out);
   last_capture_.depth = out->depth;
   // Noise keyed on the seed and the frame counted from the reset: reruns are identical.
   if (depth_counts) noiser_->Apply(out->depth, frame_ - reset_frame_, depth_counts);
+}
+
+Eigen::Vector3d Simulator::PruningPointPosition(const PruningPointGt& p, double trial_time) const {
+  return p.position + SwayOffset(p.sway.first, p.sway.second, config_.wind.amplitude,
+                                 config_.wind.frequency, trial_time);
 }
 
 std::vector<PruningPointView> Simulator::ProjectPruningPoints(const CaptureState& capture) const {
@@ -249,8 +259,7 @@ std::vector<PruningPointView> Simulator::ProjectPruningPoints(const CaptureState
   for (const PruningPointGt& p : orchard_.pruning_points) {
     PruningPointView view;
     view.point = p;
-    view.position = p.position + SwayOffset(p.sway.first, p.sway.second, config_.wind.amplitude,
-                                            config_.wind.frequency, capture.trial_time);
+    view.position = PruningPointPosition(p, capture.trial_time);
     const Eigen::Vector3d pc = cMw * view.position;
     view.depth = pc.z();
     if (ProjectPoint(cam, pc, &view.u, &view.v) && pc.z() > config_.renderer.near_clip) {

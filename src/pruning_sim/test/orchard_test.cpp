@@ -1,5 +1,7 @@
 // Orchard generator: determinism, tall-spindle facts, pruning ground truth.
+#include <cmath>
 #include <cstring>
+#include <map>
 
 #include <gtest/gtest.h>
 
@@ -34,6 +36,64 @@ TEST(OrchardTest, SameSeedGivesSameWorld) {
   const Orchard c = GenerateOrchard(params, 43);
   ASSERT_FALSE(c.pruning_points.empty());
   EXPECT_NE(a.pruning_points[0].position, c.pruning_points[0].position);
+}
+
+// Distance from x to the polyline through points [m].
+double DistanceToPolyline(const Eigen::Vector3d& x, const std::vector<Eigen::Vector3d>& points) {
+  double best = INFINITY;
+  for (size_t i = 0; i + 1 < points.size(); ++i) {
+    const Eigen::Vector3d d = points[i + 1] - points[i];
+    const double f = std::min(1.0, std::max(0.0, (x - points[i]).dot(d) / d.squaredNorm()));
+    best = std::min(best, (points[i] + f * d - x).norm());
+  }
+  return best;
+}
+
+std::vector<Eigen::Vector3d> Swayed(const Branch& b, double amplitude, double time) {
+  std::vector<Eigen::Vector3d> out;
+  for (size_t i = 0; i < b.points.size(); ++i)
+    out.push_back(b.points[i] +
+                  SwayOffset(b.sway[i].first, b.sway[i].second, amplitude, 0.5, time));
+  return out;
+}
+
+TEST(OrchardTest, SwayingLeadersCarryTheirLateralsAndKeepTheWorld) {
+  OrchardParams swaying;
+  swaying.leader_sway = 2.0;
+  const Orchard still = GenerateOrchard(OrchardParams(), 42);
+  const Orchard tree = GenerateOrchard(swaying, 42);
+  // The same world at rest: only the sway differs.
+  ASSERT_EQ(still.branches.size(), tree.branches.size());
+  for (size_t i = 0; i < still.branches.size(); ++i) {
+    EXPECT_EQ(still.branches[i].points, tree.branches[i].points);
+    EXPECT_EQ(still.branches[i].radii, tree.branches[i].radii);
+  }
+  ASSERT_EQ(still.pruning_points.size(), tree.pruning_points.size());
+  const double amplitude = 0.02;  // at the laterals' tips; leaders' tops 4 cm
+  double still_motion = 0.0, tree_motion = 0.0;
+  for (double time : {0.3, 0.8, 1.4}) {
+    std::map<uint32_t, std::vector<Eigen::Vector3d>> leaders;
+    for (const Branch& b : tree.branches) {
+      if (b.type == Branch::Type::kLeader) leaders[b.tree_id] = Swayed(b, amplitude, time);
+    }
+    for (const Branch& b : tree.branches) {
+      if (b.type != Branch::Type::kLateral) continue;
+      // A lateral starts on its leader's axis, and stays there as both sway.
+      EXPECT_LT(DistanceToPolyline(Swayed(b, amplitude, time).front(), leaders.at(b.tree_id)),
+                2e-4);
+    }
+    for (size_t k = 0; k < tree.pruning_points.size(); ++k) {
+      const PruningPointGt &a = still.pruning_points[k], &p = tree.pruning_points[k];
+      EXPECT_EQ(a.position, p.position);
+      still_motion = std::max(still_motion,
+                              SwayOffset(a.sway.first, a.sway.second, amplitude, 0.5, time).norm());
+      tree_motion = std::max(tree_motion,
+                             SwayOffset(p.sway.first, p.sway.second, amplitude, 0.5, time).norm());
+    }
+  }
+  // Near the leader the laterals' own sway hardly moves the cut; the tree's does.
+  EXPECT_LT(still_motion, 0.002);
+  EXPECT_GT(tree_motion, 0.01);
 }
 
 TEST(OrchardTest, TallSpindleFacts) {

@@ -129,6 +129,60 @@ TEST(SimulatorTest, OccluderHidesPointsAndWindMovesThem) {
   EXPECT_LT(moved, 0.05);
 }
 
+// Distance from x to the polyline through points [m].
+double DistanceToPolyline(const Eigen::Vector3d& x, const std::vector<Eigen::Vector3d>& points) {
+  double best = INFINITY;
+  for (size_t i = 0; i + 1 < points.size(); ++i) {
+    const Eigen::Vector3d d = points[i + 1] - points[i];
+    const double f = std::min(1.0, std::max(0.0, (x - points[i]).dot(d) / d.squaredNorm()));
+    best = std::min(best, (points[i] + f * d - x).norm());
+  }
+  return best;
+}
+
+TEST(SimulatorTest, WithWindEveryPruningPointMovesWithItsBranch) {
+  SimConfig config;
+  config.wind.amplitude = 0.5;
+  config.wind.frequency = 0.7;
+  Simulator windy(config, Urdf());
+  RenderOutput out;
+  int moved = 0;
+  for (int frame = 0; frame < 12; ++frame) {
+    windy.Render(&out, nullptr);
+    const CaptureState& capture = windy.last_capture();
+    const std::vector<PruningPointGt>& points = windy.orchard().pruning_points;
+    ASSERT_EQ(capture.pruning_point_positions.size(), points.size());
+    for (size_t k = 0; k < points.size(); ++k) {
+      const PruningPointGt& p = points[k];
+      const Eigen::Vector3d position = capture.pruning_point_positions[k];
+      EXPECT_EQ(position, windy.PruningPointPosition(p, capture.trial_time));
+      // The branch's polyline as the renderer and the collision world sway it at this time.
+      const Branch* branch = nullptr;
+      for (const Branch& b : windy.orchard().branches) {
+        if (b.id == p.branch_id) branch = &b;
+      }
+      ASSERT_NE(branch, nullptr);
+      std::vector<Eigen::Vector3d> swayed;
+      for (size_t i = 0; i < branch->points.size(); ++i) {
+        swayed.push_back(branch->points[i] + SwayOffset(branch->sway[i].first,
+                                                        branch->sway[i].second,
+                                                        config.wind.amplitude,
+                                                        config.wind.frequency, capture.trial_time));
+      }
+      // The cut's axis point, carried as the point is, lies on the swayed axis.
+      const Eigen::Vector3d axis_point = position - (p.position - p.axis_point);
+      EXPECT_LT(DistanceToPolyline(axis_point, swayed), 1e-9) << "point " << p.id;
+      moved += DistanceToPolyline(p.axis_point, swayed) > 1e-4;
+    }
+    for (int i = 0; i < 5; ++i) windy.Step();
+  }
+  EXPECT_GT(moved, 12) << "the test's wind must move the points off their rest positions";
+
+  Simulator still(SimConfig(), Urdf());
+  still.Render(&out, nullptr);
+  EXPECT_TRUE(still.last_capture().pruning_point_positions.empty());
+}
+
 TEST(SimulatorTest, SweepClearSeesAWorldCylinderInTheCorridor) {
   CollisionScene scene;
   scene.SetWorld(Orchard());  // the ground plane only

@@ -2,7 +2,8 @@
 
 Ground truth comes only from what the bag holds: the target's 3D point and branch
 (/sim/pruning_points), the simulator's per-frame ground truth of the camera and pruner_tcp
-poses and the arm's joint speed (/sim/ground_truth, stamped with each frame's capture time),
+poses, the arm's joint speed and, with wind, where the pruning points are at that moment
+(/sim/ground_truth, stamped with each frame's capture time),
 the contacts (/sim/contacts), the camera intrinsics (/camera/color/camera_info), the
 tracked points and the servo states. The trial manager's own verdict (/eval/trial_result)
 gives the outcome unless the bag shows a collision. A bag that misses a message of the run
@@ -145,6 +146,16 @@ def _target(topics, target_id):
     raise BagProblem("no ground-truth position for target %d" % target_id)
 
 
+def _target_at(run, truth):
+    """The target's position [m, world] at the capture of the frame whose ground truth is
+    `truth`: with wind, the moving position the simulator recorded for that frame; in still
+    air (no positions recorded) its rest position."""
+    for point_id, position in zip(truth.pruning_point_ids, truth.pruning_point_positions):
+        if point_id == run.target_id:
+            return np.array([position.x, position.y, position.z])
+    return run.target_world
+
+
 def _target_point(message, target_id):
     for point in message.points:
         if point.id == target_id:
@@ -158,7 +169,7 @@ class _Run:
     start: object             # the /eval/trial_start message, or None
     states: list              # servo states by stamp
     target_id: int
-    target_world: np.ndarray  # the target's ground truth [m, world]
+    target_world: np.ndarray  # the target's rest position [m, world] (_target_at: at a frame)
     target_branch: str        # its branch's name in /sim/contacts
     intrinsics: tuple         # (fx, fy, cx, cy)
     truth: dict               # capture stamp [ns] -> /sim/ground_truth of that frame
@@ -286,7 +297,7 @@ def analyse_bag(path, trial_index=0):
     """(TrialMetrics, TrialSeries) of one trial bag; raises BagProblem."""
     topics = _read_messages(path)
     run = _run_of(path, topics)
-    start, states, target_id, target_world = run.start, run.states, run.target_id, run.target_world
+    start, states, target_id = run.start, run.states, run.target_id
     verdict = topics[TRIAL_RESULT][-1] if topics[TRIAL_RESULT] else None
     fx, fy, cx, cy = run.intrinsics
     t_start, terminal = run.t_start, run.terminal
@@ -311,11 +322,12 @@ def analyse_bag(path, trial_index=0):
     trial.duration_s = t_stop - t_start
     trial.final_depth = terminal.depth
 
+    # Against the target where it is at that moment (with wind it moves with its branch).
     trial.e_pos_stop_mm = 1000.0 * float(np.linalg.norm(
-        _position(stop_truth.tcp_pose) - target_world))
+        _position(stop_truth.tcp_pose) - _target_at(run, stop_truth)))
     if rest_truth is not None:
         trial.e_pos_mm = 1000.0 * float(np.linalg.norm(
-            _position(rest_truth.tcp_pose) - target_world))
+            _position(rest_truth.tcp_pose) - _target_at(run, rest_truth)))
         trial.rest_drift_mm = 1000.0 * float(np.linalg.norm(
             _position(rest_truth.tcp_pose) - _position(stop_truth.tcp_pose)))
         trial.time_to_rest_s = _stamp(rest_truth.header) - t_stop
@@ -331,7 +343,7 @@ def analyse_bag(path, trial_index=0):
     def true_pixel(stamp_ns):
         truth = run.truth.get(stamp_ns)
         return None if truth is None else metrics.project(
-            _in_frame(truth.camera_pose, target_world), fx, fy, cx, cy)
+            _in_frame(truth.camera_pose, _target_at(run, truth)), fx, fy, cx, cy)
 
     tracked = {}
     tracker_errors = []
@@ -395,7 +407,7 @@ def camera_sequence(path):
     for message in sorted(topics[CAMERA_PREVIEW], key=lambda m: _stamp(m.header)):
         stamp = _stamp(message.header)
         pose = run.truth.get(_ns(message.header))
-        truth = (metrics.project(_in_frame(pose.camera_pose, run.target_world), *intrinsics)
+        truth = (metrics.project(_in_frame(pose.camera_pose, _target_at(run, pose)), *intrinsics)
                  if pose else None)
         frames.append((stamp, bytes(message.data), truth))
     step = 1

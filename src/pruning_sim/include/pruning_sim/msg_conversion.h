@@ -35,8 +35,10 @@ sensor_msgs::JointState ToJointState(const std::vector<std::string>& names,
 pruning_msgs::PruningPoint ToPruningPoint(const PruningPointGt& point);
 pruning_msgs::PruningPoint ToPruningPoint(const PruningPointView& view);
 pruning_msgs::Contacts ToContacts(const std::vector<ContactInfo>& contacts, const ros::Time& stamp);
-// The ground truth of the frame `frame` captured at `stamp`.
-pruning_msgs::GroundTruth ToGroundTruth(const CaptureState& capture, uint64_t frame,
+// The ground truth of the frame `frame` captured at `stamp`; `points` are the orchard's pruning
+// points, whose moving positions (with wind) the capture holds in their order.
+pruning_msgs::GroundTruth ToGroundTruth(const CaptureState& capture,
+                                        const std::vector<PruningPointGt>& points, uint64_t frame,
                                         const ros::Time& stamp);
 
 // A JointTrajectory in the executor's joint order. Like ros_control's JointTrajectoryController

@@ -44,6 +44,10 @@ struct OrchardParams {
   double post_diameter = 0.10;
   double post_height = 3.2;
   int tube_sides = 10;  // facets of branch tubes in the render mesh
+  // With wind, each tree also sways as a whole: its leader's top by leader_sway times the
+  // wind's amplitude, horizontally, growing as (z / height)^2, and it carries its laterals and
+  // their pruning points (docs/evaluation.md, "Wind"). 0 = still leaders (the laterals sway).
+  double leader_sway = 0.0;
 };
 
 // A leader, lateral or sub-branch: a tapered polyline with per-point wind-sway modes.

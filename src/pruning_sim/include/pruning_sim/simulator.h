@@ -116,6 +116,9 @@ struct CaptureState {
   double max_joint_speed = 0.0;  // largest |joint velocity| of the arm [rad/s]
   std::vector<float> depth;      // clean depth [m]
   double trial_time = 0.0;       // since the last Reset [s]
+  // With wind: where each of orchard().pruning_points is at trial_time (its branch moves it),
+  // in the same order; empty in still air, where the rest positions hold.
+  std::vector<Eigen::Vector3d> pruning_point_positions;
 };
 
 // Owns the world; single-threaded (the renderer's GL context belongs to the calling thread).
@@ -161,6 +164,9 @@ class Simulator {
   }  // since the reset's frame [s]
   uint32_t seed() const { return seed_; }
   const Orchard& orchard() const { return orchard_; }
+  // Where the pruning point p is at trial time t: its rest position moved by the same sway as
+  // the rendered and collision geometry of its branch (docs/evaluation.md, "Wind").
+  Eigen::Vector3d PruningPointPosition(const PruningPointGt& p, double trial_time) const;
   const TrajectoryExecutor& controller() const { return *executor_; }
   const std::vector<ContactInfo>& contacts() const { return contacts_; }
   const SimConfig& config() const { return config_; }
