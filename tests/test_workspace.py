@@ -195,26 +195,37 @@ def test_the_paper_reproduction_profile_is_shipped():
     assert os.path.join(SERVO_CONFIG_DIR, "profiles", "paper_reproduction.yaml") in SERVO_PROFILES
 
 
+def _check_overlay(config_path, overlay_path, node, arg):
+    """An overlay (servo profile, simulator scenario) changes only keys of its node's config,
+    and `arg:=name` on the campaign puts its values on the node while every other parameter
+    stays the config's. Returns the overlay's keys and the overlay's name."""
+    with open(config_path) as f:
+        config = _flat_keys(yaml.safe_load(f))
+    with open(overlay_path) as f:
+        overrides = _flat_keys(yaml.safe_load(f))
+    assert overrides, "empty overlay"
+    assert set(overrides) <= set(config), sorted(set(overrides) - set(config))
+    name = os.path.splitext(os.path.basename(overlay_path))[0]
+    loaded = _campaign_params(node, "%s:=%s" % (arg, name))
+    plain = _campaign_params(node)
+    for key, value in overrides.items():
+        assert loaded[key] == value, key
+    changed = {key for key in overrides if overrides[key] != config[key]}
+    assert changed, "the overlay changes nothing"
+    for key in changed:
+        assert plain[key] == config[key], key
+    assert ({key: value for key, value in loaded.items() if key not in overrides}
+            == {key: value for key, value in plain.items() if key not in overrides})
+    return overrides, name
+
+
 @needs_sourced_workspace
 @pytest.mark.parametrize("profile", SERVO_PROFILES, ids=os.path.basename)
 def test_a_servo_profile_changes_only_known_keys_and_the_campaign_loads_it(profile):
     """Every key of a profile is one of visp_servo.yaml (the node rejects others), and
     servo_profile:= puts its values on the servo while the others stay the config's."""
-    with open(os.path.join(SERVO_CONFIG_DIR, "visp_servo.yaml")) as f:
-        config = _flat_keys(yaml.safe_load(f))
-    with open(profile) as f:
-        overrides = _flat_keys(yaml.safe_load(f))
-    assert overrides, "empty profile"
-    assert set(overrides) <= set(config), sorted(set(overrides) - set(config))
-    name = os.path.splitext(os.path.basename(profile))[0]
-    loaded = _servo_params_of_campaign("servo_profile:=" + name)
-    plain = _servo_params_of_campaign()
-    for key, value in overrides.items():
-        assert loaded[key] == value, key
-    changed = {key for key in overrides if overrides[key] != config[key]}
-    assert changed, "the profile changes nothing"
-    for key in changed:
-        assert plain[key] == config[key], key
+    overrides, name = _check_overlay(os.path.join(SERVO_CONFIG_DIR, "visp_servo.yaml"), profile,
+                                     "visp_servo", "servo_profile")
     # An explicit launch arg still wins over the profile.
     if "align_before_approach" in overrides:
         explicit = not overrides["align_before_approach"]
@@ -237,22 +248,8 @@ def test_the_wind_scenarios_are_shipped():
 def test_a_scenario_changes_only_known_keys_and_the_campaign_loads_it(scenario):
     """Every key of a scenario is one of pruning_sim.yaml (the simulator rejects others), and
     scenario:= puts its values on the simulator while the others stay the config's."""
-    with open(os.path.join(SIM_CONFIG_DIR, "pruning_sim.yaml")) as f:
-        config = _flat_keys(yaml.safe_load(f))
-    with open(scenario) as f:
-        overrides = _flat_keys(yaml.safe_load(f))
-    assert overrides and set(overrides) <= set(config), sorted(set(overrides) - set(config))
-    name = os.path.splitext(os.path.basename(scenario))[0]
-    loaded = _campaign_params("pruning_sim", "scenario:=" + name)
-    plain = _campaign_params("pruning_sim")
-    changed = {key for key in overrides if overrides[key] != config[key]}
-    assert changed, "the scenario changes nothing"
-    for key, value in overrides.items():
-        assert loaded[key] == value, key
-    for key in changed:
-        assert plain[key] == config[key], key
-    assert {key: value for key, value in loaded.items() if key not in overrides} == {
-        key: value for key, value in plain.items() if key not in overrides}
+    _check_overlay(os.path.join(SIM_CONFIG_DIR, "pruning_sim.yaml"), scenario, "pruning_sim",
+                   "scenario")
 
 
 @needs_sourced_workspace

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "polyline_distance.h"
 #include "pruning_sim/orchard.h"
 
 namespace pruning_sim {
@@ -36,17 +37,6 @@ TEST(OrchardTest, SameSeedGivesSameWorld) {
   const Orchard c = GenerateOrchard(params, 43);
   ASSERT_FALSE(c.pruning_points.empty());
   EXPECT_NE(a.pruning_points[0].position, c.pruning_points[0].position);
-}
-
-// Distance from x to the polyline through points [m].
-double DistanceToPolyline(const Eigen::Vector3d& x, const std::vector<Eigen::Vector3d>& points) {
-  double best = INFINITY;
-  for (size_t i = 0; i + 1 < points.size(); ++i) {
-    const Eigen::Vector3d d = points[i + 1] - points[i];
-    const double f = std::min(1.0, std::max(0.0, (x - points[i]).dot(d) / d.squaredNorm()));
-    best = std::min(best, (points[i] + f * d - x).norm());
-  }
-  return best;
 }
 
 std::vector<Eigen::Vector3d> Swayed(const Branch& b, double amplitude, double time) {

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "polyline_distance.h"
 #include "pruning_sim/collision_scene.h"
 #include "pruning_sim/simulator.h"
 
@@ -127,17 +128,6 @@ TEST(SimulatorTest, OccluderHidesPointsAndWindMovesThem) {
     moved = std::max(moved, (a[i].position - b[i].position).norm());
   EXPECT_GT(moved, 1e-5);
   EXPECT_LT(moved, 0.05);
-}
-
-// Distance from x to the polyline through points [m].
-double DistanceToPolyline(const Eigen::Vector3d& x, const std::vector<Eigen::Vector3d>& points) {
-  double best = INFINITY;
-  for (size_t i = 0; i + 1 < points.size(); ++i) {
-    const Eigen::Vector3d d = points[i + 1] - points[i];
-    const double f = std::min(1.0, std::max(0.0, (x - points[i]).dot(d) / d.squaredNorm()));
-    best = std::min(best, (points[i] + f * d - x).norm());
-  }
-  return best;
 }
 
 TEST(SimulatorTest, WithWindEveryPruningPointMovesWithItsBranch) {
