@@ -114,9 +114,10 @@ geometry_msgs::Pose ToPose(const Eigen::Isometry3d& pose) {
   return msg;
 }
 
-pruning_msgs::GroundTruth ToGroundTruth(const CaptureState& capture,
-                                        const std::vector<PruningPointGt>& points, uint64_t frame,
-                                        const ros::Time& stamp) {
+pruning_msgs::GroundTruth ToGroundTruth(
+    const CaptureState& capture,
+    const std::vector<std::pair<uint32_t, Eigen::Vector3d>>& moving_points, uint64_t frame,
+    const ros::Time& stamp) {
   pruning_msgs::GroundTruth msg;
   msg.header.stamp = stamp;
   msg.header.frame_id = "world";
@@ -124,9 +125,9 @@ pruning_msgs::GroundTruth ToGroundTruth(const CaptureState& capture,
   msg.camera_pose = ToPose(capture.wMc);
   msg.tcp_pose = ToPose(capture.wMt);
   msg.max_joint_speed = capture.max_joint_speed;
-  for (size_t i = 0; i < capture.pruning_point_positions.size() && i < points.size(); ++i) {
-    msg.pruning_point_ids.push_back(points[i].id);
-    msg.pruning_point_positions.push_back(ToPoint(capture.pruning_point_positions[i]));
+  for (const auto& point : moving_points) {
+    msg.pruning_point_ids.push_back(point.first);
+    msg.pruning_point_positions.push_back(ToPoint(point.second));
   }
   return msg;
 }

@@ -336,8 +336,6 @@ void AddPosts(const OrchardParams& params, Orchard* orchard) {
   }
 }
 
-}  // namespace
-
 // The sway of tree t at height z: its own mode (horizontal, leader_sway at the top) times
 // (z / height)^2.
 SwayMode TreeSwayAt(const SwayMode& top, double ground_z, double height, double z) {
@@ -397,6 +395,8 @@ void AddTreeSway(const OrchardParams& params, uint32_t seed, Orchard* orchard) {
   }
   for (PruningPointGt& p : orchard->pruning_points) p.sway.second = lateral_parent.at(p.branch_id);
 }
+
+}  // namespace
 
 Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
   ValidateOrchardParams(params);

@@ -113,7 +113,8 @@ void SimNode::Publish(PendingFrame&& frame) {
   clock.clock = now;
   clock_pub_.publish(clock);
   last_frame_stamp_ = frame.color.header.stamp;
-  ground_truth_pub_.publish(ToGroundTruth(frame.capture, sim_->orchard().pruning_points,
+  ground_truth_pub_.publish(ToGroundTruth(frame.capture,
+                                          sim_->MovingPruningPoints(frame.capture.trial_time),
                                           frame.frame, frame.color.header.stamp));
   published_capture_ = std::move(frame.capture);  // 1.2 MB of depth: moved, not copied
   // The driver's joint states are fresh (500 Hz): the arm as it is now, not at the capture.

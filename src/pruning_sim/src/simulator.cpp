@@ -235,11 +235,6 @@ void Simulator::Render(RenderOutput* out, std::vector<uint16_t>* depth_counts) {
   last_capture_.wMt = LinkPose("pruner_tcp");
   last_capture_.max_joint_speed = executor_->velocity().cwiseAbs().maxCoeff();
   last_capture_.trial_time = trial_time();
-  last_capture_.pruning_point_positions.clear();
-  if (config_.wind.amplitude > 0) {
-    for (const PruningPointGt& p : orchard_.pruning_points)
-      last_capture_.pruning_point_positions.push_back(PruningPointPosition(p, trial_time()));
-  }
   renderer_->Render(last_capture_.wMc, out);
   last_capture_.depth = out->depth;
   // Noise keyed on the seed and the frame counted from the reset: reruns are identical.
@@ -249,6 +244,15 @@ void Simulator::Render(RenderOutput* out, std::vector<uint16_t>* depth_counts) {
 Eigen::Vector3d Simulator::PruningPointPosition(const PruningPointGt& p, double trial_time) const {
   return p.position + SwayOffset(p.sway.first, p.sway.second, config_.wind.amplitude,
                                  config_.wind.frequency, trial_time);
+}
+
+std::vector<std::pair<uint32_t, Eigen::Vector3d>> Simulator::MovingPruningPoints(
+    double trial_time) const {
+  std::vector<std::pair<uint32_t, Eigen::Vector3d>> out;
+  if (config_.wind.amplitude <= 0) return out;
+  for (const PruningPointGt& p : orchard_.pruning_points)
+    out.emplace_back(p.id, PruningPointPosition(p, trial_time));
+  return out;
 }
 
 std::vector<PruningPointView> Simulator::ProjectPruningPoints(const CaptureState& capture) const {

@@ -141,10 +141,12 @@ TEST(SimulatorTest, WithWindEveryPruningPointMovesWithItsBranch) {
     windy.Render(&out, nullptr);
     const CaptureState& capture = windy.last_capture();
     const std::vector<PruningPointGt>& points = windy.orchard().pruning_points;
-    ASSERT_EQ(capture.pruning_point_positions.size(), points.size());
+    const auto moving = windy.MovingPruningPoints(capture.trial_time);
+    ASSERT_EQ(moving.size(), points.size());
     for (size_t k = 0; k < points.size(); ++k) {
       const PruningPointGt& p = points[k];
-      const Eigen::Vector3d position = capture.pruning_point_positions[k];
+      ASSERT_EQ(moving[k].first, p.id);
+      const Eigen::Vector3d position = moving[k].second;
       EXPECT_EQ(position, windy.PruningPointPosition(p, capture.trial_time));
       // The branch's polyline as the renderer and the collision world sway it at this time.
       const Branch* branch = nullptr;
@@ -170,7 +172,7 @@ TEST(SimulatorTest, WithWindEveryPruningPointMovesWithItsBranch) {
 
   Simulator still(SimConfig(), Urdf());
   still.Render(&out, nullptr);
-  EXPECT_TRUE(still.last_capture().pruning_point_positions.empty());
+  EXPECT_TRUE(still.MovingPruningPoints(still.last_capture().trial_time).empty());
 }
 
 TEST(SimulatorTest, SweepClearSeesAWorldCylinderInTheCorridor) {

@@ -355,7 +355,8 @@ class KltTracker(PointTracker):
                     q.pos = est
                     q.visible = True
                     q.conf = max(ncc, 0.0) * math.exp(-fb[i] / self.opt.fb_threshold_px)
-                    if len(q.support) < max(3, self.opt.support_points // 2):
+                    wanted = self.opt.support_points
+                    if wanted and len(q.support) < max(3, wanted // 2):
                         self._detect_support(q, gray)
                 else:
                     q.support = np.zeros((0, 2))

@@ -3,6 +3,7 @@
 #define PRUNING_SIM_MSG_CONVERSION_H_
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <pruning_msgs/Contacts.h>
@@ -35,11 +36,12 @@ sensor_msgs::JointState ToJointState(const std::vector<std::string>& names,
 pruning_msgs::PruningPoint ToPruningPoint(const PruningPointGt& point);
 pruning_msgs::PruningPoint ToPruningPoint(const PruningPointView& view);
 pruning_msgs::Contacts ToContacts(const std::vector<ContactInfo>& contacts, const ros::Time& stamp);
-// The ground truth of the frame `frame` captured at `stamp`; `points` are the orchard's pruning
-// points, whose moving positions (with wind) the capture holds in their order.
-pruning_msgs::GroundTruth ToGroundTruth(const CaptureState& capture,
-                                        const std::vector<PruningPointGt>& points, uint64_t frame,
-                                        const ros::Time& stamp);
+// The ground truth of the frame `frame` captured at `stamp`, with the pruning points that
+// moved (Simulator::MovingPruningPoints at the capture's time; empty in still air).
+pruning_msgs::GroundTruth ToGroundTruth(
+    const CaptureState& capture,
+    const std::vector<std::pair<uint32_t, Eigen::Vector3d>>& moving_points, uint64_t frame,
+    const ros::Time& stamp);
 
 // A JointTrajectory in the executor's joint order. Like ros_control's JointTrajectoryController
 // (allow_partial_joints_goal false) it needs every joint of `names`, by name in any order; false

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -116,9 +117,6 @@ struct CaptureState {
   double max_joint_speed = 0.0;  // largest |joint velocity| of the arm [rad/s]
   std::vector<float> depth;      // clean depth [m]
   double trial_time = 0.0;       // since the last Reset [s]
-  // With wind: where each of orchard().pruning_points is at trial_time (its branch moves it),
-  // in the same order; empty in still air, where the rest positions hold.
-  std::vector<Eigen::Vector3d> pruning_point_positions;
 };
 
 // Owns the world; single-threaded (the renderer's GL context belongs to the calling thread).
@@ -167,6 +165,9 @@ class Simulator {
   // Where the pruning point p is at trial time t: its rest position moved by the same sway as
   // the rendered and collision geometry of its branch (docs/evaluation.md, "Wind").
   Eigen::Vector3d PruningPointPosition(const PruningPointGt& p, double trial_time) const;
+  // With wind: (id, position at trial time t) of every pruning point; empty in still air,
+  // where the rest positions hold.
+  std::vector<std::pair<uint32_t, Eigen::Vector3d>> MovingPruningPoints(double trial_time) const;
   const TrajectoryExecutor& controller() const { return *executor_; }
   const std::vector<ContactInfo>& contacts() const { return contacts_; }
   const SimConfig& config() const { return config_; }
