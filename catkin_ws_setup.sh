@@ -12,6 +12,7 @@ PACKAGE_LIST="${PRUNING_DEBIAN_PACKAGES:-$WORKSPACE/debian_packages.txt}"  # ove
 PYPI_LIST="$WORKSPACE/pypi_packages.txt"
 VENV="$WORKSPACE/.venv"
 OS_RELEASE_FILE="${PRUNING_OS_RELEASE_FILE:-/etc/os-release}"  # overridable for the tests
+CATKIN_MAKE="${PRUNING_CATKIN_MAKE:-catkin_make}"  # overridable for the tests
 BUILD=1
 JOBS="$(nproc)"
 
@@ -79,8 +80,16 @@ fi
 [ "$BUILD" -eq 1 ] || exit 0
 
 cd "$WORKSPACE"
+# One build of this workspace at a time: two campaigns started together (on two master ports)
+# would otherwise run catkin_make in the same build folder at once and break each other's build.
+# The lock is released when this script exits.
+exec 9>"$WORKSPACE/.catkin_ws_setup.lock"
+if ! flock -n 9; then
+  log "waiting for another build of this workspace to finish"
+  flock 9
+fi
 log "building the workspace (Release, -j$JOBS)"
-catkin_make -j"$JOBS" \
+"$CATKIN_MAKE" -j"$JOBS" \
   -DCMAKE_BUILD_TYPE=Release \
   -DPYTHON_EXECUTABLE=/usr/bin/python3 \
   -DCATKIN_ENABLE_TESTING=ON

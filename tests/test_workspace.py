@@ -1,5 +1,6 @@
 """Workspace-level checks: package manifests, catkin_lint, the C++ and Python style, and the
 setup script's refusals."""
+import fcntl
 import glob
 import os
 import pathlib
@@ -113,6 +114,33 @@ def test_setup_rejects_unknown_arguments(tmp_path):
     result = run_setup(tmp_path, 'ID=debian\nVERSION_ID="12"\n', "--frobnicate")
     assert result.returncode != 0
     assert "unknown argument '--frobnicate'" in result.stderr
+
+
+def test_a_second_build_waits_for_the_first(tmp_path):
+    """Two campaigns started together (two master ports) each run the setup: while one builds
+    (holds the workspace's build lock) the other waits, then builds; two catkin_make runs in one
+    build folder at once broke each other's build. The build is a stand-in that logs its run."""
+    builds = tmp_path / "builds.log"
+    catkin_make = tmp_path / "catkin_make"
+    catkin_make.write_text("#!/bin/sh\necho built >> '%s'\n" % builds)
+    catkin_make.chmod(0o755)
+    release = tmp_path / "os-release"
+    release.write_text('ID=debian\nVERSION_ID="12"\n')
+    env = dict(ENV, PRUNING_OS_RELEASE_FILE=str(release), PRUNING_CATKIN_MAKE=str(catkin_make))
+    with open(os.path.join(WORKSPACE, ".catkin_ws_setup.lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # the first campaign's build
+        setup = subprocess.Popen([SETUP], cwd=str(tmp_path), env=env, stdout=subprocess.PIPE,
+                                 stderr=subprocess.STDOUT, text=True)
+        lines = []
+        for line in setup.stdout:
+            lines.append(line)
+            if "waiting for another build" in line:
+                break
+        assert lines and "waiting for another build" in lines[-1], "".join(lines)
+        assert setup.poll() is None and not builds.exists(), "built while the other built"
+    output, _ = setup.communicate(timeout=60)
+    assert setup.returncode == 0, "".join(lines) + output
+    assert builds.read_text() == "built\n"
 
 
 @pytest.mark.skipif(os.geteuid() != 0,

@@ -43,8 +43,9 @@ klt:
   # Normalised cross-correlation with the template needed to stay visible [-1, 1].
   ncc_visible: 0.6
   # When the template's NCC falls below this while the point is tracked well (forward-backward
-  # error < fb_threshold_px / 2), the key frame and template are renewed from the current frame:
-  # the appearance changes as the camera approaches (2-3x zoom) [ncc_visible, 1].
+  # error < fb_threshold_px / 2) and it fell slowly (by at most 0.1 since the previous frame:
+  # not an occluder), the key frame and template are renewed from the current frame: the
+  # appearance changes as the camera approaches (2-3x zoom) and turns [ncc_visible, 1].
   ncc_refresh: 0.90
   # Normalised cross-correlation needed to re-acquire a lost point [ncc_visible, 1].
   ncc_reacquire: 0.8
@@ -72,17 +73,15 @@ klt:
   reanchor_scale: 1.5
   # Smoothing of the velocity used to predict a lost point, in [0, 1) (0 = last motion only).
   velocity_smoothing: 0.5
-  # Support points (docs/tracker.md, "Thin straight branches"), off by default: in closed loop
-  # they changed the arm's path and two trials of seeds 1000 then lost their target to a
-  # re-acquisition elsewhere (docs/tracker.md). On a straight branch with streaked bark the
-  # point's own window cannot tell motion along the branch (the aperture problem) and slides;
-  # corners around it can. Up to support_points corners [0, 100] (0 = off; 12 is what was tried)
+  # Support points (docs/tracker.md, "Thin straight branches"). On a straight branch with
+  # streaked bark the point's own window cannot tell motion along the branch (the aperture
+  # problem) and slides; corners around it can. Up to support_points corners [0, 100] (0 = off)
   # within support_radius_px of the point (outside its window), at least
   # support_min_distance_px apart, each well conditioned itself (smaller over larger
   # eigenvalue of its structure tensor >= support_corner_ratio, (0, 1]), are tracked with it;
   # a zoom-and-shift fit of their motion (outliers beyond support_outlier_px dropped: corners at
   # another depth) predicts the point's.
-  support_points: 0
+  support_points: 12
   support_radius_px: 100.0
   support_min_distance_px: 6.0
   support_corner_ratio: 0.3

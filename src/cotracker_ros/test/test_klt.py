@@ -231,3 +231,46 @@ def test_a_point_on_a_streaked_branch_does_not_slide_along_it():
         final[support_points] = math.hypot(outputs[-1][1].u - x, outputs[-1][1].v - y)
     assert final[0] > 3.0, "the test's branch must show the aperture problem: %r" % final
     assert final[12] < 0.5, "final error on the streaked branch %.2f px" % final[12]
+
+
+def turning_bark_sequence(frames_count, degrees_per_frame, seed=4):
+    """Fine-grained bark (noise blurred by 0.7 px) turning steadily about the image centre
+    while it drifts, resampled without interpolation as a renderer's texture lookup is: the
+    patch at the point changes by ~0.12 NCC from one frame to the next (aliasing) while its
+    match with the first frame only falls slowly as it turns. Returns the colour frames and
+    truth(k, x0, y0): where the point (x0, y0) of frame 0 is in frame k."""
+    noise = np.random.default_rng(seed).standard_normal((900, 1100)).astype(np.float32)
+    bark = cv2.GaussianBlur(noise, (0, 0), 0.7)
+    bark = np.clip(128.0 + 45.0 * bark / bark.std(), 0, 255).astype(np.float32)
+    warps = []
+    for k in range(frames_count):
+        angle = math.radians(degrees_per_frame * k)
+        c, s = math.cos(angle), math.sin(angle)
+        cx, cy = 320.0 + 0.6 * k, 240.0 + 0.3 * k  # the bark's centre (550, 450) goes here
+        warps.append(np.array([[c, -s, cx - c * 550.0 + s * 450.0],
+                               [s, c, cy - s * 550.0 - c * 450.0]]))
+    frames = [cv2.cvtColor(cv2.warpAffine(bark, w, (640, 480), flags=cv2.INTER_NEAREST)
+                           .astype(np.uint8), cv2.COLOR_GRAY2BGR) for w in warps]
+
+    def truth(k, x0, y0):
+        on_bark = np.linalg.solve(np.vstack([warps[0], [0.0, 0.0, 1.0]]), [x0, y0, 1.0])
+        return warps[k] @ on_bark
+
+    return frames, truth
+
+
+def test_a_turning_aliased_point_stays_visible():
+    """The arm turning the camera as it aligns changes the point's patch slowly, but on a
+    rendered texture the patch also flickers from frame to frame (aliasing). The template is
+    renewed when its match falls slowly (by <= 0.1 NCC a frame); a test on the frame-to-frame
+    change itself (NCC >= 0.95) never renewed it there, so the point went invisible while still
+    tracked (trial 7 of seeds 1000 on one path: frames 68-74, then re-acquired 40 px off)."""
+    frames_count = 100
+    frames, truth = turning_bark_sequence(frames_count, 0.3)
+    x0, y0 = 330.0, 245.0
+    outputs = run(KltTracker(), frames, {1: (x0, y0)})
+    hidden = [k for k in range(1, frames_count) if not outputs[k][1].visible]
+    assert not hidden, "reported invisible at frames %s" % hidden
+    x, y = truth(frames_count - 1, x0, y0)
+    final = math.hypot(outputs[-1][1].u - x, outputs[-1][1].v - y)
+    assert final < 1.5, "final error after a 30 degree turn %.2f px" % final

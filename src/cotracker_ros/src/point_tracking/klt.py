@@ -10,15 +10,16 @@ Per frame and query:
    an approaching camera zooms by 2-3x; anchoring to the key frame renewed at every ~10 % of
    zoom instead inherits the estimate's error at each renewal, and those errors add up
    (docs/tracker.md). With `scale_anchor: false`, the LK from the key frame (below);
-   then, with `support_points` > 0 (off by default), where the point's own window is
+   then, with `support_points` > 0 (12 by default), where the point's own window is
    ill-conditioned (a straight branch: the aperture problem), the estimate is moved along the
    branch's axis towards what the corners around the point (support points, tracked with it)
    say its motion was (docs/tracker.md, "Thin straight branches");
 4. appearance check: normalised cross-correlation (NCC) between the query's template (a square
    patch of its key frame) and the patch at the estimate;
-5. key-frame renewal: when that NCC drops below `ncc_refresh` while the point is tracked well,
-   the current frame becomes the key frame and template source (no fixed template survives the
-   zoom).
+5. key-frame renewal: when that NCC drops below `ncc_refresh` while the point is tracked well
+   and it fell slowly (by at most SLOW_CHANGE_DROP since the previous frame), the current frame
+   becomes the key frame and template source (no fixed template survives the zoom and the
+   turning of an approach; an occluder entering the patch makes it fall at once).
 The point is visible when LK converged, moved less than `max_motion_change_px` from the
 constant-velocity prediction, e_fb < fb_threshold_px (or the key-frame LK confirms
 the estimate) and the centre-weighted NCC >= ncc_visible;
@@ -38,8 +39,9 @@ import numpy as np
 from point_tracking.interface import PointTracker
 
 
-# Frame-to-frame NCC of the point's patch above which a change of appearance counts as slow.
-SLOW_CHANGE_NCC = 0.95
+# Largest fall of the template's NCC from one frame to the next that counts as a slow change
+# of appearance (zoom, turning), for which the key frame is renewed.
+SLOW_CHANGE_DROP = 0.1
 # Smallest tracked scale (moving away to half the size); it sizes the reference crop. The
 # largest needs no bound: the reference is renewed at reanchor_scale (<= 4).
 MIN_SCALE = 0.5
@@ -68,7 +70,7 @@ class KltOptions:
     scale_anchor: bool = True
     scale_step: float = 0.02
     reanchor_scale: float = 1.5
-    support_points: int = 0
+    support_points: int = 12
     support_radius_px: float = 100.0
     support_min_distance_px: float = 6.0
     support_corner_ratio: float = 0.3
@@ -81,7 +83,7 @@ class _Query:
     """State of one query: key frame, template and the current estimate."""
 
     __slots__ = ("key_gray", "key_origin", "key_pt", "template", "pos", "vel", "visible",
-                 "conf", "lost", "last_patch", "ref_gray", "ref_pt", "scale", "support")
+                 "conf", "lost", "last_ncc", "ref_gray", "ref_pt", "scale", "support")
 
     def __init__(self, key_pt):
         # Set by KltTracker._renew_key_frame and _set_reference when the query is added.
@@ -94,7 +96,7 @@ class _Query:
         self.visible = True
         self.conf = 1.0
         self.lost = 0
-        self.last_patch = None  # the patch at the previous estimate
+        self.last_ncc = 1.0  # the template's plain NCC at the previous estimate
         self.ref_gray = None  # crop of the drift anchor's reference frame around the point
         self.ref_pt = None  # the point in that crop's pixels
         self.scale = 1.0  # image scale now relative to the reference frame (zoom)
@@ -342,13 +344,16 @@ class KltTracker(PointTracker):
                 consistent = fb[i] < self.opt.fb_threshold_px or anchored
                 visible = ok and consistent and ncc >= self.opt.ncc_visible
                 # Renew only for a slow change of appearance (zoom, turning): an occluder
-                # entering the patch changes it abruptly from one frame to the next.
+                # entering the patch makes the match fall abruptly. Why the template's match
+                # and not the patch's change since the previous frame: on rendered bark the
+                # patch flickers by ~0.1 NCC from frame to frame (aliasing), and a test on that
+                # never renewed it (docs/tracker.md, "Template renewal").
                 if (visible and plain_ncc < self.opt.ncc_refresh
                         and fb[i] < 0.5 * self.opt.fb_threshold_px
-                        and _ncc(q.last_patch, patch) >= SLOW_CHANGE_NCC):
+                        and q.last_ncc - plain_ncc <= SLOW_CHANGE_DROP):
                     self._renew_key_frame(q, gray, est)
-                if ok:
-                    q.last_patch = patch
+                elif ok:
+                    q.last_ncc = plain_ncc
                 if visible:
                     a = self.opt.velocity_smoothing
                     q.vel = a * q.vel + (1.0 - a) * (est - q.pos)
@@ -381,7 +386,7 @@ class KltTracker(PointTracker):
         crop, origin = self._crop(gray, pt, self._anchor_half)
         q.key_gray, q.key_origin, q.key_pt = crop.copy(), origin, pt.copy()
         q.template = self._patch(gray, pt)
-        q.last_patch = q.template
+        q.last_ncc = 1.0
 
     def _search(self, q, gray):
         """Looks for a lost query's template around its predicted position."""

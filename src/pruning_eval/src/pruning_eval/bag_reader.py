@@ -149,8 +149,10 @@ def _target(topics, target_id):
 def _target_at(run, truth):
     """The target's position [m, world] at the capture of the frame whose ground truth is
     `truth`: with wind, the moving position the simulator recorded for that frame; in still
-    air (no positions recorded) its rest position."""
-    for point_id, position in zip(truth.pruning_point_ids, truth.pruning_point_positions):
+    air (no positions recorded, or a bag recorded before GroundTruth had the fields) its rest
+    position."""
+    ids = getattr(truth, "pruning_point_ids", ())
+    for point_id, position in zip(ids, getattr(truth, "pruning_point_positions", ())):
         if point_id == run.target_id:
             return np.array([position.x, position.y, position.z])
     return run.target_world
