@@ -20,6 +20,7 @@ add_service_files(FILES
   AbortServo.srv
   AddTrackerQuery.srv
   ListPruningPoints.srv
+  PlaceOccluder.srv
   ResetSim.srv
   StartServo.srv
 )

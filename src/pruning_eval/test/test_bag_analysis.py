@@ -10,7 +10,7 @@ import rosbag
 import rospy
 from sensor_msgs.msg import CameraInfo
 
-from pruning_eval import bag_reader, report
+from pruning_eval import bag_reader, metrics, report
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from trial_bag_fixture import (  # noqa: E402
@@ -174,3 +174,32 @@ def test_an_arm_that_never_rests_has_no_error_at_rest(tmp_path):
     write_trial_bag(path, frames=34)  # ends one frame after the arm stopped moving
     trial, _ = bag_reader.analyse_bag(path)
     assert math.isnan(trial.e_pos_mm) and trial.e_pos_stop_mm == pytest.approx(3.0)
+
+
+def test_an_occluded_target_is_counted_flagged_and_reacquired(tmp_path):
+    """Hidden in frames 12-15 (ground truth), reported invisible in 13-16, tracked again
+    after: 4 hidden, 3 of them flagged, 4 lost (0.13 s at 30 fps), re-acquired."""
+    path = str(tmp_path / "trial.bag")
+    write_trial_bag(path, hidden={12, 13, 14, 15}, tracker_lost={13, 14, 15, 16})
+    trial, _ = bag_reader.analyse_bag(path)
+    assert (trial.occluded_frames, trial.flagged_frames, trial.lost_frames) == (4, 3, 4)
+    assert trial.time_lost_s == pytest.approx(4 * DT)
+    assert trial.reacquired == "yes"
+    summary = metrics.summarize([trial])
+    assert summary["occluded_trials"] == 1
+    assert summary["flagged_hidden_frames_pct"] == pytest.approx(75.0)
+    assert summary["reacquired_pct"] == 100.0
+
+
+def test_a_target_never_tracked_again_after_the_occlusion_is_not_reacquired(tmp_path):
+    path = str(tmp_path / "trial.bag")
+    write_trial_bag(path, hidden={12, 13}, tracker_lost=set(range(12, 45)))
+    trial, _ = bag_reader.analyse_bag(path)
+    assert trial.occluded_frames == 2 and trial.reacquired == "no"
+    assert trial.lost_frames == 19  # frames 12-30: the run ends at REACHED (frame 30)
+
+
+def test_without_an_occluder_nothing_is_hidden(trial_bag):
+    trial, _ = bag_reader.analyse_bag(trial_bag)
+    assert (trial.occluded_frames, trial.lost_frames, trial.reacquired) == (0, 0, "")
+    assert "occluded_trials" not in metrics.summarize([trial])

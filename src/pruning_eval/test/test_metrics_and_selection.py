@@ -120,3 +120,21 @@ def test_only_the_shear_on_the_target_branch_is_an_allowed_contact():
                 ("camera_link", "tree_1/branch_4", 0.001), ("wrist_1_link", "wire_2", 0.0)]
     allowed, forbidden = metrics.classify_contacts(contacts, "tree_1/branch_4", {"shear_link"})
     assert allowed == contacts[:1] and forbidden == contacts[1:]
+
+
+def test_occlusion_figures_count_hidden_flagged_and_lost_frames():
+    # (hidden, reported visible, error [px]) per frame
+    frames = [(False, True, 0.2), (True, True, 0.4), (True, False, None), (False, False, 9.0),
+              (False, True, 5.0), (False, True, 0.3)]
+    figures = metrics.occlusion_figures(frames)
+    assert (figures.occluded_frames, figures.flagged_frames, figures.lost_frames) == (2, 1, 2)
+    assert figures.reacquired == "yes"  # the last frame: visible, 0.3 px from the truth
+    # Reported visible again, but 5 px off: a look-alike, not the target.
+    assert metrics.occlusion_figures(frames[:5]).reacquired == "no"
+    assert metrics.occlusion_figures([(False, True, 0.1)]).reacquired == ""
+
+
+def test_the_95th_percentile_of_the_error_at_rest():
+    trials = [metrics.TrialMetrics(trial=i, bag="", outcome="REACHED", e_pos_mm=float(i))
+              for i in range(1, 21)]
+    assert metrics.summarize(trials)["p95_ee_error_mm"] == pytest.approx(19.05)

@@ -64,12 +64,14 @@ def camera_position(k, reached_at, target=TARGET):
 
 
 def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, contacts=None,
-                    drop=None, wind_offset=None):
+                    drop=None, wind_offset=None, hidden=None, tracker_lost=None):
     """A trial bag as the trial manager records it. contacts: {frame: [(link, object,
     penetration [m])]}; drop: {topic: set of frames whose message is left out} (a gap);
     wind_offset: a function of the frame, the target's displacement from its rest position
     [m, world] (recorded in the ground truth as the simulator does with wind; the camera
-    follows the displaced target)."""
+    follows the displaced target); hidden: frames in which the target is hidden from the camera
+    (an occluder crossing, recorded in the ground truth as the simulator does); tracker_lost:
+    frames in which the tracker reports the target invisible."""
     contacts = contacts or {}
     drop = drop or {}
     jpeg = CvBridge().cv2_to_compressed_imgmsg(np.full((120, 160, 3), 90, np.uint8),
@@ -113,6 +115,11 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
             truth = GroundTruth(frame=k + 1, camera_pose=pose(camera, world_R_camera),
                                 tcp_pose=pose(camera + 0.20 * world_R_camera[:, 2], world_R_camera),
                                 max_joint_speed=0.3 if moving else 0.0)
+            if hidden is not None:
+                truth.occluded_point_id = target_id
+                truth.occluded_point_visible = k not in hidden
+            else:
+                truth.occluded_point_id = -1
             if wind_offset:
                 truth.pruning_point_ids = [8, target_id]
                 truth.pruning_point_positions = [Point(x=5.0), Point(*target_at(k))]
@@ -135,7 +142,8 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
             in_camera = world_R_camera.T @ (target_at(k) - camera)
             u, v = FX * in_camera[0] / in_camera[2] + CX, FY * in_camera[1] / in_camera[2] + CY
             tracked = TrackedPoints(points=[TrackedPoint(id=target_id, u=u + TRACKER_OFFSET[0],
-                                                         v=v + TRACKER_OFFSET[1], visible=True,
+                                                         v=v + TRACKER_OFFSET[1],
+                                                         visible=k not in (tracker_lost or ()),
                                                          confidence=0.9, fresh=True)])
             tracked.header.stamp = stamp
             write(bag, bag_reader.TRACKED_POINTS, k, tracked, stamp)

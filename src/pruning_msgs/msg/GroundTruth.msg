@@ -10,3 +10,8 @@ float64 max_joint_speed      # largest |joint velocity| of the arm at t_k [rad/s
 # world; empty in still air, where /sim/pruning_points' rest positions hold.
 uint32[] pruning_point_ids
 geometry_msgs/Point[] pruning_point_positions
+# With the occluder crossing in front of a pruning point (/sim/place_occluder): that point, and
+# whether it is visible in this frame (in view, and not hidden: the depth test against this
+# frame's render). -1 and false otherwise.
+int64 occluded_point_id
+bool occluded_point_visible

@@ -73,16 +73,33 @@ wind:                      # branch sway: displacement amplitude * (s/L)^2 * sin
   amplitude: 0.0           # at branch tips [m], [0, 0.5]; 0 = still air
   frequency: 0.5           # [Hz], [0, 10]
 
-occluder:                  # a bark-textured branch sweeping across the view between camera and row
+occluder:                  # a bark-textured branch crossing the view between camera and row
   enabled: false
-  y: 0.50                  # world y of its axis [m]
-  x_center: 0.10           # world x at the middle of its sweep [m]
-  z_center: 1.20           # world z of its middle [m]
+  mode: sweep              # sweep: to and fro across the row (y ... period below), from the reset
+                           # on; crossing: out of the scene until the trial manager names the
+                           # trial's target (/sim/place_occluder), then once across the line of
+                           # sight to it (crossing_* below; docs/evaluation.md, "Occlusion")
+  y: 0.50                  # sweep: world y of its axis [m]
+  x_center: 0.10           # sweep: world x at the middle of its sweep [m]
+  z_center: 1.20           # sweep: world z of its middle [m]
   length: 1.2              # [m] (> 0)
   diameter: 0.03           # [m] (> 0)
-  tilt: 0.35               # from vertical about world y [rad]
-  sweep: 0.35              # half-amplitude of its motion along x [m] (>= 0)
-  period: 8.0              # of the sweep [s] (> 0)
+  tilt: 0.35               # sweep: from vertical about world y [rad]
+  sweep: 0.35              # sweep: half-amplitude of its motion along x [m] (>= 0)
+  period: 8.0              # sweep: of its motion [s] (> 0)
+  # crossing, each drawn per trial from the world's seed and the target, uniformly in
+  # [min, max]: how far in front of the target its axis passes, along the line of sight from
+  # the camera's start [m] (0 < min <= max; under the stop depth, 0.20 m, it stays between the
+  # camera and the target to the end); the trial time at which it passes the line of sight [s]
+  # (0 <= min <= max); its axis' angle from the vertical [rad] (up to crossing_tilt_max,
+  # [0, pi/2)). It moves across the line of sight, horizontally, at crossing_speed [m/s] (> 0),
+  # from one side or the other (drawn too).
+  crossing_gap_min: 0.08
+  crossing_gap_max: 0.15
+  crossing_time_min: 1.0
+  crossing_time_max: 3.0
+  crossing_tilt_max: 0.4
+  crossing_speed: 0.15
 
 calibration_board:         # a chessboard for the hand-eye calibration (rendered only, no contacts)
   enabled: false

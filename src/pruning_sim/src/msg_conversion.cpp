@@ -116,7 +116,8 @@ geometry_msgs::Pose ToPose(const Eigen::Isometry3d& pose) {
 
 pruning_msgs::GroundTruth ToGroundTruth(
     const CaptureState& capture,
-    const std::vector<std::pair<uint32_t, Eigen::Vector3d>>& moving_points, uint64_t frame,
+    const std::vector<std::pair<uint32_t, Eigen::Vector3d>>& moving_points,
+    int64_t occluded_point_id, bool occluded_point_visible, uint64_t frame,
     const ros::Time& stamp) {
   pruning_msgs::GroundTruth msg;
   msg.header.stamp = stamp;
@@ -129,6 +130,8 @@ pruning_msgs::GroundTruth ToGroundTruth(
     msg.pruning_point_ids.push_back(point.first);
     msg.pruning_point_positions.push_back(ToPoint(point.second));
   }
+  msg.occluded_point_id = occluded_point_id;
+  msg.occluded_point_visible = occluded_point_visible;
   return msg;
 }
 

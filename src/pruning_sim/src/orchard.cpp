@@ -2,13 +2,13 @@
 
 #include <cmath>
 #include <map>
-#include <random>
 #include <sstream>
 #include <stdexcept>
 
 #include <Eigen/Geometry>
 
 #include "pruning_description/param_reader.h"
+#include "pruning_sim/seeded_rng.h"
 
 namespace pruning_sim {
 namespace {
@@ -16,26 +16,6 @@ namespace {
 constexpr int kLateralSegments = 6;
 constexpr int kSubSegments = 3;
 constexpr int kLeaderSegments = 12;
-
-// Deterministic uniform draws (std distributions are implementation-defined; this is not).
-class Rng {
- public:
-  explicit Rng(uint32_t seed) : engine_(seed) {}
-  double Uniform(double lo, double hi) {
-    const double unit = static_cast<double>(engine_() >> 11) * (1.0 / 9007199254740992.0);
-    return lo + (hi - lo) * unit;
-  }
-  int Int(int lo, int hi) {
-    return lo + static_cast<int>(Uniform(0.0, 1.0) * (hi - lo + 1 - 1e-9));
-  }
-  double Normal(double sigma) {  // Box-Muller
-    const double u1 = Uniform(1e-12, 1.0), u2 = Uniform(0.0, 1.0);
-    return sigma * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
-  }
-
- private:
-  std::mt19937_64 engine_;
-};
 
 // Point and tangent at arc length s along a polyline.
 void PointAt(const Branch& b, double s, Eigen::Vector3d* p, Eigen::Vector3d* t, double* r,
@@ -68,7 +48,7 @@ double Length(const Branch& b) {
 
 // Grows a curved, slightly drooping tapered polyline from `start` along `direction`.
 void Grow(const Eigen::Vector3d& start, Eigen::Vector3d direction, double length, double r_base,
-          double r_tip, int segments, double bend_sigma, double droop, Rng* rng, Branch* b) {
+          double r_tip, int segments, double bend_sigma, double droop, SeededRng* rng, Branch* b) {
   direction.normalize();
   Eigen::Vector3d p = start;
   const double step = length / segments;
@@ -97,7 +77,7 @@ void SetSway(const Eigen::Vector3f& direction, float phase, const SwayMode& pare
   }
 }
 
-Eigen::Vector3f RandomSwayDirection(Rng* rng) {
+Eigen::Vector3f RandomSwayDirection(SeededRng* rng) {
   // Mostly vertical bobbing with some horizontal motion.
   Eigen::Vector3f d(static_cast<float>(rng->Uniform(-0.5, 0.5)),
                     static_cast<float>(rng->Uniform(-0.5, 0.5)), 1.0f);
@@ -158,7 +138,7 @@ struct IdCounter {
 };
 
 // Trunk positions: the middle tree at center_x, neighbours at random spacings.
-void PlaceTrunks(const OrchardParams& params, Rng* rng, Orchard* orchard) {
+void PlaceTrunks(const OrchardParams& params, SeededRng* rng, Orchard* orchard) {
   std::vector<double> spacing(std::max(0, params.num_trees - 1));
   for (double& s : spacing) s = rng->Uniform(params.spacing_min, params.spacing_max);
   orchard->trunk_x.assign(params.num_trees, params.center_x);
@@ -170,7 +150,7 @@ void PlaceTrunks(const OrchardParams& params, Rng* rng, Orchard* orchard) {
 
 // The direction a lateral grows in from the leader: mostly along the row (+-x), some at any
 // azimuth (along_row_fraction), 35-115 degrees from vertical.
-Eigen::Vector3d LateralDirection(const OrchardParams& params, Rng* rng) {
+Eigen::Vector3d LateralDirection(const OrchardParams& params, SeededRng* rng) {
   double azimuth;
   if (rng->Uniform(0, 1) < params.along_row_fraction) {
     azimuth = (rng->Uniform(0, 1) < 0.5 ? 0.0 : M_PI) + rng->Normal(0.45);
@@ -203,7 +183,7 @@ void AddPruningPoint(const Branch& lateral, double leader_r, const OrchardParams
   orchard->pruning_points.push_back(cut);
 }
 
-void GrowSubBranches(const Branch& lateral, const OrchardParams& params, Rng* rng, IdCounter* ids,
+void GrowSubBranches(const Branch& lateral, const OrchardParams& params, SeededRng* rng, IdCounter* ids,
                      Orchard* orchard) {
   const int subs = rng->Int(0, params.max_sub_branches);
   const double lat_len = Length(lateral);
@@ -235,7 +215,7 @@ void GrowSubBranches(const Branch& lateral, const OrchardParams& params, Rng* rn
 // One lateral at height h of the leader (of a tree `height` tall), its pruning point and its
 // sub-branches.
 void GrowLateral(const Branch& leader, double h, double height, const OrchardParams& params,
-                 Rng* rng, IdCounter* ids, Orchard* orchard) {
+                 SeededRng* rng, IdCounter* ids, Orchard* orchard) {
   Eigen::Vector3d attach, leader_axis;
   double leader_r = 0.0;
   std::pair<SwayMode, SwayMode> unused;
@@ -271,7 +251,7 @@ void GrowLateral(const Branch& leader, double h, double height, const OrchardPar
 }
 
 // Tree t: its leader, then laterals from first_lateral up to 0.3 m below its top.
-void GrowTree(int t, const OrchardParams& params, Rng* rng, IdCounter* ids, Orchard* orchard) {
+void GrowTree(int t, const OrchardParams& params, SeededRng* rng, IdCounter* ids, Orchard* orchard) {
   const double x0 = orchard->trunk_x[t] + rng->Normal(0.01);
   const double y0 = params.row_y + rng->Normal(0.01);
   const double height = rng->Uniform(params.leader_height_min, params.leader_height_max);
@@ -353,7 +333,7 @@ SwayMode TreeSwayAt(const SwayMode& top, double ground_z, double height, double 
 // the same as with still leaders but for the sway.
 void AddTreeSway(const OrchardParams& params, uint32_t seed, Orchard* orchard) {
   if (params.leader_sway <= 0) return;
-  Rng rng(seed ^ 0x5bd1e995u);
+  SeededRng rng(seed ^ 0x5bd1e995u);
   std::map<uint32_t, const Branch*> by_id;
   std::map<uint32_t, std::pair<SwayMode, double>> tree;  // tree id -> (mode at the top, height)
   for (const Branch& b : orchard->branches) {
@@ -400,7 +380,7 @@ void AddTreeSway(const OrchardParams& params, uint32_t seed, Orchard* orchard) {
 
 Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
   ValidateOrchardParams(params);
-  Rng rng(seed);
+  SeededRng rng(seed);
   Orchard orchard;
   orchard.seed = seed;
   orchard.params = params;

@@ -73,6 +73,8 @@ SimNode::SimNode(ros::NodeHandle nh, const NodeConfig& node_config, const SimCon
   reset_srv_ = nh_.advertiseService(Global(topics::kSimReset), &SimNode::OnReset, this);
   list_srv_ = nh_.advertiseService(Global(topics::kSimListPruningPoints), &SimNode::OnList, this);
   resume_srv_ = nh_.advertiseService(Global(topics::kSimResume), &SimNode::OnResume, this);
+  occluder_srv_ =
+      nh_.advertiseService(Global(topics::kSimPlaceOccluder), &SimNode::OnPlaceOccluder, this);
   ROS_INFO_STREAM_NAMED("pruning_sim", "pruning_sim: " << sim_->renderer().Description() << ", "
                                                        << sim_->renderer().triangle_count()
                                                        << " triangles, mode " << config_.mode
@@ -113,9 +115,13 @@ void SimNode::Publish(PendingFrame&& frame) {
   clock.clock = now;
   clock_pub_.publish(clock);
   last_frame_stamp_ = frame.color.header.stamp;
+  const int64_t occluded = sim_->occluded_point_id();
+  const bool occluded_visible =
+      occluded >= 0 && sim_->PointVisible(frame.capture, static_cast<uint32_t>(occluded));
   ground_truth_pub_.publish(ToGroundTruth(frame.capture,
                                           sim_->MovingPruningPoints(frame.capture.trial_time),
-                                          frame.frame, frame.color.header.stamp));
+                                          occluded, occluded_visible, frame.frame,
+                                          frame.color.header.stamp));
   published_capture_ = std::move(frame.capture);  // 1.2 MB of depth: moved, not copied
   // The driver's joint states are fresh (500 Hz): the arm as it is now, not at the capture.
   joint_pub_.publish(ToJointState(pruning_description::ArmJointNames(),
@@ -267,6 +273,17 @@ bool SimNode::OnResume(std_srvs::Trigger::Request& /*req*/, std_srvs::Trigger::R
   pause_after_ = 0;
   wall_start_ = ros::WallTime::now();  // realtime: the wall clock runs on from here
   sim_start_ = sim_->time();
+  return true;
+}
+
+bool SimNode::OnPlaceOccluder(pruning_msgs::PlaceOccluder::Request& req,
+                              pruning_msgs::PlaceOccluder::Response& res) {
+  res.success = sim_->PlaceOccluderCrossing(req.target_id, &res.message);
+  if (res.success) {
+    res.crossing_time = sim_->occluder_crossing_time();
+    res.message = "the occluder crosses in front of point " + std::to_string(req.target_id) +
+                  " at trial time " + std::to_string(res.crossing_time) + " s";
+  }
   return true;
 }
 

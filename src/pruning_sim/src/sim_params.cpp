@@ -109,6 +109,7 @@ void ReadSceneExtras(ParamReader* r, SimConfig* sim) {
   r->Get("wind/frequency", &sim->wind.frequency);
   OccluderParams& oc = sim->occluder;
   r->Get("occluder/enabled", &oc.enabled);
+  r->Get("occluder/mode", &oc.mode);
   r->Get("occluder/y", &oc.y);
   r->Get("occluder/x_center", &oc.x_center);
   r->Get("occluder/z_center", &oc.z_center);
@@ -117,6 +118,12 @@ void ReadSceneExtras(ParamReader* r, SimConfig* sim) {
   r->Get("occluder/tilt", &oc.tilt);
   r->Get("occluder/sweep", &oc.sweep);
   r->Get("occluder/period", &oc.period);
+  r->Get("occluder/crossing_gap_min", &oc.crossing_gap_min);
+  r->Get("occluder/crossing_gap_max", &oc.crossing_gap_max);
+  r->Get("occluder/crossing_time_min", &oc.crossing_time_min);
+  r->Get("occluder/crossing_time_max", &oc.crossing_time_max);
+  r->Get("occluder/crossing_tilt_max", &oc.crossing_tilt_max);
+  r->Get("occluder/crossing_speed", &oc.crossing_speed);
   CalibrationBoardParams& board = sim->calibration_board;
   r->Get("calibration_board/enabled", &board.enabled);
   r->Get("calibration_board/inner_columns", &board.inner_columns);

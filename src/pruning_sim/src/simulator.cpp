@@ -4,8 +4,10 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include "pruning_description/param_reader.h"
+#include "pruning_sim/seeded_rng.h"
 
 namespace pruning_sim {
 Eigen::VectorXd DefaultStartPose() {
@@ -65,6 +67,17 @@ std::vector<std::string> SimConfigErrors(const SimConfig& c) {
   checks.Check(o.diameter > 0, "occluder/diameter", "must be > 0", o.diameter);
   checks.Check(o.sweep >= 0, "occluder/sweep", "must be >= 0", o.sweep);
   checks.Check(o.period > 0, "occluder/period", "must be > 0", o.period);
+  checks.Check(o.mode == "sweep" || o.mode == "crossing", "occluder/mode",
+               "must be sweep or crossing", o.mode);
+  checks.Check(o.crossing_gap_min > 0 && o.crossing_gap_max >= o.crossing_gap_min,
+               "occluder/crossing_gap_min,crossing_gap_max", "must be 0 < min <= max",
+               o.crossing_gap_min);
+  checks.Check(o.crossing_time_min >= 0 && o.crossing_time_max >= o.crossing_time_min,
+               "occluder/crossing_time_min,crossing_time_max", "must be 0 <= min <= max",
+               o.crossing_time_min);
+  checks.Check(o.crossing_tilt_max >= 0 && o.crossing_tilt_max < 0.5 * M_PI,
+               "occluder/crossing_tilt_max", "must be in [0, pi/2)", o.crossing_tilt_max);
+  checks.Check(o.crossing_speed > 0, "occluder/crossing_speed", "must be > 0", o.crossing_speed);
   checks.Check(c.calibration_board.inner_columns >= 1 && c.calibration_board.inner_rows >= 1,
                "calibration_board/inner_columns,inner_rows", "must be >= 1",
                c.calibration_board.inner_columns);
@@ -143,6 +156,7 @@ void Simulator::Reset(uint32_t seed, const Eigen::VectorXd& q, double start_time
   renderer_->AddMesh(orchard_.BuildMesh());
   collision_->SetWorld(orchard_);
   occluder_mesh_ = occluder_object_ = -1;
+  crossing_ = OccluderCrossing();
   if (config_.occluder.enabled) {
     // Modelled in its own frame (centre at the origin), moved by OccluderPose().
     const OccluderParams& o = config_.occluder;
@@ -195,9 +209,51 @@ void Simulator::SetJointTarget(const Eigen::VectorXd& q) {
   }
 }
 
+bool Simulator::PlaceOccluderCrossing(uint32_t target_id, std::string* message) {
+  const OccluderParams& o = config_.occluder;
+  if (!o.enabled || o.mode != "crossing") {
+    *message = "the occluder is not in crossing mode (occluder/enabled true, mode crossing)";
+    return false;
+  }
+  const auto point = std::find_if(orchard_.pruning_points.begin(), orchard_.pruning_points.end(),
+                                  [&](const PruningPointGt& p) { return p.id == target_id; });
+  if (point == orchard_.pruning_points.end()) {
+    *message = "no pruning point " + std::to_string(target_id) + " in this world";
+    return false;
+  }
+  const Eigen::Vector3d target = PruningPointPosition(*point, trial_time());
+  const Eigen::Vector3d sight = (target - CameraPose().translation()).normalized();
+  Eigen::Vector3d across = sight.cross(Eigen::Vector3d::UnitZ());
+  across = across.norm() > 1e-6 ? across.normalized() : Eigen::Vector3d::UnitX();
+  // Its own stream (the orchard's draws stay as they are), keyed on the seed and the target.
+  SeededRng rng(seed_ ^ 0x27d4eb2fu ^ (target_id * 0x9e3779b9u));
+  const double gap = rng.Uniform(o.crossing_gap_min, o.crossing_gap_max);
+  crossing_.time = rng.Uniform(o.crossing_time_min, o.crossing_time_max);
+  const double tilt = rng.Uniform(-o.crossing_tilt_max, o.crossing_tilt_max);
+  const double side = rng.Uniform(0.0, 1.0) < 0.5 ? -1.0 : 1.0;
+  crossing_.centre = target - gap * sight;
+  crossing_.velocity = side * o.crossing_speed * across;
+  crossing_.orientation = Eigen::Quaterniond::FromTwoVectors(
+                              Eigen::Vector3d::UnitZ(),
+                              Eigen::AngleAxisd(tilt, sight) * Eigen::Vector3d::UnitZ())
+                              .toRotationMatrix();
+  crossing_.point_id = target_id;
+  UpdateDynamic();
+  return true;
+}
+
 Eigen::Isometry3d Simulator::OccluderPose() const {
   const OccluderParams& o = config_.occluder;
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  if (o.mode == "crossing") {
+    if (crossing_.point_id < 0) {
+      t.translation() = Eigen::Vector3d(0.0, 0.0, -100.0);  // out of every view and contact
+    } else {
+      t.linear() = crossing_.orientation;
+      t.translation() = crossing_.centre + (trial_time() - crossing_.time) * crossing_.velocity;
+    }
+    return t;
+  }
   t.linear() = Eigen::AngleAxisd(o.tilt, Eigen::Vector3d::UnitY()).toRotationMatrix();
   t.translation() = Eigen::Vector3d(
       o.x_center + o.sweep * std::sin(2.0 * M_PI * trial_time() / o.period), o.y, o.z_center);
@@ -256,33 +312,19 @@ std::vector<std::pair<uint32_t, Eigen::Vector3d>> Simulator::MovingPruningPoints
 }
 
 std::vector<PruningPointView> Simulator::ProjectPruningPoints(const CaptureState& capture) const {
-  const Eigen::Isometry3d cMw = capture.wMc.inverse();
-  const CameraIntrinsics& cam = config_.camera;
   std::vector<PruningPointView> out;
   bool moved_robot = false;
   for (const PruningPointGt& p : orchard_.pruning_points) {
     PruningPointView view;
     view.point = p;
-    view.position = PruningPointPosition(p, capture.trial_time);
-    const Eigen::Vector3d pc = cMw * view.position;
-    view.depth = pc.z();
-    if (ProjectPoint(cam, pc, &view.u, &view.v) && pc.z() > config_.renderer.near_clip) {
-      view.in_view = InImage(cam, view.u, view.v);
-    }
-    if (view.in_view && !capture.depth.empty()) {
-      const int i = static_cast<int>(std::lround(view.u)),
-                j = static_cast<int>(std::lround(view.v));
-      const float d = capture.depth[static_cast<size_t>(j) * cam.width + i];
-      // The surface seen at the point is the branch's own front face (about one radius nearer).
-      view.visible = d <= 0.0f || d >= pc.z() - (0.5 * p.diameter + 0.02);
-    }
-    if (view.in_view && pc.z() > config_.approach.end_margin) {
+    Project(capture, PruningPointPosition(p, capture.trial_time), p.diameter, &view);
+    if (view.in_view && view.depth > config_.approach.end_margin) {
       // The servo first centres the point at constant depth (the camera moves from c0 to
       // c1, orientation held), then advances along the optical axis: every line of sight on
       // that way must be free, from the camera up to end_margin before the point.
       const Eigen::Vector3d axis = capture.wMc.linear().col(2);  // optical z in the world
       const Eigen::Vector3d c0 = capture.wMc.translation();
-      const Eigen::Vector3d c1 = view.position - pc.z() * axis;
+      const Eigen::Vector3d c1 = view.position - view.depth * axis;
       view.approach_clear = true;
       for (int k = 0; k <= config_.approach.centring_samples && view.approach_clear; ++k) {
         const Eigen::Vector3d camera =
@@ -300,6 +342,34 @@ std::vector<PruningPointView> Simulator::ProjectPruningPoints(const CaptureState
   // The arm checks moved the collision scene's robot: back to the arm as it is, once.
   if (moved_robot) collision_->UpdateRobot(arm_->LinkPoses(executor_->position()));
   return out;
+}
+
+void Simulator::Project(const CaptureState& capture, const Eigen::Vector3d& world,
+                        double diameter, PruningPointView* view) const {
+  const CameraIntrinsics& cam = config_.camera;
+  const Eigen::Vector3d pc = capture.wMc.inverse() * world;
+  view->position = world;
+  view->depth = pc.z();
+  if (ProjectPoint(cam, pc, &view->u, &view->v) && pc.z() > config_.renderer.near_clip) {
+    view->in_view = InImage(cam, view->u, view->v);
+  }
+  if (view->in_view && !capture.depth.empty()) {
+    const int i = static_cast<int>(std::lround(view->u)),
+              j = static_cast<int>(std::lround(view->v));
+    const float d = capture.depth[static_cast<size_t>(j) * cam.width + i];
+    // The surface seen at the point is the branch's own front face (about one radius nearer).
+    view->visible = d <= 0.0f || d >= pc.z() - (0.5 * diameter + 0.02);
+  }
+}
+
+bool Simulator::PointVisible(const CaptureState& capture, uint32_t id) const {
+  for (const PruningPointGt& p : orchard_.pruning_points) {
+    if (p.id != id) continue;
+    PruningPointView view;
+    Project(capture, PruningPointPosition(p, capture.trial_time), p.diameter, &view);
+    return view.visible;
+  }
+  return false;
 }
 
 bool Simulator::ArmApproachClear(const Eigen::Isometry3d& wMc0,

@@ -130,6 +130,55 @@ TEST(SimulatorTest, OccluderHidesPointsAndWindMovesThem) {
   EXPECT_LT(moved, 0.05);
 }
 
+// Crossing mode: out of the scene until placed; then across the line of sight to the named
+// point once, at the drawn time, hiding it for the few frames its diameter takes to pass.
+TEST(SimulatorTest, TheCrossingOccluderHidesTheTargetOnceAroundItsTime) {
+  SimConfig config;
+  config.occluder.enabled = true;
+  config.occluder.mode = "crossing";
+  config.occluder.length = 0.6;
+  config.occluder.crossing_time_min = 0.8;
+  config.occluder.crossing_time_max = 1.2;
+  Simulator sim(config, Urdf());
+  RenderOutput out;
+  sim.Render(&out, nullptr);
+  const CameraIntrinsics& cam = sim.config().camera;
+  int target = -1;  // a visible point near the middle of the image
+  for (const PruningPointView& v : sim.ProjectPruningPoints()) {
+    if (v.visible && std::hypot(v.u - cam.cx, v.v - cam.cy) < 200) target = v.point.id;
+  }
+  ASSERT_GE(target, 0);
+  std::string message;
+  EXPECT_FALSE(sim.PlaceOccluderCrossing(999999, &message));
+  EXPECT_NE(message.find("no pruning point 999999"), std::string::npos) << message;
+  EXPECT_EQ(sim.occluded_point_id(), -1);
+  Simulator sweeping(SimConfig(), Urdf());
+  EXPECT_FALSE(sweeping.PlaceOccluderCrossing(target, &message));
+  EXPECT_NE(message.find("not in crossing mode"), std::string::npos) << message;
+
+  ASSERT_TRUE(sim.PlaceOccluderCrossing(target, &message)) << message;
+  EXPECT_EQ(sim.occluded_point_id(), target);
+  const double crossing = sim.occluder_crossing_time();
+  EXPECT_GE(crossing, 0.8);
+  EXPECT_LE(crossing, 1.2);
+  std::vector<double> hidden_at;  // trial times of the frames in which the target is hidden
+  int frames = 0;
+  for (; sim.trial_time() < 2.5; ++frames) {
+    sim.Step();
+    sim.Render(&out, nullptr);
+    if (!sim.PointVisible(sim.last_capture(), target)) hidden_at.push_back(sim.trial_time());
+    EXPECT_TRUE(sim.contacts().empty()) << "the arm at rest touched the occluder";
+  }
+  // 3 cm at 0.15 m/s: the line of sight is cut for about 0.2 s (6 frames), at the crossing.
+  ASSERT_GE(hidden_at.size(), 3u) << "never hidden in " << frames << " frames";
+  EXPECT_LE(hidden_at.size(), 12u);
+  for (double t : hidden_at) EXPECT_NEAR(t, crossing, 0.3);
+  // The same world and target: the same crossing.
+  Simulator again(config, Urdf());
+  ASSERT_TRUE(again.PlaceOccluderCrossing(target, &message)) << message;
+  EXPECT_EQ(again.occluder_crossing_time(), crossing);
+}
+
 TEST(SimulatorTest, WithWindEveryPruningPointMovesWithItsBranch) {
   SimConfig config;
   config.wind.amplitude = 0.5;
@@ -271,6 +320,14 @@ TEST(SimulatorTest, BadConfigurationNamesTheKey) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("controller/velocity_scale"), std::string::npos)
         << e.what();
+  }
+  config = SimConfig();
+  config.occluder.mode = "swing";
+  try {
+    ValidateSimConfig(config);
+    FAIL() << "occluder mode 'swing' accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("occluder/mode"), std::string::npos) << e.what();
   }
   config = SimConfig();
   config.renderer.egl_device = "glx";

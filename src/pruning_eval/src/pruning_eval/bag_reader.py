@@ -158,6 +158,19 @@ def _target_at(run, truth):
     return run.target_world
 
 
+def _hidden(run, truth):
+    """Whether the target is hidden from the camera in the frame of ground truth `truth`: the
+    simulator says so for the point its occluder crosses in front of (bags recorded before
+    GroundTruth had the fields, and other points: not known, False)."""
+    return (truth is not None and getattr(truth, "occluded_point_id", -1) == run.target_id
+            and not truth.occluded_point_visible)
+
+
+def _frame_period(stamps):
+    """The camera's frame period [s]: the median interval of the stamps (0 with fewer than 2)."""
+    return float(np.median(np.diff(stamps))) if len(stamps) > 1 else 0.0
+
+
 def _target_point(message, target_id):
     for point in message.points:
         if point.id == target_id:
@@ -349,6 +362,7 @@ def analyse_bag(path, trial_index=0):
 
     tracked = {}
     tracker_errors = []
+    run_frames = []  # (hidden, reported visible, error [px]) of the run's frames: occlusion
     # Scored from the run's first frame on: the frames before it were published before the
     # trial's pause, and whether they made it into the bag is a matter of timing.
     for message in sorted(topics[TRACKED_POINTS], key=lambda m: _stamp(m.header)):
@@ -358,12 +372,20 @@ def analyse_bag(path, trial_index=0):
             continue
         tracked[stamp] = (point.u, point.v, point.visible)
         truth = true_pixel(_ns(message.header)) if t_start <= stamp <= t_stop else None
-        if truth is not None and point.visible:
-            tracker_errors.append(math.hypot(point.u - truth[0], point.v - truth[1]))
+        error = None if truth is None else math.hypot(point.u - truth[0], point.v - truth[1])
+        if error is not None and point.visible:
+            tracker_errors.append(error)
+        if t_start <= stamp <= t_stop:
+            run_frames.append((_hidden(run, run.truth.get(_ns(message.header))),
+                               point.visible, error))
         if stamp <= t_stop:
             trial.final_pixel_error_tracked = metrics.pixel_error(point.u, point.v, cx, cy)
     if tracker_errors:
         trial.mean_tracker_error = float(np.mean(tracker_errors))
+    occlusion = metrics.occlusion_figures(run_frames)
+    trial.occluded_frames, trial.flagged_frames = occlusion.occluded_frames, occlusion.flagged_frames
+    trial.lost_frames, trial.reacquired = occlusion.lost_frames, occlusion.reacquired
+    trial.time_lost_s = occlusion.lost_frames * _frame_period(sorted(tracked))
     if start is not None:  # the simulator's projection when the target was chosen
         trial.initial_u, trial.initial_v = start.initial_u, start.initial_v
         trial.initial_offset_px = metrics.pixel_error(start.initial_u, start.initial_v, cx, cy)

@@ -53,6 +53,15 @@ class TrialMetrics:
     shear_contacts: int = 0                  # frames in which the shear touched the target's branch
     shear_penetration_mm: float = 0.0        # the deepest of those contacts
     collisions: str = ""                     # "link>object" of every forbidden contact ("" = none)
+    # Occlusion (docs/evaluation.md, "Occlusion"), over the run's frames: those in which the
+    # target was hidden from the camera (ground truth), those of them the tracker flagged
+    # (reported it invisible), those in which it reported it invisible at all, that as a time,
+    # and whether it was re-acquired after the last hidden frame ("yes" / "no"; "" = never hidden).
+    occluded_frames: int = 0
+    flagged_frames: int = 0
+    lost_frames: int = 0
+    time_lost_s: float = 0.0
+    reacquired: str = ""
 
     @property
     def reached(self):
@@ -82,6 +91,39 @@ def classify_contacts(contacts, target_branch, shear_links):
     return allowed, forbidden
 
 
+# A hidden target counts as re-acquired when the tracker reports it visible this close to its
+# true projection after the last frame in which it was hidden [px].
+REACQUIRED_PX = 3.0
+
+
+@dataclasses.dataclass
+class OcclusionFigures:
+    occluded_frames: int = 0  # the target hidden from the camera
+    flagged_frames: int = 0   # of those, reported invisible by the tracker
+    lost_frames: int = 0      # reported invisible, hidden or not
+    reacquired: str = ""      # "yes" / "no" after the last hidden frame; "" = never hidden
+
+
+def occlusion_figures(frames):
+    """OcclusionFigures of a run's frames, in order, each (hidden, reported_visible, error_px):
+    hidden, the ground truth; reported_visible, the tracker's flag; error_px, its distance from
+    the true projection (None when unknown). Re-acquired: reported visible within REACQUIRED_PX
+    of the truth in some frame after the last hidden one."""
+    figures = OcclusionFigures()
+    last_hidden = None
+    for index, (hidden, visible, _) in enumerate(frames):
+        figures.occluded_frames += bool(hidden)
+        figures.flagged_frames += bool(hidden and not visible)
+        figures.lost_frames += not visible
+        if hidden:
+            last_hidden = index
+    if last_hidden is not None:
+        back = any(visible and error is not None and error <= REACQUIRED_PX
+                   for _, visible, error in frames[last_hidden + 1:])
+        figures.reacquired = "yes" if back else "no"
+    return figures
+
+
 def pixel_error(u, v, cx, cy):
     """|(cx - u, cy - v)|: the paper's E_pixel."""
     return math.hypot(cx - u, cy - v)
@@ -100,6 +142,11 @@ def _mean_std(values):
     if values.size == 0:
         return math.nan, math.nan
     return float(values.mean()), float(values.std(ddof=1)) if values.size > 1 else 0.0
+
+
+def _percentile(values, q):
+    values = [v for v in values if math.isfinite(v)]
+    return float(np.percentile(values, q)) if values else math.nan
 
 
 def summarize(trials):
@@ -123,6 +170,7 @@ def summarize(trials):
         "mean_ee_error_mm": mean_ee,
         "std_ee_error_mm": std_ee,
         "max_ee_error_mm": max((t.e_pos_mm for t in reached), default=math.nan),
+        "p95_ee_error_mm": _percentile((t.e_pos_mm for t in reached), 95.0),
         "mean_ee_error_stop_mm": mean_ee_stop,
         "std_ee_error_stop_mm": std_ee_stop,
         "mean_rest_drift_mm": _mean_std(t.rest_drift_mm for t in reached)[0],
@@ -139,6 +187,15 @@ def summarize(trials):
         summary["success_%dmm" % tolerance] = 100.0 * hits / len(trials) if trials else math.nan
     for trial in trials:
         summary["outcomes"][trial.outcome] = summary["outcomes"].get(trial.outcome, 0) + 1
+    occluded = [t for t in trials if t.occluded_frames]
+    if occluded:  # an occlusion scenario
+        summary["occluded_trials"] = len(occluded)
+        summary["flagged_hidden_frames_pct"] = (
+            100.0 * sum(t.flagged_frames for t in occluded)
+            / sum(t.occluded_frames for t in occluded))
+        summary["reacquired_pct"] = (100.0 * sum(1 for t in occluded if t.reacquired == "yes")
+                                     / len(occluded))
+        summary["mean_time_lost_s"] = _mean_std(t.time_lost_s for t in occluded)[0]
     return summary
 
 
@@ -159,6 +216,7 @@ def table1_markdown(columns):
             ("Mean EE error (at rest)", "mean_ee_error_mm", " mm"),
             ("Std EE error (at rest)", "std_ee_error_mm", " mm"),
             ("Max EE error (at rest)", "max_ee_error_mm", " mm"),
+            ("95th percentile EE error (at rest)", "p95_ee_error_mm", " mm"),
             ("Mean EE error (stop frame)", "mean_ee_error_stop_mm", " mm"),
             ("Mean drift stop -> rest", "mean_rest_drift_mm", " mm"),
             ("Collisions", "collisions", ""),

@@ -202,6 +202,14 @@ def write_report(run_path, out_dir=None, progress=True, title="Campaign"):
              "The shear touched the target's branch in %d trials; %d joint states of the runs "
              "have no /tf from robot_state_publisher (the figures do not use /tf)."
              % (summary["trials_with_shear_contact"], summary["tf_gaps"]), ""]
+    if "occluded_trials" in summary:
+        lines += ["Occlusion: the target was hidden in %d trials; the tracker reported %.1f %% "
+                  "of the hidden frames as invisible and re-acquired the target (within %.0f px "
+                  "of its true projection) after the occlusion in %.1f %% of those trials; it "
+                  "reported the target invisible for %.2f s per occluded trial on average."
+                  % (summary["occluded_trials"], summary["flagged_hidden_frames_pct"],
+                     metrics.REACQUIRED_PX, summary["reacquired_pct"],
+                     summary["mean_time_lost_s"]), ""]
     if summary["outcomes"]:
         lines += ["Outcomes: " + ", ".join("%s %d" % item
                                            for item in sorted(summary["outcomes"].items())), ""]

@@ -29,14 +29,28 @@ struct WindParams {
 // A branch that crosses the camera view, between the robot and the row.
 struct OccluderParams {
   bool enabled = false;
-  double y = 0.50;         // world y of its axis [m]
-  double x_center = 0.10;  // world x at the middle of its sweep [m]
-  double z_center = 1.20;  // world z of its middle [m]
+  // "sweep": a fixed sweep across the row (y, x_center, z_center, tilt, sweep, period).
+  // "crossing": out of the scene until Simulator::PlaceOccluderCrossing names the trial's
+  // target, then once across the line of sight to it (the crossing_* values; docs/evaluation.md,
+  // "Occlusion").
+  std::string mode = "sweep";
+  double y = 0.50;         // sweep: world y of its axis [m]
+  double x_center = 0.10;  // sweep: world x at the middle of its sweep [m]
+  double z_center = 1.20;  // sweep: world z of its middle [m]
   double length = 1.2;     // [m]
   double diameter = 0.03;  // [m]
-  double tilt = 0.35;      // from vertical, about world y [rad]
-  double sweep = 0.35;     // half-amplitude of its motion along x [m]
-  double period = 8.0;     // of its motion [s]
+  double tilt = 0.35;      // sweep: from vertical, about world y [rad]
+  double sweep = 0.35;     // sweep: half-amplitude of its motion along x [m]
+  double period = 8.0;     // sweep: of its motion [s]
+  // crossing: drawn per trial from the seed, uniformly in [min, max]: how far in front of the
+  // target (along the line of sight from the camera's pose when it is placed) its axis passes
+  // [m], the trial time at which it passes the line of sight [s] and its axis' angle from the
+  // vertical [rad]; it moves across the line of sight, horizontally, at crossing_speed [m/s],
+  // from one side or the other (drawn too).
+  double crossing_gap_min = 0.08, crossing_gap_max = 0.15;
+  double crossing_time_min = 1.0, crossing_time_max = 3.0;
+  double crossing_tilt_max = 0.4;
+  double crossing_speed = 0.15;
 };
 
 // A chessboard standing in the world, for the hand-eye calibration (render only: no contacts).
@@ -168,6 +182,18 @@ class Simulator {
   // With wind: (id, position at trial time t) of every pruning point; empty in still air,
   // where the rest positions hold.
   std::vector<std::pair<uint32_t, Eigen::Vector3d>> MovingPruningPoints(double trial_time) const;
+  // occluder/mode crossing: plans the occluder's one crossing of the line of sight from the
+  // camera (where it is now) to pruning point target_id, drawn from the seed and the target
+  // (docs/evaluation.md, "Occlusion"); it holds until the next Reset. False, with the reason,
+  // when the occluder is not in that mode or the point is unknown (nothing changes then).
+  bool PlaceOccluderCrossing(uint32_t target_id, std::string* message);
+  // The point the planned crossing passes in front of (-1: none planned) and the trial time at
+  // which it does.
+  int64_t occluded_point_id() const { return crossing_.point_id; }
+  double occluder_crossing_time() const { return crossing_.time; }
+  // Whether pruning point id is in view and visible in a captured frame (the depth test of
+  // ProjectPruningPoints against that frame's depth), at its position then. False when unknown.
+  bool PointVisible(const CaptureState& capture, uint32_t id) const;
   const TrajectoryExecutor& controller() const { return *executor_; }
   const std::vector<ContactInfo>& contacts() const { return contacts_; }
   const SimConfig& config() const { return config_; }
@@ -175,8 +201,21 @@ class Simulator {
   Renderer& renderer() { return *renderer_; }
 
  private:
+  // The occluder's planned crossing (occluder/mode crossing).
+  struct OccluderCrossing {
+    int64_t point_id = -1;  // -1: none planned, the occluder is out of the scene
+    double time = 0.0;      // trial time at which its axis passes the line of sight [s]
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();     // its centre then, world [m]
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();   // [m/s]
+    Eigen::Matrix3d orientation = Eigen::Matrix3d::Identity();  // its axis = column z
+  };
+
   void UpdateDynamic();
   Eigen::Isometry3d OccluderPose() const;
+  // Projection (u, v, depth, in_view, visible) of a world point with a branch of `diameter`
+  // into a captured frame.
+  void Project(const CaptureState& capture, const Eigen::Vector3d& world, double diameter,
+               PruningPointView* view) const;
   // Whether the arm, carrying the camera from wMc0 along the approach to `view` (centring at
   // constant depth, then advancing to stop_depth), touches nothing but the target branch
   // with the shear. Leaves the collision scene's robot at the last pose it checked.
@@ -195,6 +234,7 @@ class Simulator {
   double time_ = 0.0;
   int occluder_mesh_ = -1;
   int occluder_object_ = -1;
+  OccluderCrossing crossing_;
   std::vector<ContactInfo> contacts_;
   CaptureState last_capture_;  // of the last render
 };
