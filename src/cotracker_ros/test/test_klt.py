@@ -274,3 +274,46 @@ def test_a_turning_aliased_point_stays_visible():
     x, y = truth(frames_count - 1, x0, y0)
     final = math.hypot(outputs[-1][1].u - x, outputs[-1][1].v - y)
     assert final < 1.5, "final error after a 30 degree turn %.2f px" % final
+
+
+def repeating_bark_sequence(frames_count, speed, stop_frame, hidden, period=18, seed=7):
+    """A horizontal branch whose bark repeats every `period` px (a look-alike one period along)
+    on a textured background, the scene moving right at `speed` px per frame until stop_frame,
+    then still; a dark bar hides the point in the frames of `hidden`. Returns the colour
+    frames and truth(k, x0, y0)."""
+    width, height, margin = 640, 480, 200
+    canvas = smooth_texture(height + 2 * margin, width + 2 * margin, seed).astype(np.float32)
+    tile = np.random.default_rng(seed).uniform(60, 200, (20, period)).astype(np.float32)
+    tile = cv2.GaussianBlur(np.tile(tile, (3, 3)), (0, 0), 1.0)[20:40, period:2 * period]
+    top = margin + 230
+    canvas[top:top + 20, :] = np.tile(tile, (1, canvas.shape[1] // period + 1))[:, :canvas.shape[1]]
+    shifts = np.cumsum([0.0] + [speed if k < stop_frame else 0.0 for k in range(frames_count - 1)])
+    frames = []
+    for k in range(frames_count):
+        warp = np.float32([[1, 0, shifts[k] - margin], [0, 1, -margin]])
+        gray = cv2.warpAffine(canvas, warp, (width, height), flags=cv2.INTER_LINEAR)
+        if k in hidden:
+            centre = int(320 + shifts[k])
+            gray[:, centre - 14:centre + 14] = 40.0
+        frames.append(cv2.cvtColor(np.clip(gray, 0, 255).astype(np.uint8), cv2.COLOR_GRAY2BGR))
+    return frames, lambda k, x0, y0: (x0 + shifts[k], y0)
+
+
+def test_a_point_lost_while_the_motion_changes_is_found_where_its_support_says():
+    """Hidden for 3 frames while the scene, moving 3 px a frame, stops: the last velocity
+    predicts the point 9 px past its place, and the nearest look-alike of the repeating bark
+    wins the search (18 px off, one period along, as trial 25 of seeds 21000 in closed loop).
+    The support points, tracked through the loss, say the scene stopped: the search finds the
+    point itself."""
+    frames_count = 45
+    frames, truth = repeating_bark_sequence(frames_count, 3.0, 20, {20, 21, 22})
+    final = {}
+    for support_points in (12, 0):
+        outputs = run(KltTracker(KltOptions(support_points=support_points)), frames,
+                      {1: (320.0, 240.0)})
+        assert not any(outputs[k][1].visible for k in (20, 21, 22)), "visible under the bar"
+        assert all(outputs[k][1].visible for k in range(23, frames_count)), "not re-acquired"
+        x, y = truth(frames_count - 1, 320.0, 240.0)
+        final[support_points] = math.hypot(outputs[-1][1].u - x, outputs[-1][1].v - y)
+    assert final[0] > 15.0, "the test's look-alike must win without support: %r" % final
+    assert final[12] < 0.5, "re-acquired %.2f px from the point" % final[12]

@@ -24,9 +24,11 @@ The point is visible when LK converged, moved less than `max_motion_change_px` f
 constant-velocity prediction, e_fb < fb_threshold_px (or the key-frame LK confirms
 the estimate) and the centre-weighted NCC >= ncc_visible;
 confidence = max(NCC, 0) * exp(-e_fb / fb_threshold_px). Once lost, every frame searches the
-template (cv2.matchTemplate, normalised) in a region around the constant-velocity prediction
-that grows with the frames lost; a peak >= ncc_reacquire re-acquires it (sub-pixel refined by
-the key-frame LK). Internal pixels: OpenCV convention (0 = centre of pixel 0).
+template (cv2.matchTemplate, normalised) around where the point's support points (tracked on
+through the loss) say it went, in a region of fixed size, a peak >= ncc_reacquire within
+max_motion_change_px of that place re-acquiring it; without a support, around the
+constant-velocity prediction, in a region that grows with the frames lost (sub-pixel refined
+by the key-frame LK either way). Internal pixels: OpenCV convention (0 = centre of pixel 0).
 """
 
 import collections
@@ -364,16 +366,24 @@ class KltTracker(PointTracker):
                     if wanted and len(q.support) < max(3, wanted // 2):
                         self._detect_support(q, gray)
                 else:
-                    q.support = np.zeros((0, 2))
+                    # The support points go on being tracked while the point is lost: they
+                    # say where it went (_search).
                     q.lost = 1
                     q.visible = False
                     q.conf = 0.0
                     # The search starts from LK's estimate when LK itself was consistent
-                    # (only the appearance check failed), else from the prediction.
-                    q.pos = est if ok and consistent else q.pos + q.vel
+                    # (only the appearance check failed), else from where the support points
+                    # say the point went, else from the constant-velocity prediction.
+                    if ok and consistent:
+                        q.pos = est
+                    elif support_shift is not None:
+                        q.vel = support_shift
+                        q.pos = pts[i] + support_shift
+                    else:
+                        q.pos = q.pos + q.vel
         for q in queries:
             if q.lost > 0 and q not in tracked:
-                self._search(q, gray)
+                self._search(q, gray, self._support_displacement(q, prev_gray, gray))
 
     def _set_reference(self, q, gray, pt):
         """This frame, around pt, becomes the drift anchor's reference, at scale 1. Its crop
@@ -388,12 +398,21 @@ class KltTracker(PointTracker):
         q.template = self._patch(gray, pt)
         q.last_ncc = 1.0
 
-    def _search(self, q, gray):
-        """Looks for a lost query's template around its predicted position."""
+    def _search(self, q, gray, support_shift=None):
+        """Looks for a lost query's template around its predicted position: moved by what its
+        support points saw (support_shift, when at least 3 of them agree), else by its last
+        velocity. With the support, the prediction does not age: the region keeps its first
+        size and a match farther than max_motion_change_px from it is a look-alike (bark
+        repeats along a branch; trial 25 of seeds 21000 was re-acquired 18 px along its
+        branch after the camera had sped up during two lost frames)."""
         h, w = gray.shape
         half = self.opt.template_size // 2
-        radius = min(self.opt.search_radius_px + self.opt.search_growth_px * q.lost,
-                     self.opt.max_search_radius_px)
+        if support_shift is not None:
+            q.vel = support_shift
+            radius = self.opt.search_radius_px
+        else:
+            radius = min(self.opt.search_radius_px + self.opt.search_growth_px * q.lost,
+                         self.opt.max_search_radius_px)
         centre = q.pos + q.vel
         x0 = int(max(0, math.floor(centre[0] - radius - half)))
         y0 = int(max(0, math.floor(centre[1] - radius - half)))
@@ -428,13 +447,17 @@ class KltTracker(PointTracker):
             den = l - 2 * c + r
             dy = 0.5 * (l - r) / den if den < 0 else 0.0
         found = np.array([x0 + bx + half + dx, y0 + by + half + dy])
+        if (support_shift is not None
+                and np.linalg.norm(found - centre) > self.opt.max_motion_change_px):
+            return
         ref, ok_r = self._anchor(q, gray, found)
         if ok_r and np.linalg.norm(ref - found) < self.opt.anchor_max_jump_px:
             found = ref
         if not self._inside(found, gray):
             return
         q.pos = found
-        q.vel = np.zeros(2)
+        if support_shift is None:  # else the support's motion goes on
+            q.vel = np.zeros(2)
         q.lost = 0
         q.visible = True
         q.conf = max(_ncc(q.template, self._patch(gray, found)), 0.0)
