@@ -376,7 +376,7 @@ class KltTracker(PointTracker):
                     # say the point went, else from the constant-velocity prediction.
                     if ok and consistent:
                         q.pos = est
-                    elif support_shift is not None:
+                    elif self._scene_motion(q, support_shift) is not None:
                         q.vel = support_shift
                         q.pos = pts[i] + support_shift
                     else:
@@ -398,6 +398,19 @@ class KltTracker(PointTracker):
         q.template = self._patch(gray, pt)
         q.last_ncc = 1.0
 
+    def _scene_motion(self, q, support_shift):
+        """support_shift when it is a motion the scene can make from one frame to the next:
+        within max_motion_change_px of the point's last velocity (the motion gate the point
+        itself passes). Else None, and the support points are dropped: they moved otherwise
+        than the scene (a branch passing in front dragged them along; docs/tracker.md,
+        "Re-acquisition")."""
+        if support_shift is None:
+            return None
+        if np.linalg.norm(support_shift - q.vel) <= self.opt.max_motion_change_px:
+            return support_shift
+        q.support = np.zeros((0, 2))
+        return None
+
     def _search(self, q, gray, support_shift=None):
         """Looks for a lost query's template around its predicted position: moved by what its
         support points saw (support_shift, when at least 3 of them agree), else by its last
@@ -407,6 +420,7 @@ class KltTracker(PointTracker):
         branch after the camera had sped up during two lost frames)."""
         h, w = gray.shape
         half = self.opt.template_size // 2
+        support_shift = self._scene_motion(q, support_shift)
         if support_shift is not None:
             q.vel = support_shift
             radius = self.opt.search_radius_px
