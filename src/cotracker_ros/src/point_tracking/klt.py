@@ -319,7 +319,8 @@ class KltTracker(PointTracker):
             back, ok_b = self._lk(gray, prev_gray, fwd, guess=fwd - vel)
             fb = np.linalg.norm(back - pts, axis=1)
             for i, q in enumerate(tracked):
-                support_shift = self._support_displacement(q, prev_gray, gray)
+                support_shift = self._scene_motion(
+                    q, self._support_displacement(q, prev_gray, gray))
                 est = fwd[i]
                 ok = ok_f[i] and ok_b[i] and np.all(np.isfinite(est))
                 # Motion gate: LK along a branch is ill-conditioned (the aperture problem) and
@@ -376,7 +377,7 @@ class KltTracker(PointTracker):
                     # say the point went, else from the constant-velocity prediction.
                     if ok and consistent:
                         q.pos = est
-                    elif self._scene_motion(q, support_shift) is not None:
+                    elif support_shift is not None:
                         q.vel = support_shift
                         q.pos = pts[i] + support_shift
                     else:
