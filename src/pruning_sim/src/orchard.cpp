@@ -183,8 +183,8 @@ void AddPruningPoint(const Branch& lateral, double leader_r, const OrchardParams
   orchard->pruning_points.push_back(cut);
 }
 
-void GrowSubBranches(const Branch& lateral, const OrchardParams& params, SeededRng* rng, IdCounter* ids,
-                     Orchard* orchard) {
+void GrowSubBranches(const Branch& lateral, const OrchardParams& params, SeededRng* rng,
+                     IdCounter* ids, Orchard* orchard) {
   const int subs = rng->Int(0, params.max_sub_branches);
   const double lat_len = Length(lateral);
   for (int s = 0; s < subs; ++s) {
@@ -251,7 +251,8 @@ void GrowLateral(const Branch& leader, double h, double height, const OrchardPar
 }
 
 // Tree t: its leader, then laterals from first_lateral up to 0.3 m below its top.
-void GrowTree(int t, const OrchardParams& params, SeededRng* rng, IdCounter* ids, Orchard* orchard) {
+void GrowTree(int t, const OrchardParams& params, SeededRng* rng, IdCounter* ids,
+              Orchard* orchard) {
   const double x0 = orchard->trunk_x[t] + rng->Normal(0.01);
   const double y0 = params.row_y + rng->Normal(0.01);
   const double height = rng->Uniform(params.leader_height_min, params.leader_height_max);

@@ -118,10 +118,9 @@ void SimNode::Publish(PendingFrame&& frame) {
   const int64_t occluded = sim_->occluded_point_id();
   const bool occluded_visible =
       occluded >= 0 && sim_->PointVisible(frame.capture, static_cast<uint32_t>(occluded));
-  ground_truth_pub_.publish(ToGroundTruth(frame.capture,
-                                          sim_->MovingPruningPoints(frame.capture.trial_time),
-                                          occluded, occluded_visible, frame.frame,
-                                          frame.color.header.stamp));
+  ground_truth_pub_.publish(
+      ToGroundTruth(frame.capture, sim_->MovingPruningPoints(frame.capture.trial_time), occluded,
+                    occluded_visible, frame.frame, frame.color.header.stamp));
   published_capture_ = std::move(frame.capture);  // 1.2 MB of depth: moved, not copied
   // The driver's joint states are fresh (500 Hz): the arm as it is now, not at the capture.
   joint_pub_.publish(ToJointState(pruning_description::ArmJointNames(),

@@ -233,10 +233,10 @@ bool Simulator::PlaceOccluderCrossing(uint32_t target_id, std::string* message) 
   const double side = rng.Uniform(0.0, 1.0) < 0.5 ? -1.0 : 1.0;
   crossing_.centre = target - gap * sight;
   crossing_.velocity = side * o.crossing_speed * across;
-  crossing_.orientation = Eigen::Quaterniond::FromTwoVectors(
-                              Eigen::Vector3d::UnitZ(),
-                              Eigen::AngleAxisd(tilt, sight) * Eigen::Vector3d::UnitZ())
-                              .toRotationMatrix();
+  crossing_.orientation =
+      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(),
+                                         Eigen::AngleAxisd(tilt, sight) * Eigen::Vector3d::UnitZ())
+          .toRotationMatrix();
   crossing_.point_id = target_id;
   UpdateDynamic();
   return true;
@@ -344,8 +344,8 @@ std::vector<PruningPointView> Simulator::ProjectPruningPoints(const CaptureState
   return out;
 }
 
-void Simulator::Project(const CaptureState& capture, const Eigen::Vector3d& world,
-                        double diameter, PruningPointView* view) const {
+void Simulator::Project(const CaptureState& capture, const Eigen::Vector3d& world, double diameter,
+                        PruningPointView* view) const {
   const CameraIntrinsics& cam = config_.camera;
   const Eigen::Vector3d pc = capture.wMc.inverse() * world;
   view->position = world;

@@ -383,7 +383,8 @@ def analyse_bag(path, trial_index=0):
     if tracker_errors:
         trial.mean_tracker_error = float(np.mean(tracker_errors))
     occlusion = metrics.occlusion_figures(run_frames)
-    trial.occluded_frames, trial.flagged_frames = occlusion.occluded_frames, occlusion.flagged_frames
+    trial.occluded_frames = occlusion.occluded_frames
+    trial.flagged_frames = occlusion.flagged_frames
     trial.lost_frames, trial.reacquired = occlusion.lost_frames, occlusion.reacquired
     trial.time_lost_s = occlusion.lost_frames * _frame_period(sorted(tracked))
     if start is not None:  # the simulator's projection when the target was chosen

@@ -41,8 +41,7 @@ pruning_msgs::Contacts ToContacts(const std::vector<ContactInfo>& contacts, cons
 pruning_msgs::GroundTruth ToGroundTruth(
     const CaptureState& capture,
     const std::vector<std::pair<uint32_t, Eigen::Vector3d>>& moving_points,
-    int64_t occluded_point_id, bool occluded_point_visible, uint64_t frame,
-    const ros::Time& stamp);
+    int64_t occluded_point_id, bool occluded_point_visible, uint64_t frame, const ros::Time& stamp);
 
 // A JointTrajectory in the executor's joint order. Like ros_control's JointTrajectoryController
 // (allow_partial_joints_goal false) it needs every joint of `names`, by name in any order; false

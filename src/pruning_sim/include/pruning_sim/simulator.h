@@ -205,8 +205,8 @@ class Simulator {
   struct OccluderCrossing {
     int64_t point_id = -1;  // -1: none planned, the occluder is out of the scene
     double time = 0.0;      // trial time at which its axis passes the line of sight [s]
-    Eigen::Vector3d centre = Eigen::Vector3d::Zero();     // its centre then, world [m]
-    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();   // [m/s]
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();           // its centre then, world [m]
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();         // [m/s]
     Eigen::Matrix3d orientation = Eigen::Matrix3d::Identity();  // its axis = column z
   };
 
