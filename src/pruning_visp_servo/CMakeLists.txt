@@ -40,12 +40,14 @@ target_link_libraries(${PROJECT_NAME}_ik PUBLIC ${pruning_description_LIBRARIES}
 add_library(${PROJECT_NAME}_control
   src/control_law.cpp
   src/control_law_registry.cpp
+  src/joint_history.cpp
   src/joint_motion_limits.cpp
   src/robot_status.cpp
   src/robust_depth.cpp
   src/servo_controller.cpp
   src/servo_params.cpp
-  src/servo_state_machine.cpp)
+  src/servo_state_machine.cpp
+  src/target_motion.cpp)
 target_link_libraries(${PROJECT_NAME}_control PUBLIC ${PROJECT_NAME}_ik ${VISP_LIBRARIES})
 
 # ROS-free hand-eye calibration of the flange camera: OpenCV chessboard, ViSP AX = XB.
@@ -95,7 +97,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(${PROJECT_NAME}_control_test
     test/control_law_test.cpp test/joint_motion_limits_test.cpp test/robot_status_test.cpp
     test/robust_depth_test.cpp test/servo_controller_test.cpp
-    test/servo_params_test.cpp)
+    test/servo_params_test.cpp test/target_motion_test.cpp)
   target_compile_definitions(${PROJECT_NAME}_control_test PRIVATE
     PRUNING_URDF_PATH="${PRUNING_URDF_PATH}" PRUNING_SERVO_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
   target_link_libraries(${PROJECT_NAME}_control_test ${PROJECT_NAME}_control gtest_main)

@@ -13,6 +13,12 @@
                   ~slow_frames frames once trial 0 approaches; the trial must still reach its
                   target with E_pos < ~max_e_pos_mm, no trajectory point dropped or rejected,
                   no joint faster than ~max_joint_velocity between frames.
+  windy_cut       wind and motion compensation: after its stop the servo goes on moving the
+                  arm (it follows the target) until the cut it decides and then states in
+                  every servo state (cut_closing_time or more after the stop), and then only
+                  holds; trial 0
+                  reaches its target, its cut is "following" and E_pos at the cut is below
+                  ~max_e_pos_cut_mm.
 """
 import json
 import os
@@ -119,6 +125,32 @@ class CampaignCheck(unittest.TestCase):
                  if active[0] <= m0.header.stamp.to_sec() <= active[-1] + 1.0]
         self.assertLessEqual(max(steps), limit + 1e-9,
                              "a joint moved faster than the servo's limit")
+
+    def check_windy_cut(self):
+        result = wait_for(lambda: load_trial(self.run_dir, 0), RESULT_WAIT, "trial_000.json")
+        self.assertEqual(result["outcome"], "REACHED", "trial 0: %s" % result)
+        self.assertNotIn("analysis_problem", result)
+        self.assertEqual(result["cut_at"], "following", result)
+        self.assertLess(result["e_pos_cut_mm"], rospy.get_param("~max_e_pos_cut_mm"), result)
+        stopped = [s for s in self.states if s.phase == ServoState.REACHED]
+        self.assertTrue(stopped, "no REACHED state")
+        decided = [s.cut_stamp for s in stopped if not s.cut_stamp.is_zero()]
+        self.assertTrue(decided, "no servo state states the cut")
+        cut = decided[0]
+        self.assertTrue(all(stamp == cut for stamp in decided), "one cut per run")
+        closing = rospy.get_param("/visp_servo/motion_compensation/cut_closing_time")
+        self.assertGreater(cut.to_sec(), stopped[0].header.stamp.to_sec() + closing - 1e-6,
+                           "the cut comes at least cut_closing_time after the stop's clock")
+        # Cycles that moved the arm after the stop (a commanded camera twist): the following,
+        # before the cut only (a state's stamp is its image's, one latency before its cycle).
+
+        def moved(state):
+            twist = state.camera_twist.linear
+            return abs(twist.x) + abs(twist.y) + abs(twist.z) > 0.0
+        self.assertTrue(any(moved(s) for s in stopped), "the arm did not follow after the stop")
+        self.assertEqual([s.header.stamp.to_sec() for s in stopped
+                          if moved(s) and s.header.stamp >= cut], [],
+                         "the arm was driven after the cut")
 
     def check_tracker_killed(self):
         wait_for(lambda: any(s.phase == ServoState.APPROACHING for s in self.states), 120.0,

@@ -61,6 +61,26 @@ def test_with_wind_the_error_is_against_the_target_where_it_is_then(tmp_path):
     assert trial.mean_tracker_error == pytest.approx(math.hypot(*TRACKER_OFFSET), abs=1e-6)
 
 
+def test_the_cut_is_at_rest_unless_the_servo_states_it(tmp_path):
+    """Without a cut stamp the cut waits for the arm to rest; a servo with motion compensation
+    states it, and the error is then between the two frames around it (the arm drifts 1 mm
+    over the 3 frames after the stop: half way through frame 31, 0.5 mm)."""
+    at_rest = str(tmp_path / "trial_003.bag")
+    write_trial_bag(at_rest)
+    trial, _ = bag_reader.analyse_bag(at_rest)
+    assert trial.cut_at == "rest" and trial.e_pos_cut_mm == trial.e_pos_mm
+    following = str(tmp_path / "trial_004.bag")
+    write_trial_bag(following, cut_at=31.5)
+    trial, _ = bag_reader.analyse_bag(following)
+    assert trial.cut_at == "following"
+    assert trial.e_pos_cut_mm == pytest.approx(1000 * (LATERAL_MISS + REST_DRIFT / 2), abs=1e-6)
+    assert trial.e_pos_mm == pytest.approx(1000 * (LATERAL_MISS + REST_DRIFT), abs=1e-6)
+    summary = metrics.summarize([trial])
+    assert summary["cuts_while_following"] == 1
+    assert summary["mean_ee_error_cut_mm"] == pytest.approx(trial.e_pos_cut_mm)
+    assert summary["cut_success_5mm"] == 100.0 and summary["cut_success_2mm"] == 0.0
+
+
 def test_report_writes_every_artefact_and_skips_bad_bags(tmp_path):
     run = tmp_path / "run"
     (run / "bags").mkdir(parents=True)

@@ -2,6 +2,8 @@
 import json
 import math
 import os
+import subprocess
+import sys
 
 import pytest
 
@@ -32,6 +34,33 @@ def test_table1_markdown_sets_columns_side_by_side():
     text = metrics.table1_markdown({"ours": summary, "paper": metrics.PAPER_TABLE1})
     assert "| Mean EE error (at rest) | 1.00 mm | 4.28 mm |" in text
     assert "| Success rate (< 5 mm) | 100.00 % | 77.77 % |" in text
+
+
+def test_the_robustness_table_has_one_row_per_scenario_and_a_cell_per_campaign(tmp_path):
+    still = [trial(i, 0.5 + 0.1 * i, 1.0) for i in range(4)]
+    for t in still:
+        t.e_pos_cut_mm, t.cut_at = t.e_pos_mm, "rest"
+    windy = [trial(0, 9.0, 1.0), trial(1, 8.0, 1.0), trial(2, math.nan, math.nan, "COLLISION")]
+    for t, cut in zip(windy, (1.5, 5.5, math.nan)):
+        t.e_pos_cut_mm, t.cut_at = cut, "following"
+    rows = {"still": {"ibvs": metrics.summarize(still)},
+            "wind": {"ibvs + compensation": metrics.summarize(windy)}}
+    text = metrics.robustness_markdown(rows, ["ibvs", "ibvs + compensation"])
+    assert "| Scenario | ibvs | ibvs + compensation |" in text
+    assert "| still | 4/4 · 0.65 mm (p95 0.79 mm) · 100.00 % |  |" in text
+    # At the cut, not at rest: 1.5 and 5.5 mm; one of three trials within 5 mm.
+    assert "| wind |  | 2/3 · 3.50 mm (p95 5.30 mm) · 33.33 % |" in text
+    # The script reads the campaigns' summaries and refuses what is not SCENARIO:COLUMN=DIR.
+    run = tmp_path / "run" / "report"
+    run.mkdir(parents=True)
+    (run / "summary.json").write_text(json.dumps(metrics.summarize(still)))
+    script = os.path.join(os.path.dirname(__file__), "..", "scripts", "robustness_table")
+    out = subprocess.run([sys.executable, script, "still:ibvs=%s" % (tmp_path / "run")],
+                         capture_output=True, text=True)
+    assert out.returncode == 0 and "| still | 4/4 ·" in out.stdout
+    bad = subprocess.run([sys.executable, script, "still=%s" % (tmp_path / "run")],
+                         capture_output=True, text=True)
+    assert bad.returncode != 0 and "SCENARIO:COLUMN=RUN_DIR" in bad.stderr
 
 
 def test_projection_and_pixel_error():

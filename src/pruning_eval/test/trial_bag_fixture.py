@@ -64,14 +64,15 @@ def camera_position(k, reached_at, target=TARGET):
 
 
 def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, contacts=None,
-                    drop=None, wind_offset=None, hidden=None, tracker_lost=None):
+                    drop=None, wind_offset=None, hidden=None, tracker_lost=None, cut_at=None):
     """A trial bag as the trial manager records it. contacts: {frame: [(link, object,
     penetration [m])]}; drop: {topic: set of frames whose message is left out} (a gap);
     wind_offset: a function of the frame, the target's displacement from its rest position
     [m, world] (recorded in the ground truth as the simulator does with wind; the camera
     follows the displaced target); hidden: frames in which the target is hidden from the camera
     (an occluder crossing, recorded in the ground truth as the simulator does); tracker_lost:
-    frames in which the tracker reports the target invisible."""
+    frames in which the tracker reports the target invisible; cut_at: the frame (a float: between
+    two captures) at which a servo with motion compensation states its cut, from the stop on."""
     contacts = contacts or {}
     drop = drop or {}
     jpeg = CvBridge().cv2_to_compressed_imgmsg(np.full((120, 160, 3), 90, np.uint8),
@@ -152,6 +153,8 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
             state = ServoState(phase=phase, target_id=target_id,
                                pixel_error=math.hypot(CX - u, CY - v),
                                depth=float(in_camera[2]), cycles=k + 1)
+            if cut_at is not None and k >= reached_at:
+                state.cut_stamp = rospy.Time(100.0 + cut_at * DT)
             state.header.stamp = stamp
             write(bag, bag_reader.SERVO_STATE, k, state, stamp)
             if k % 5 == 0:

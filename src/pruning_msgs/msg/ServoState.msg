@@ -21,3 +21,9 @@ uint32 cycles              # control cycles since the run started
 uint32 ik_iterations       # iterations the IK used for the last command
 bool command_sent          # this cycle published a JointTrajectory (a lockstep simulator waits for it)
 string reason              # why the phase is what it is (empty when nothing to say)
+# Motion compensation (motion_compensation/enabled; docs/controller.md): the target's estimated
+# velocity in camera_color_optical_frame [m/s] (NaN while not estimated), and the moment the
+# shear closes: set at the stop, the arm follows the target until then. Zero: no cut while
+# following (the cut waits for the arm to rest, docs/evaluation.md).
+geometry_msgs/Vector3 target_velocity
+time cut_stamp

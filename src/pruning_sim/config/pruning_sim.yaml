@@ -119,6 +119,9 @@ approach:                  # ListPruningPoints' approach_clear: the lines of sig
   # nothing but the target's branch, and that only with the shear (docs/evaluation.md)
   stop_depth: 0.20         # the approach ends with the point this far ahead of the camera (the servo's stop) [m]
   advance_samples: 8       # arm poses checked along the advance, + the centring ones
+  sway_phases: 4           # with wind, the arm is also checked against the trees at this many
+                           # phases of a sway period (a swaying branch meets it at none); 0 = as
+                           # they are only
   shear_links: [shear_link]  # the robot links that may touch the target's branch
 
 renderer:

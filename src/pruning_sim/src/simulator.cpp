@@ -94,6 +94,8 @@ std::vector<std::string> SimConfigErrors(const SimConfig& c) {
                "must be in (0, 1]", c.approach.stop_depth);
   checks.Check(c.approach.advance_samples >= 1 && c.approach.advance_samples <= 100,
                "approach/advance_samples", "must be in [1, 100]", c.approach.advance_samples);
+  checks.Check(c.approach.sway_phases >= 0 && c.approach.sway_phases <= 32, "approach/sway_phases",
+               "must be in [0, 32]", c.approach.sway_phases);
   checks.Check(c.renderer.near_clip > 0 && c.renderer.far_clip > c.renderer.near_clip,
                "renderer/near_clip,far_clip", "need 0 < near_clip < far_clip",
                c.renderer.near_clip);
@@ -387,23 +389,40 @@ bool Simulator::ArmApproachClear(const Eigen::Isometry3d& wMc0,
     cameras.push_back(c0 + (c1 - c0) * (double(k) / a.centring_samples));
   for (int k = 1; k <= a.advance_samples; ++k)
     cameras.push_back(c1 + (c2 - c1) * (double(k) / a.advance_samples));
+  // The arm along the approach (IK from the arm as it is, pose after pose).
+  std::vector<Eigen::VectorXd> arm_poses;
   Eigen::VectorXd q = executor_->position();
-  bool clear = true;
   for (const Eigen::Vector3d& camera : cameras) {
     Eigen::Isometry3d wMc = wMc0;
     wMc.translation() = camera;
     if (!arm_->SolvePose("camera_color_optical_frame", wMc, q, &q)) {
-      clear = false;  // the arm cannot carry the camera there: not an approach to choose
-      break;
+      return false;  // the arm cannot carry the camera there: not an approach to choose
     }
-    collision_->UpdateRobot(arm_->LinkPoses(q));
-    for (const ContactInfo& c : collision_->Query()) {
-      const bool shear = std::find(a.shear_links.begin(), a.shear_links.end(), c.robot_link) !=
-                         a.shear_links.end();
-      if (!(shear && c.world_object == target_branch)) clear = false;
-    }
-    if (!clear) break;
+    arm_poses.push_back(q);
   }
+  // Against the trees as they are, and with wind at sway_phases phases of a period as well:
+  // the run takes seconds, over which every branch passes through all of them.
+  std::vector<double> world_times = {trial_time()};
+  const bool wind = config_.wind.amplitude > 0;
+  if (wind) {
+    for (int j = 0; j < a.sway_phases; ++j) {
+      world_times.push_back(trial_time() + j / (a.sway_phases * config_.wind.frequency));
+    }
+  }
+  bool clear = true;
+  for (size_t w = 0; w < world_times.size() && clear; ++w) {
+    if (wind) collision_->ApplyWind(config_.wind.amplitude, config_.wind.frequency, world_times[w]);
+    for (size_t k = 0; k < arm_poses.size() && clear; ++k) {
+      collision_->UpdateRobot(arm_->LinkPoses(arm_poses[k]));
+      for (const ContactInfo& c : collision_->Query()) {
+        const bool shear = std::find(a.shear_links.begin(), a.shear_links.end(), c.robot_link) !=
+                           a.shear_links.end();
+        if (!(shear && c.world_object == target_branch)) clear = false;
+      }
+    }
+  }
+  // The trees back as they are now (the caller puts the arm back).
+  if (wind) collision_->ApplyWind(config_.wind.amplitude, config_.wind.frequency, trial_time());
   return clear;
 }
 

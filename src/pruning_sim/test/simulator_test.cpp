@@ -276,6 +276,28 @@ TEST(SimulatorTest, TheArmCheckAllowsOnlyTheShearOnTheTargetBranch) {
   EXPECT_LT(clear_no_shear, arm_clear);
 }
 
+TEST(SimulatorTest, WithWindTheArmCheckAllowsForTheSway) {
+  // A storm (laterals' tips 20 cm, leaders' tops 50 cm): approaches clear of the trees as they
+  // are meet a branch later in the period; the check at sway_phases phases refuses those, and
+  // never clears one more.
+  SimConfig windy;
+  windy.wind.amplitude = 0.2;
+  windy.orchard.leader_sway = 2.5;
+  SimConfig as_they_are = windy;
+  as_they_are.approach.sway_phases = 0;
+  int clear_now = 0, clear_all_phases = 0;
+  const std::vector<PruningPointView> now = FirstFrameViews(as_they_are);
+  const std::vector<PruningPointView> phases = FirstFrameViews(windy);
+  ASSERT_EQ(now.size(), phases.size());
+  for (size_t i = 0; i < now.size(); ++i) {
+    clear_now += now[i].arm_clear;
+    clear_all_phases += phases[i].arm_clear;
+    if (phases[i].arm_clear) EXPECT_TRUE(now[i].arm_clear) << "point " << now[i].point.id;
+  }
+  EXPECT_GE(clear_all_phases, 1);
+  EXPECT_LT(clear_all_phases, clear_now);
+}
+
 TEST(SimulatorTest, ShearDrivenIntoABranchReportsTheContact) {
   Simulator sim(SimConfig(), Urdf());
   RenderOutput out;

@@ -43,6 +43,33 @@ ibvs:                         # ViSP vpServo EYEINHAND_CAMERA, features (x, y) +
   translation_only: true      # camera DoF (vx, vy, vz) only: orientation held like the paper
   interaction: current        # interaction matrix: current | desired | mean
 
+motion_compensation:          # follow a moving (swaying) target and cut while following it
+                              # (docs/controller.md, "Motion compensation")
+  enabled: false              # true: a filter estimates the target's position and velocity
+                              # (base frame, from the tracked pixel, the depth and the joints at
+                              # each image's capture); the laws step toward where it is now and
+                              # add its velocity; at the stop the arm follows it until the cut
+  acceleration_noise: 0.004   # white-acceleration density q of the constant-velocity filter
+                              # [m^2/s^3]; a 1 cm sway at 0.5 Hz accelerates by 0.1 m/s^2
+  pixel_noise: 0.15           # the tracked pixel's noise [px]
+  depth_noise_at_1m: 0.0012   # robust depth sigma at 1 m, growing as Z^2 [m] ...
+  min_depth_noise: 0.0003     # ... and its floor [m]; both the frame-to-frame noise measured
+                              # on the development seeds' bags (0.3 mm at 0.2 m, 0.5 at 0.65 m)
+  jump_distance: 0.005        # a measurement this far off the prediction restarts the filter
+                              # (the tracker re-acquired its point elsewhere) [m]
+  max_gap: 0.3                # no measurement this long restarts the filter [s]
+  min_updates: 6              # measurements after a restart before the motion is used
+  prediction_lead: 0.0        # the law steps toward the target predicted this far past the
+                              # cycle's clock (the arm realises a command about a period
+                              # later; 0.05 gave no gain at 1 Hz on the development seeds) [s]
+  cut_tolerance: 0.002        # after the stop the arm follows the target; the cut is decided
+  cut_settle_cycles: 1        # once the target (predicted to now, seen from the camera as it
+                              # is now) is within cut_tolerance [m] of the cutting point for
+                              # this many cycles in a row [cycles] ...
+  max_follow_time: 1.0        # ... or this long after the stop [s] (rest_timeout is 3 s)
+  cut_closing_time: 0.1       # the shear closes this long after that; the cut (and its E_pos)
+                              # is then, the arm following the target until it [s] (a guess)
+
 depth:                        # robust depth at the tracked pixel
   window_half_size: 3         # window of (2h+1)^2 pixels around the point [px]
   min_z: 0.17                 # D435 min-Z at 640x480: nearer readings are not data [m]

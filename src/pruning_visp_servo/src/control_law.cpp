@@ -50,11 +50,12 @@ LawOutput PaperLaw::Compute(const LawInput& input) {
     }
   }
   LawOutput out;
-  out.step = StepFor(input.error_u, input.error_v, forward, input.dt);
+  out.step = StepFor(input.error_u, input.error_v, forward, input.dt, input.target_velocity);
   return out;
 }
 
-CameraStep PaperLaw::StepFor(double error_u, double error_v, double forward_step, double dt) const {
+CameraStep PaperLaw::StepFor(double error_u, double error_v, double forward_step, double dt,
+                             const Eigen::Vector3d& target_velocity) const {
   const double limit = params_.max_lateral_step;
   // Optical x (right): a target right of the centre (e_u < 0) moves the camera right (+x).
   const double step_x = std::clamp(-params_.gain_lateral * error_u, -limit, limit);
@@ -64,6 +65,10 @@ CameraStep PaperLaw::StepFor(double error_u, double error_v, double forward_step
   const double step_z = std::clamp(forward_step, 0.0, params_.forward_step);
   CameraStep step;
   step.cMcnext.translation() << step_x, step_y, step_z;  // orientation held: R = I
+  // A moving target: its travel over the period on top (zero for a still one).
+  if (target_velocity != Eigen::Vector3d::Zero()) {
+    step.cMcnext.translation() += target_velocity * dt;
+  }
   if (dt > 0.0) step.twist.head<3>() = step.cMcnext.translation() / dt;
   return step;
 }
@@ -145,12 +150,13 @@ LawOutput IbvsLaw::Compute(const LawInput& input) {
     }
   }
   SetDesiredDepth(input.stop_depth);
-  out.step = StepFor(input.u, input.v, depth, input.advance, input.dt);
+  out.step = StepFor(input.u, input.v, depth, input.advance, input.dt, input.target_velocity);
   out.hold_orientation = params_.translation_only;
   return out;
 }
 
-CameraStep IbvsLaw::StepFor(double u, double v, double depth, bool advance, double dt) {
+CameraStep IbvsLaw::StepFor(double u, double v, double depth, bool advance, double dt,
+                            const Eigen::Vector3d& target_velocity) {
   if (!(depth > 0.0) || !std::isfinite(u) || !std::isfinite(v) || !(dt > 0.0)) {
     throw std::invalid_argument("IbvsLaw::StepFor: needs finite u, v and depth, dt > 0");
   }
@@ -172,11 +178,21 @@ CameraStep IbvsLaw::StepFor(double u, double v, double depth, bool advance, doub
   const vpColVector v_sat = vpRobot::saturateVelocities(v_c, v_max);
   CameraStep step;
   for (int i = 0; i < 6; ++i) step.twist[i] = v_sat[i];
+  // A moving target: v = -lambda L+ e + V, the target's velocity V added (zero for a still
+  // one), each component within the same saturation; aligning and the Z* limit then hold
+  // relative to the target.
+  // (The plain law's path is left bit for bit as it was.)
+  if (target_velocity != Eigen::Vector3d::Zero()) {
+    for (int i = 0; i < 2; ++i) {
+      step.twist[i] = std::clamp(step.twist[i] + target_velocity[i], -v_max[i], v_max[i]);
+    }
+  }
   if (!advance) {
-    step.twist[2] = 0.0;
+    step.twist[2] = target_velocity[2];
   } else {
     // Never bring the target closer than Z*: the optical-z travel is at most Z - Z*.
-    step.twist[2] = std::min(step.twist[2], std::max(0.0, depth - desired_depth_) / dt);
+    step.twist[2] = std::min(step.twist[2] + target_velocity[2],
+                             target_velocity[2] + std::max(0.0, depth - desired_depth_) / dt);
   }
   step.cMcnext = IntegrateTwist(step.twist, dt);
   return step;

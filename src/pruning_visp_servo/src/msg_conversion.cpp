@@ -170,6 +170,10 @@ pruning_msgs::ServoState ToServoState(const CycleOutput& output, const ros::Time
   state.cycles = output.cycles;
   state.ik_iterations = static_cast<uint32_t>(output.ik_iterations);
   state.reason = output.reason;
+  state.target_velocity.x = output.target_velocity.x();
+  state.target_velocity.y = output.target_velocity.y();
+  state.target_velocity.z = output.target_velocity.z();
+  if (std::isfinite(output.cut_stamp)) state.cut_stamp.fromSec(output.cut_stamp);
   return state;
 }
 

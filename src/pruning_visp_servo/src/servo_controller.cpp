@@ -40,7 +40,8 @@ ServoController::ServoController(std::shared_ptr<const ArmKinematics> arm,
       params_(params),
       state_machine_(params),
       paper_ik_(arm_, IkOptions(params)),
-      law_name_(params.control_law) {
+      law_name_(params.control_law),
+      target_motion_(params.motion_compensation) {
   const std::vector<std::string> errors = ValidateServoParams(params_);
   if (!errors.empty()) throw std::invalid_argument("ServoController: " + errors.front());
   if (arm_->root_link() != params_.base_frame || arm_->tip_link() != params_.camera_frame) {
@@ -91,6 +92,11 @@ bool ServoController::Start(uint32_t target_id, const std::optional<std::string>
   holds_left_ = params_.holds_after_run;
   branch_radii_.clear();
   branch_radius_ = 0.0;
+  target_motion_.Reset();
+  motion_axes_.reset();
+  following_since_ = NAN;
+  cut_stamp_ = NAN;
+  cut_settle_ = 0;
   state_machine_.Start(now, law_->stop_rule());
   *message = "run started on target " + std::to_string(target_id) + " with law " + law_name_;
   return true;
@@ -301,6 +307,46 @@ double ServoController::CommandMove(const CycleInput& input, const Vector6d& bas
   return scale;
 }
 
+void ServoController::UpdateTargetMotion(const CycleInput& input, const CycleObservation& o,
+                                         const TargetObservation& target) {
+  const TargetMotionParams& mc = params_.motion_compensation;
+  if (!mc.enabled || !o.target_seen || !o.depth_valid || o.inputs_stale ||
+      !input.have_joints_at_image) {
+    return;
+  }
+  // Where the target was at the capture: the camera then (joints at the image's stamp) times
+  // the back-projected pixel at its depth.
+  const Eigen::Isometry3d baseMcamera = arm_->Fk(input.q_at_image);
+  if (!motion_axes_) motion_axes_ = baseMcamera.linear();
+  const double z = o.depth;
+  const Eigen::Vector3d camera_point((target.u - intrinsics_.cx) / intrinsics_.fx * z,
+                                     (target.v - intrinsics_.cy) / intrinsics_.fy * z, z);
+  const Eigen::Vector3d position = motion_axes_->transpose() * (baseMcamera * camera_point);
+  const Eigen::Vector3d sigma(z * mc.pixel_noise / intrinsics_.fx,
+                              z * mc.pixel_noise / intrinsics_.fy,
+                              std::max(mc.min_depth_noise, mc.depth_noise_at_1m * z * z));
+  target_motion_.Update(input.stamp, position, sigma);
+}
+
+bool ServoController::PredictTarget(double now, const Eigen::Isometry3d& baseMcamera,
+                                    Eigen::Vector3d* camera_point,
+                                    Eigen::Vector3d* camera_velocity) const {
+  if (!params_.motion_compensation.enabled || !target_motion_.ready() || !motion_axes_) {
+    return false;
+  }
+  *camera_point = baseMcamera.inverse() * (*motion_axes_ * target_motion_.PositionAt(now));
+  *camera_velocity = baseMcamera.linear().transpose() * (*motion_axes_ * target_motion_.velocity());
+  return camera_point->z() > 0.0;
+}
+
+void ServoController::SeePredicted(const Eigen::Vector3d& camera_point, double* u, double* v,
+                                   double* error_u, double* error_v) const {
+  *u = intrinsics_.cx + intrinsics_.fx * camera_point.x() / camera_point.z();
+  *v = intrinsics_.cy + intrinsics_.fy * camera_point.y() / camera_point.z();
+  *error_u = intrinsics_.cx - *u;
+  *error_v = intrinsics_.cy - *v;
+}
+
 CycleOutput ServoController::Step(const CycleInput& input) {
   CycleOutput out;
   // The joint step of the last cycle, for the acceleration limit; zero unless this cycle moves.
@@ -311,7 +357,9 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   out.phase = state_machine_.phase();
   out.reason = state_machine_.reason();
   out.cycles = state_machine_.cycles();
-  if (!state_machine_.running()) {
+  out.cut_stamp = cut_stamp_;
+  const bool cutting = Cutting(input.now);
+  if (!state_machine_.running() && !cutting) {
     // After a run a few holds (the arm ends the motion it was given), then nothing: other
     // controllers, MoveIt or the pendant may drive the arm.
     if (holds_left_ > 0) {
@@ -326,11 +374,61 @@ CycleOutput ServoController::Step(const CycleInput& input) {
 
   // 1. Observation -> the state machine's verdict.
   const TargetObservation* target = nullptr;
-  const CycleObservation o = Observe(input, &out, &target);
-  const Verdict verdict = state_machine_.Update(o);
+  CycleObservation o = Observe(input, &out, &target);
+  if (target) UpdateTargetMotion(input, o, *target);
+  // A compensated run decides its stop on the target as it is now, seen from the camera as
+  // it is now (the image is one latency old): the predicted pixel error and depth.
+  Eigen::Vector3d predicted_point, predicted_velocity;
+  const bool predicted =
+      o.target_seen && o.depth_valid && !o.inputs_stale &&
+      PredictTarget(input.now, arm_->Fk(input.q), &predicted_point, &predicted_velocity);
+  if (predicted) {
+    double u, v, error_u, error_v;
+    SeePredicted(predicted_point, &u, &v, &error_u, &error_v);
+    o.pixel_error = std::hypot(error_u, error_v);
+    o.depth = predicted_point.z();
+  }
+  const TargetMotionParams& mc = params_.motion_compensation;
+  Verdict verdict;
+  if (cutting) {
+    // Between the stop and the cut the law goes on following the target at the stop depth;
+    // an unseen target or stale inputs hold.
+    verdict.phase = Phase::kReached;
+    verdict.may_move = o.target_seen && !o.inputs_stale;
+    verdict.advance = true;
+    verdict.reason = std::isnan(cut_stamp_)
+                         ? "following the target until the cut (within cut_tolerance)"
+                         : "cutting: following the target until the shear has closed";
+  } else {
+    verdict = state_machine_.Update(o);
+    if (verdict.phase == Phase::kReached && mc.enabled) {
+      // The stop of a compensated run: from here the arm follows the target until the cut.
+      following_since_ = input.now;
+      cut_settle_ = 0;
+      verdict.may_move = o.target_seen && !o.inputs_stale;
+      verdict.advance = true;
+    }
+  }
+  if (verdict.phase == Phase::kReached && std::isfinite(following_since_) &&
+      std::isnan(cut_stamp_)) {
+    // The cut: once the target, predicted to now and seen from the camera as it is now, has
+    // been within cut_tolerance of the cutting point for cut_settle_cycles cycles (or after
+    // max_follow_time), the shear closes, cut_closing_time later; the arm follows until then.
+    const Eigen::Vector3d cutting_point(0.0, 0.0, params_.stop_depth - o.branch_radius);
+    const bool inside = predicted && (predicted_point - cutting_point).norm() <= mc.cut_tolerance;
+    cut_settle_ = inside ? cut_settle_ + 1 : 0;
+    if (cut_settle_ >= mc.cut_settle_cycles || input.now - following_since_ >= mc.max_follow_time) {
+      cut_stamp_ = input.now + mc.cut_closing_time;
+      verdict.may_move = verdict.may_move && Cutting(input.now);
+      verdict.reason = cut_settle_ >= mc.cut_settle_cycles
+                           ? "cutting: the target is within cut_tolerance"
+                           : "cutting: max_follow_time without the target within cut_tolerance";
+    }
+  }
   out.phase = verdict.phase;
   out.reason = verdict.reason;
   out.cycles = state_machine_.cycles();
+  out.cut_stamp = cut_stamp_;
   if (!verdict.may_move) return out;
 
   // 2. The law: a camera step from the commanded camera pose.
@@ -358,6 +456,17 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   law_input.stop_depth = params_.stop_depth - o.branch_radius;
   law_input.advance = verdict.advance;
   law_input.dt = params_.control_period;
+  // Motion compensation: the law steps from the commanded camera pose (reached now) toward
+  // the target where it is now, and adds its velocity.
+  if (PredictTarget(input.now + mc.prediction_lead, *reference_, &predicted_point,
+                    &predicted_velocity)) {
+    SeePredicted(predicted_point, &law_input.u, &law_input.v, &law_input.error_u,
+                 &law_input.error_v);
+    law_input.depth_valid = true;
+    law_input.depth = predicted_point.z();
+    law_input.target_velocity = predicted_velocity;
+    out.target_velocity = predicted_velocity;
+  }
   LawOutput law_output = law_->Compute(law_input);
   if (law_output.hold) {
     out.reason = law_output.hold_reason;

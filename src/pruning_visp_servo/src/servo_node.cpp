@@ -147,10 +147,11 @@ void ServoNode::RunCycle(const pruning_msgs::TrackedPoints& msg) {
   }
   input.now = now.toSec();
   input.speed_scaling = speed_scaling_;
-  if (controller_.running()) input.target = FindTarget(msg, controller_.target_id());
+  if (controller_.following(input.now)) input.target = FindTarget(msg, controller_.target_id());
   input.have_joints = have_joints_;
   input.q = q_;
   input.joints_stamp = joints_stamp_.toSec();
+  input.have_joints_at_image = joint_history_.At(input.stamp, &input.q_at_image);
   input.depth = DepthFor(msg.header.stamp);
   const Phase before = controller_.phase();
   const CycleOutput output = controller_.Step(input);
@@ -210,6 +211,7 @@ void ServoNode::OnJointStates(const sensor_msgs::JointState::ConstPtr& msg) {
   q_ = q;
   joints_stamp_ = msg->header.stamp;
   have_joints_ = true;
+  joint_history_.Add(joints_stamp_.toSec(), q);
 }
 
 void ServoNode::OnSpeedScaling(const std_msgs::Float64::ConstPtr& msg) {

@@ -20,6 +20,7 @@
 #include <std_msgs/Float64.h>
 #include <topic_tools/shape_shifter.h>
 
+#include "pruning_visp_servo/joint_history.h"
 #include "pruning_visp_servo/servo_controller.h"
 
 namespace pruning_visp_servo {
@@ -71,6 +72,7 @@ class ServoNode {
   bool have_joints_ = false;
   Vector6d q_ = Vector6d::Zero();
   ros::Time joints_stamp_;
+  JointHistory joint_history_;  // where the arm was when each image was captured
   ros::Time latest_clock_;  // the newest /clock this node's own queue delivered (simulated time)
   std::deque<DepthImage> depth_buffer_;                        // newest at the back
   std::deque<pruning_msgs::TrackedPoints::ConstPtr> pending_;  // waiting for their depth

@@ -79,6 +79,22 @@ std::vector<std::string> ValidateServoParams(const ServoParams& p) {
                "(stop/compensate_branch_radius: the compensated stop must be seen)");
   }
 
+  const TargetMotionParams& mc = p.motion_compensation;
+  check.InRange("motion_compensation/acceleration_noise", mc.acceleration_noise, 1e-6, 100.0);
+  check.InRange("motion_compensation/pixel_noise", mc.pixel_noise, 1e-3, 20.0);
+  check.InRange("motion_compensation/depth_noise_at_1m", mc.depth_noise_at_1m, 0.0, 0.1);
+  check.InRange("motion_compensation/min_depth_noise", mc.min_depth_noise, 1e-5, 0.05);
+  check.InRange("motion_compensation/jump_distance", mc.jump_distance, 1e-4, 0.5);
+  check.InRange("motion_compensation/max_gap", mc.max_gap, 1e-3, 5.0);
+  check.Rule(mc.min_updates >= 2 && mc.min_updates <= 300, "motion_compensation/min_updates",
+             "must be in [2, 300]");
+  check.InRange("motion_compensation/prediction_lead", mc.prediction_lead, 0.0, 0.5);
+  check.InRange("motion_compensation/cut_tolerance", mc.cut_tolerance, 1e-5, 0.05);
+  check.Rule(mc.cut_settle_cycles >= 1 && mc.cut_settle_cycles <= 100,
+             "motion_compensation/cut_settle_cycles", "must be in [1, 100]");
+  check.InRange("motion_compensation/max_follow_time", mc.max_follow_time, 0.0, 2.0);
+  check.InRange("motion_compensation/cut_closing_time", mc.cut_closing_time, 0.0, 0.5);
+
   check.InRange("safety/min_confidence", p.min_confidence, 0.0, 1.0);
   check.Rule(p.lost_after_frames >= 1, "safety/lost_after_frames", "must be >= 1");
   check.Positive("safety/lost_timeout", p.lost_timeout);
@@ -145,6 +161,20 @@ void ReadControl(pruning_description::ParamReader* r, ServoParams* p) {
   r->Get("ibvs/translation_only", &p->ibvs.translation_only);
   r->GetEnum("ibvs/interaction", &ParseInteractionMatrixType, "current | desired | mean",
              &p->ibvs.interaction);
+  TargetMotionParams& mc = p->motion_compensation;
+  r->Get("motion_compensation/enabled", &mc.enabled);
+  r->Get("motion_compensation/acceleration_noise", &mc.acceleration_noise);
+  r->Get("motion_compensation/pixel_noise", &mc.pixel_noise);
+  r->Get("motion_compensation/depth_noise_at_1m", &mc.depth_noise_at_1m);
+  r->Get("motion_compensation/min_depth_noise", &mc.min_depth_noise);
+  r->Get("motion_compensation/jump_distance", &mc.jump_distance);
+  r->Get("motion_compensation/max_gap", &mc.max_gap);
+  r->Get("motion_compensation/min_updates", &mc.min_updates);
+  r->Get("motion_compensation/prediction_lead", &mc.prediction_lead);
+  r->Get("motion_compensation/cut_tolerance", &mc.cut_tolerance);
+  r->Get("motion_compensation/cut_settle_cycles", &mc.cut_settle_cycles);
+  r->Get("motion_compensation/max_follow_time", &mc.max_follow_time);
+  r->Get("motion_compensation/cut_closing_time", &mc.cut_closing_time);
 }
 
 // The robust depth and the safety checks (depth/, safety/, output/).

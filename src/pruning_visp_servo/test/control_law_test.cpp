@@ -141,6 +141,29 @@ TEST(IbvsLawTest, AligningIsThePointTaskAloneInTheImagePlane) {
   EXPECT_NEAR(law.last_error()[2], std::log(depth / 0.2), 1e-12);
 }
 
+TEST(IbvsLawTest, AMovingTargetsVelocityIsAddedAndTheStopDepthHoldsRelativeToIt) {
+  // Centred at Z*: the plain law asks nothing; with the target's velocity it moves with it.
+  IbvsLaw law(IbvsParams(), D435(), 0.2);
+  const CameraIntrinsics k = D435();
+  const Eigen::Vector3d velocity(0.02, -0.01, 0.015);
+  const CameraStep still = law.StepFor(k.cx, k.cy, 0.2, true, 1.0 / 30);
+  EXPECT_NEAR(still.twist.head<3>().norm(), 0.0, 1e-12);
+  const CameraStep moving = law.StepFor(k.cx, k.cy, 0.2, true, 1.0 / 30, velocity);
+  EXPECT_NEAR((moving.twist.head<3>() - velocity).norm(), 0.0, 1e-12);
+  // Aligning keeps the distance to the target, so it moves in z as the target does.
+  const CameraStep aligning = law.StepFor(k.cx + 30.0, k.cy, 0.5, false, 1.0 / 30, velocity);
+  EXPECT_DOUBLE_EQ(aligning.twist[2], velocity.z());
+  EXPECT_GT(aligning.twist[0], velocity.x()) << "target right: faster right than the target";
+  // The paper's law adds the target's travel over the period to its step.
+  PaperLaw paper{PaperLawParams()};
+  const CameraStep paper_still = paper.StepFor(-20.0, 10.0, 0.002, 1.0 / 30);
+  const CameraStep paper_moving = paper.StepFor(-20.0, 10.0, 0.002, 1.0 / 30, velocity);
+  EXPECT_NEAR(
+      (paper_moving.cMcnext.translation() - paper_still.cMcnext.translation() - velocity / 30.0)
+          .norm(),
+      0.0, 1e-12);
+}
+
 TEST(IbvsLawTest, RejectsBadInput) {
   IbvsLaw law(IbvsParams(), D435(), 0.2);
   EXPECT_THROW(law.StepFor(320.0, 240.0, 0.0, true, 1.0 / 30), std::invalid_argument);

@@ -191,6 +191,80 @@ TEST_F(ServoControllerTest, IbvsReachesZStarWithSubPixelErrorAndTheTcpOnTheTarge
   EXPECT_LT(tcp_error.norm(), 3e-3);
 }
 
+// A branch point swaying 1 cm at 0.5 Hz (sideways and in depth) seen with a camera latency of
+// two frames: the plain law's arm, at rest after the stop, is as far off as the sway takes
+// the point; with motion compensation the arm follows it and the cut lands on it.
+struct SwayRun {
+  CycleOutput stop;            // the first REACHED cycle
+  double stop_time = NAN;      // its clock [s]
+  double cut_decided = NAN;    // the cut stamp the servo states [s]
+  double at_cut = NAN;         // |pruner_tcp - target| at the cut (compensated) [m]
+  double worst_at_rest = 0.0;  // largest |pruner_tcp - target| over 2 s after the stop [m]
+};
+
+TEST_F(ServoControllerTest, MotionCompensationFollowsASwayingTargetAndCutsOnIt) {
+  const Eigen::Vector3d rest = TargetAhead(0.04, -0.03, 0.45);
+  const Eigen::Vector3d sway =
+      arm_->Fk(q0_).linear() * Eigen::Vector3d(0.01, 0.0, 0.006);  // camera x and z at q0
+  const double w = 2.0 * M_PI * 0.5;
+  const auto target_at = [&](double t) -> Eigen::Vector3d { return rest + std::sin(w * t) * sway; };
+  constexpr int kLatencyFrames = 2;
+  const auto run = [&](bool compensate) {
+    ServoParams params;
+    params.control_law = IbvsLaw::kName;
+    params.motion_compensation.enabled = compensate;
+    auto controller = Started(params, IbvsLaw::kName);
+    std::vector<Vector6d> q_at{q0_};  // the arm at each cycle's time
+    SwayRun result;
+    double& stop_time = result.stop_time;
+    for (int cycle = 0; cycle < 900; ++cycle) {
+      const double now = cycle * kDt;
+      const int seen = std::max(0, cycle - kLatencyFrames);  // the image's capture
+      CycleInput input = Frame(target_at(seen * kDt), q_at[seen], seen * kDt);
+      input.now = input.joints_stamp = now;
+      input.q = q_at.back();
+      input.have_joints_at_image = true;
+      input.q_at_image = q_at[seen];
+      const CycleOutput out = controller->Step(input);
+      q_at.push_back(out.moved ? out.q_command : q_at.back());  // a kinematic arm
+      const Eigen::Vector3d tcp = arm_->Fk(q_at.back()) * Eigen::Vector3d(0.0, 0.0, 0.20);
+      const double t_next = now + kDt;
+      if (out.phase == Phase::kReached && std::isnan(stop_time)) {
+        result.stop = out;
+        stop_time = now;
+      }
+      if (std::isfinite(out.cut_stamp)) result.cut_decided = out.cut_stamp;
+      if (std::isfinite(out.cut_stamp) && std::isnan(result.at_cut) && t_next >= out.cut_stamp) {
+        result.at_cut = (tcp - target_at(t_next)).norm();
+      }
+      if (std::isfinite(stop_time)) {
+        result.worst_at_rest = std::max(result.worst_at_rest, (tcp - target_at(t_next)).norm());
+        if (now > stop_time + 2.0) break;
+      }
+      if (out.phase == Phase::kFault) break;
+    }
+    return result;
+  };
+  const SwayRun plain = run(false);
+  ASSERT_EQ(plain.stop.phase, Phase::kReached) << plain.stop.reason;
+  EXPECT_TRUE(std::isnan(plain.stop.cut_stamp)) << "no cut while following without compensation";
+  EXPECT_TRUE(std::isnan(plain.at_cut));
+  EXPECT_GT(plain.worst_at_rest, 0.008) << "the plain arm rests while the point sways on";
+
+  const SwayRun followed = run(true);
+  ASSERT_EQ(followed.stop.phase, Phase::kReached) << followed.stop.reason;
+  std::printf(
+      "plain: up to %.2f mm at rest; compensated: %.2f mm at the cut, %.3f s after the "
+      "stop\n",
+      1000 * plain.worst_at_rest, 1000 * followed.at_cut,
+      followed.cut_decided - followed.stop_time);
+  EXPECT_GE(followed.cut_decided - followed.stop_time,
+            ServoParams().motion_compensation.cut_closing_time - 1e-9);
+  EXPECT_TRUE(followed.stop.target_velocity.allFinite());
+  ASSERT_TRUE(std::isfinite(followed.at_cut));
+  EXPECT_LT(followed.at_cut, 0.0015) << "the cut lands on the moving point";
+}
+
 TEST_F(ServoControllerTest, JointStepsRampUpWithinTheAccelerationLimit) {
   ServoParams params;
   params.control_law = IbvsLaw::kName;

@@ -98,7 +98,8 @@ TEST(ServoParamsTest, TheShippedYamlHoldsTheCodeDefaults) {
 TEST(ServoParamsTest, EachProfileLoadsOverTheYamlAndChangesOnlyItsOwnKeys) {
   const XmlRpc::XmlRpcValue base =
       pruning_description::LoadYamlParams(kConfigDir + "/visp_servo.yaml");
-  for (const char* profile : {"paper_reproduction", "paper_reproduction_stop_frame"}) {
+  for (const char* profile :
+       {"paper_reproduction", "paper_reproduction_stop_frame", "motion_compensation"}) {
     const XmlRpc::XmlRpcValue overlay =
         pruning_description::LoadYamlParams(kConfigDir + "/profiles/" + profile + ".yaml");
     std::vector<std::string> profile_keys;

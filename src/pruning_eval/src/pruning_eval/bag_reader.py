@@ -231,6 +231,36 @@ def _rest_frame(run):
     return None if index is None else after[index]
 
 
+def _cut_stamp(run):
+    """The moment [ns] the servo says its shear closed (ServoState.cut_stamp, set at the stop
+    by a servo with motion compensation), or None: the cut waits for the arm to rest."""
+    t_stop = _ns(run.terminal.header)
+    for state in run.states:
+        stamp = getattr(state, "cut_stamp", None)  # bags from before the field: None
+        if _ns(state.header) >= t_stop and stamp is not None and _ns(stamp) > 0:
+            return _ns(stamp)
+    return None
+
+
+def _error_at(run, stamp_ns):
+    """|pruner_tcp - target| [m] at stamp_ns, both interpolated linearly between the two frames
+    around it; None outside the frames recorded."""
+    stamps = sorted(run.truth)
+    i = int(np.searchsorted(stamps, stamp_ns))
+    if not stamps or i >= len(stamps) or (i == 0 and stamps[0] != stamp_ns):
+        return None
+    after = run.truth[stamps[i]]
+    before = run.truth[stamps[max(i - 1, 0)]]
+    span = stamps[i] - stamps[max(i - 1, 0)]
+    share = (stamp_ns - stamps[i - 1]) / span if span > 0 else 1.0
+
+    def between(a, b):
+        return (1.0 - share) * a + share * b
+    tcp = between(_position(before.tcp_pose), _position(after.tcp_pose))
+    target = between(_target_at(run, before), _target_at(run, after))
+    return float(np.linalg.norm(tcp - target))
+
+
 def _missing(expected, present, tolerance_ns=1000):
     """The stamps [ns] of `expected` with no stamp of `present` within tolerance_ns."""
     present = np.array(sorted(present), dtype=np.int64)
@@ -346,6 +376,15 @@ def analyse_bag(path, trial_index=0):
         trial.rest_drift_mm = 1000.0 * float(np.linalg.norm(
             _position(rest_truth.tcp_pose) - _position(stop_truth.tcp_pose)))
         trial.time_to_rest_s = _stamp(rest_truth.header) - t_stop
+    cut_stamp = _cut_stamp(run)
+    if cut_stamp is not None:
+        error = _error_at(run, cut_stamp)
+        if error is None:
+            raise BagProblem("%s: no %s around the cut at %.3f s"
+                             % (path, GROUND_TRUTH, cut_stamp * 1e-9))
+        trial.e_pos_cut_mm, trial.cut_at = 1000.0 * error, "following"
+    elif rest_truth is not None:
+        trial.e_pos_cut_mm, trial.cut_at = trial.e_pos_mm, "rest"
 
     trial.shear_contacts, deepest, forbidden = _contacts(topics, run, t_end)
     trial.shear_penetration_mm = 1000.0 * deepest

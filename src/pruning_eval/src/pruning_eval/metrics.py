@@ -39,6 +39,11 @@ class TrialMetrics:
     reason: str = ""
     e_pos_mm: float = math.nan         # at rest after the stop: the headline
     e_pos_stop_mm: float = math.nan    # at the stop frame (REACHED)
+    # At the cut (docs/evaluation.md, "The cut"): a servo with motion compensation cuts while
+    # it follows the target, at the moment it states (cut_at "following"); otherwise the cut
+    # waits for the arm to rest (cut_at "rest", the value e_pos_mm).
+    e_pos_cut_mm: float = math.nan
+    cut_at: str = ""
     rest_drift_mm: float = math.nan    # how far pruner_tcp moved from the stop frame to rest
     time_to_rest_s: float = math.nan   # from the stop frame to the rest frame
     initial_u: float = math.nan
@@ -160,6 +165,7 @@ def summarize(trials):
     mean_px_true, std_px_true = _mean_std(t.final_pixel_error_true for t in reached)
     mean_ee, std_ee = _mean_std(t.e_pos_mm for t in reached)
     mean_ee_stop, std_ee_stop = _mean_std(t.e_pos_stop_mm for t in reached)
+    mean_ee_cut, std_ee_cut = _mean_std(t.e_pos_cut_mm for t in reached)
     summary = {
         "total_trials": len(trials),
         "reached": len(reached),
@@ -171,6 +177,10 @@ def summarize(trials):
         "std_ee_error_mm": std_ee,
         "max_ee_error_mm": max((t.e_pos_mm for t in reached), default=math.nan),
         "p95_ee_error_mm": _percentile((t.e_pos_mm for t in reached), 95.0),
+        "mean_ee_error_cut_mm": mean_ee_cut,
+        "std_ee_error_cut_mm": std_ee_cut,
+        "p95_ee_error_cut_mm": _percentile((t.e_pos_cut_mm for t in reached), 95.0),
+        "cuts_while_following": sum(1 for t in reached if t.cut_at == "following"),
         "mean_ee_error_stop_mm": mean_ee_stop,
         "std_ee_error_stop_mm": std_ee_stop,
         "mean_rest_drift_mm": _mean_std(t.rest_drift_mm for t in reached)[0],
@@ -185,6 +195,9 @@ def summarize(trials):
     for tolerance in REPORTED_TOLERANCES_MM:
         hits = sum(1 for t in reached if t.e_pos_mm < tolerance)
         summary["success_%dmm" % tolerance] = 100.0 * hits / len(trials) if trials else math.nan
+        hits = sum(1 for t in reached if t.e_pos_cut_mm < tolerance)
+        summary["cut_success_%dmm" % tolerance] = (100.0 * hits / len(trials) if trials
+                                                   else math.nan)
     for trial in trials:
         summary["outcomes"][trial.outcome] = summary["outcomes"].get(trial.outcome, 0) + 1
     occluded = [t for t in trials if t.occluded_frames]
@@ -217,16 +230,47 @@ def table1_markdown(columns):
             ("Std EE error (at rest)", "std_ee_error_mm", " mm"),
             ("Max EE error (at rest)", "max_ee_error_mm", " mm"),
             ("95th percentile EE error (at rest)", "p95_ee_error_mm", " mm"),
+            ("Mean EE error (at the cut)", "mean_ee_error_cut_mm", " mm"),
+            ("95th percentile EE error (at the cut)", "p95_ee_error_cut_mm", " mm"),
+            ("Cuts while following the target", "cuts_while_following", ""),
             ("Mean EE error (stop frame)", "mean_ee_error_stop_mm", " mm"),
             ("Mean drift stop -> rest", "mean_rest_drift_mm", " mm"),
             ("Collisions", "collisions", ""),
             ("Success rate (< 2 mm)", "success_2mm", " %"),
             ("Success rate (< 5 mm)", "success_5mm", " %"),
-            ("Success rate (< 10 mm)", "success_10mm", " %")]
+            ("Success rate (< 10 mm)", "success_10mm", " %"),
+            ("Success rate at the cut (< 5 mm)", "cut_success_5mm", " %")]
     titles = list(columns)
     lines = ["| Metric | " + " | ".join(titles) + " |",
              "|---|" + "---|" * len(titles)]
     for label, key, unit in rows:
         cells = [_cell(columns[title].get(key, math.nan), unit) for title in titles]
         lines.append("| %s | %s |" % (label, " | ".join(cells)))
+    return "\n".join(lines) + "\n"
+
+
+def robustness_cell(summary):
+    """One campaign as a robustness-table cell: reached, E_pos at the cut (mean, 95th
+    percentile) and the share of trials cut within 5 mm; "" for no campaign."""
+    if not summary:
+        return ""
+    mean = summary.get("mean_ee_error_cut_mm", math.nan)
+    p95 = summary.get("p95_ee_error_cut_mm", math.nan)
+    return "%d/%d · %s (p95 %s) · %s" % (
+        summary["reached"], summary["total_trials"], _cell(mean, " mm"), _cell(p95, " mm"),
+        _cell(summary.get("cut_success_5mm", math.nan), " %"))
+
+
+def robustness_markdown(rows, columns):
+    """The robustness table (docs/evaluation.md, "The robustness table"): rows, an ordered
+    {scenario: {column: summary dict}}; columns, the column titles in order (a missing
+    campaign gives an empty cell)."""
+    lines = ["| Scenario | " + " | ".join(columns) + " |", "|---|" + "---|" * len(columns)]
+    for scenario, cells in rows.items():
+        lines.append("| %s | %s |" % (scenario, " | ".join(robustness_cell(cells.get(column))
+                                                           for column in columns)))
+    lines.append("")
+    lines.append("Each cell: trials that reached their target, E_pos at the cut (mean, 95th "
+                 "percentile, over the trials that reached it) and the share of all trials cut "
+                 "within 5 mm.")
     return "\n".join(lines) + "\n"

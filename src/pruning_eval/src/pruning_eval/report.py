@@ -196,9 +196,11 @@ def write_report(run_path, out_dir=None, progress=True, title="Campaign"):
              "Pixel errors are final |image centre - point| at the stop frame; EE error is "
              "|pruner_tcp - target| from the simulator's ground truth, taken when the arm has "
              "come to rest after the stop (the stop frame's value and the drift between them "
-             "beside it). A contact of the arm, camera or shear with anything but the target's "
-             "branch fails a trial (COLLISION). Means over trials that reached their target; "
-             "success rates over all trials.", "",
+             "beside it). The EE error at the cut is taken where the cut happens: with motion "
+             "compensation at the moment the servo states (it follows the target until its "
+             "shear has closed), otherwise at rest (the same value). A contact of the arm, "
+             "camera or shear with anything but the target's branch fails a trial (COLLISION). "
+             "Means over trials that reached their target; success rates over all trials.", "",
              "The shear touched the target's branch in %d trials; %d joint states of the runs "
              "have no /tf from robot_state_publisher (the figures do not use /tf)."
              % (summary["trials_with_shear_contact"], summary["tf_gaps"]), ""]

@@ -74,6 +74,9 @@ struct ApproachCheckParams {
   int centring_samples = 8;       // lines of sight checked along the centring move (+ 1)
   double stop_depth = 0.20;       // the servo stops with the point this far ahead of the camera [m]
   int advance_samples = 8;  // arm poses checked along the advance (+ 1), after the centring ones
+  // With wind the arm is also checked against the trees at this many evenly spaced phases of
+  // one sway period (a swaying branch must not meet the arm at any of them); 0 = as they are.
+  int sway_phases = 4;
   // The shear's links: the only robot parts allowed to touch the target's own branch.
   std::vector<std::string> shear_links = {"shear_link"};
 };

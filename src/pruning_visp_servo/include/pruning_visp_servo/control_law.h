@@ -43,6 +43,10 @@ struct LawInput {
   double stop_depth = 0.0;              // where the run stops: stop_depth - branch radius [m]
   bool advance = false;                 // APPROACHING: may move forward; else centring
   double dt = 0.0;                      // control period [s]
+  // With motion compensation (docs/controller.md, "Motion compensation") the pixel and depth
+  // above are the target predicted to now, and this is its estimated velocity in the camera
+  // frame [m/s], which the law adds to its step; zero: a still target (the plain law).
+  Eigen::Vector3d target_velocity = Eigen::Vector3d::Zero();
 };
 
 // The law's answer for the cycle.
@@ -93,8 +97,10 @@ class PaperLaw : public ControlLaw {
   // params.land_on_stop_depth; else no forward step.
   LawOutput Compute(const LawInput& input) override;
   // The step itself. error_u, error_v: image centre minus target [px]; forward_step: the z
-  // step for this cycle (clamped to [0, params.forward_step]); dt [s].
-  CameraStep StepFor(double error_u, double error_v, double forward_step, double dt) const;
+  // step for this cycle (clamped to [0, params.forward_step]); dt [s]; target_velocity: the
+  // target's (camera frame) [m/s], whose travel over dt is added to the step.
+  CameraStep StepFor(double error_u, double error_v, double forward_step, double dt,
+                     const Eigen::Vector3d& target_velocity = Eigen::Vector3d::Zero()) const;
   const PaperLawParams& params() const { return params_; }
 
  private:
@@ -137,7 +143,11 @@ class IbvsLaw : public ControlLaw {
   LawOutput Compute(const LawInput& input) override;
   // u, v: tracked pixel; depth: measured Z at it [m] (> 0); dt [s]. When advance is false
   // vz is zeroed (aligning). vz is limited so that the target does not come closer than Z*.
-  CameraStep StepFor(double u, double v, double depth, bool advance, double dt);
+  // target_velocity: the target's (camera frame) [m/s], added to the law's velocity (the
+  // feed-forward that keeps a moving target's error still); the z limits are then relative
+  // to the target.
+  CameraStep StepFor(double u, double v, double depth, bool advance, double dt,
+                     const Eigen::Vector3d& target_velocity = Eigen::Vector3d::Zero());
   // Moves the goal Z* (e.g. by the branch radius compensation); desired_depth > 0 [m].
   void SetDesiredDepth(double desired_depth);
   // The last vpServo error vector (x, y, log(Z/Z*)).

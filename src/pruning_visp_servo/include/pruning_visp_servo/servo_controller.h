@@ -3,6 +3,7 @@
 #ifndef PRUNING_VISP_SERVO_SERVO_CONTROLLER_H_
 #define PRUNING_VISP_SERVO_SERVO_CONTROLLER_H_
 
+#include <cmath>
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -17,6 +18,7 @@
 #include "pruning_visp_servo/robust_depth.h"
 #include "pruning_visp_servo/servo_params.h"
 #include "pruning_visp_servo/servo_state_machine.h"
+#include "pruning_visp_servo/target_motion.h"
 
 namespace pruning_visp_servo {
 
@@ -37,6 +39,10 @@ struct CycleInput {
   bool have_joints = false;
   Vector6d q = Vector6d::Zero();  // current joints, ArmKinematics order
   double joints_stamp = 0.0;
+  // The joints when the image was captured (at stamp), from the node's joint history: motion
+  // compensation places the target with them, the camera having moved since.
+  bool have_joints_at_image = false;
+  Vector6d q_at_image = Vector6d::Zero();
   const DepthImage* depth = nullptr;  // the depth frame paired with the stamp, or null
 };
 
@@ -68,6 +74,12 @@ struct CycleOutput {
   Vector6d twist = Vector6d::Zero();  // commanded camera twist (camera frame)
   int ik_iterations = 0;
   unsigned cycles = 0;
+  // Motion compensation: the target's estimated velocity (camera frame) [m/s], NaN while not
+  // estimated; and the moment the shear closes [s] (decided after the stop, the law following
+  // the target until then), NaN before and without compensation (the cut then waits for the
+  // arm to rest).
+  Eigen::Vector3d target_velocity = Eigen::Vector3d::Constant(NAN);
+  double cut_stamp = NAN;
 };
 
 // The servo's core: owns the run, the laws and the IK solver.
@@ -95,6 +107,9 @@ class ServoController {
   Phase phase() const { return state_machine_.phase(); }
   const std::string& reason() const { return state_machine_.reason(); }
   bool running() const { return state_machine_.running(); }
+  // Running, or a compensated run following its target between the stop and the cut: the
+  // cycle needs the target.
+  bool following(double now) const { return running() || Cutting(now); }
   uint32_t target_id() const { return target_id_; }
   // The running (or last) run's law; the configured one before any run.
   const std::string& law() const { return law_name_; }
@@ -120,6 +135,23 @@ class ServoController {
   // returns the share of the step kept by the limits.
   double CommandMove(const CycleInput& input, const Vector6d& base, const Vector6d& q_solution,
                      const Vector6d& previous_step, CycleOutput* out);
+  // Motion compensation: the target measured this cycle into the estimator (when seen with a
+  // depth and the joints at the image are known).
+  void UpdateTargetMotion(const CycleInput& input, const CycleObservation& o,
+                          const TargetObservation& target);
+  // Motion compensation: the target predicted to now, in (and its velocity relative to the
+  // axes of) the camera at baseMcamera; false while the estimate is not ready or when the
+  // point would be behind the camera.
+  bool PredictTarget(double now, const Eigen::Isometry3d& baseMcamera,
+                     Eigen::Vector3d* camera_point, Eigen::Vector3d* camera_velocity) const;
+  // Its pixel and the pixel error (image centre minus it).
+  void SeePredicted(const Eigen::Vector3d& camera_point, double* u, double* v, double* error_u,
+                    double* error_v) const;
+  // True while a compensated run follows its target between the stop and the cut.
+  bool Cutting(double now) const {
+    return state_machine_.phase() == Phase::kReached && std::isfinite(following_since_) &&
+           (std::isnan(cut_stamp_) || now < cut_stamp_);
+  }
   // With stop/compensate_branch_radius: adds the radius at the target to the samples while
   // approaching (depth below depth/branch_max_z); branch_radius_ = their median.
   void UpdateBranchRadius(const DepthImage& image, double u, double v, double depth);
@@ -146,13 +178,19 @@ class ServoController {
   // move, from planned_stop_ after a hold (where the controller's trajectory then is).
   std::optional<Vector6d> last_command_;  // q_command of the last kMove
   bool last_was_move_ = false;
-  Vector6d planned_stop_ = Vector6d::Zero();   // q_stop of the last kMove
-  double planned_stop_time_ = 0.0;             // [s] when the arm is at rest there
-  Vector6d last_velocity_ = Vector6d::Zero();  // velocity of the last kMove [rad/s]
-  double last_braking_ = 1.0;                  // its braking duration [s] (> 0)
-  int holds_left_ = 0;                         // holds still sent after the run ended
-  std::deque<double> branch_radii_;            // last depth/branch_samples estimates [m]
-  double branch_radius_ = 0.0;                 // compensated radius [m], 0 = none
+  Vector6d planned_stop_ = Vector6d::Zero();    // q_stop of the last kMove
+  double planned_stop_time_ = 0.0;              // [s] when the arm is at rest there
+  Vector6d last_velocity_ = Vector6d::Zero();   // velocity of the last kMove [rad/s]
+  double last_braking_ = 1.0;                   // its braking duration [s] (> 0)
+  int holds_left_ = 0;                          // holds still sent after the run ended
+  TargetMotionEstimator target_motion_;         // motion_compensation
+  std::optional<Eigen::Matrix3d> motion_axes_;  // baseR of the estimator's axes (the first
+                                                // view's camera: its z is the depth's)
+  double following_since_ = NAN;     // motion compensation: the stop's clock [s] (NaN: none yet)
+  double cut_stamp_ = NAN;           // ... when the shear closes [s] (NaN: not decided yet)
+  int cut_settle_ = 0;               // ... cycles in a row with the target within cut_tolerance
+  std::deque<double> branch_radii_;  // last depth/branch_samples estimates [m]
+  double branch_radius_ = 0.0;       // compensated radius [m], 0 = none
 };
 
 }  // namespace pruning_visp_servo

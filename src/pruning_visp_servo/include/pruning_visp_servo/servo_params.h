@@ -12,6 +12,7 @@
 #include "pruning_visp_servo/joint_motion_limits.h"
 #include "pruning_visp_servo/paper_ik_solver.h"
 #include "pruning_visp_servo/robust_depth.h"
+#include "pruning_visp_servo/target_motion.h"
 
 namespace pruning_visp_servo {
 
@@ -42,6 +43,9 @@ struct ServoParams {
   PaperLawParams paper;     // paper/...
   IbvsParams ibvs;          // ibvs/...
   RobustDepthParams depth;  // depth/...
+  // The target's motion estimated and followed by the laws, the cut made while following it
+  // (docs/controller.md, "Motion compensation"): motion_compensation/...
+  TargetMotionParams motion_compensation;
 
   // --- Safety (docs/bad_input.md).
   double min_confidence = 0.5;   // safety/min_confidence: below = not seen [0..1]
