@@ -379,8 +379,9 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   // A compensated run decides its stop on the target as it is now, seen from the camera as
   // it is now (the image is one latency old): the predicted pixel error and depth.
   Eigen::Vector3d predicted_point, predicted_velocity;
+  // (The forward kinematics only when there is an estimate to use: not for a plain law.)
   const bool predicted =
-      o.target_seen && o.depth_valid && !o.inputs_stale &&
+      o.target_seen && o.depth_valid && !o.inputs_stale && target_motion_.ready() &&
       PredictTarget(input.now, arm_->Fk(input.q), &predicted_point, &predicted_velocity);
   if (predicted) {
     double u, v, error_u, error_v;
