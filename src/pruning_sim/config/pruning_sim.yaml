@@ -68,6 +68,12 @@ orchard:                   # one row along world x; lengths [m]
   leader_sway: 0.0         # with wind, each tree sways too: its leader's top by this times
                            # wind/amplitude, horizontally, as (z / height)^2, carrying its
                            # laterals and pruning points [0, 10]; 0 = still leaders
+  background_rows: 0       # clutter: this many more rows behind the target row, grown like it from
+                           # their own seeds, with their trellis; rendered and colliding, no
+                           # pruning points [0, 10]; 0 = the target row alone
+  row_spacing: 3.0         # between the rows [m], [1.5, 10]
+  background_trees: 9      # trees in each background row [1, 50]
+  background_tube_sides: 4 # facets of their tubes [3, 32] (3 m and more away: a few pixels wide)
 
 wind:                      # branch sway: displacement amplitude * (s/L)^2 * sin(2 pi f t + phase)
   amplitude: 0.0           # at branch tips [m], [0, 0.5]; 0 = still air
@@ -101,6 +107,20 @@ occluder:                  # a bark-textured branch crossing the view between ca
   crossing_tilt_max: 0.4
   crossing_speed: 0.15
 
+light:                     # colour = albedo * (0.30 + 0.55 * strength * max(n . sun, 0) * lit + 0.25 * sky) * exposure
+  sun_direction: [0.4, -0.5, 0.77]  # towards the sun, world (without per_trial): the flat light
+  per_trial: false         # true: each trial draws its sun and exposure from its seed, uniformly in [min, max]:
+  sun_elevation_min: 0.1   # above the horizon [rad], 0 <= min <= max <= pi/2
+  sun_elevation_max: 0.35
+  sun_azimuth_min: -3.141592653589793  # from world +x towards +y [rad] (+y: behind the row, against the camera)
+  sun_azimuth_max: 3.141592653589793
+  sun_strength_min: 1.0    # scale of the direct light [0, 10] (without per_trial: the min)
+  sun_strength_max: 1.0
+  exposure_min: 1.0        # the camera's gain (0, 10] (without per_trial: the min)
+  exposure_max: 1.0
+  exposure_variation: 0.0  # in a trial the gain varies by this fraction, [0, 1): an auto exposure
+  exposure_period: 3.0     # that hunts with this period [s] (> 0), its phase drawn per trial
+
 calibration_board:         # a chessboard for the hand-eye calibration (rendered only, no contacts)
   enabled: false
   inner_columns: 7         # inner corners along a row (squares - 1)
@@ -129,6 +149,11 @@ renderer:
   near_clip: 0.02          # [m], < camera/depth/min_z
   far_clip: 60.0           # [m]
   sky_color: [0.62, 0.74, 0.90]  # background RGB in [0, 1] (depth 0 there)
+  shadows: false           # shadow mapping of the sun (a depth map seen from the sun, re-rendered only when
+                           # something it sees moved)
+  shadow_map_size: 2048    # texels per side [64, 8192]
+  shadow_extent: 1.5       # half the side of the shadowed square, across the sun's rays [m]: 1.5 mm texels
+  shadow_look_ahead: 1.0   # the square is centred this far ahead of the camera [m]; outside it, no shadows
 
 contacts:
   excluded_links: [world, warthog_base_link]  # robot links not checked (the mobile base stands on the ground)

@@ -1,5 +1,6 @@
 #include "pruning_sim/orchard.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -121,6 +122,13 @@ std::vector<std::string> OrchardParamErrors(const OrchardParams& p) {
   Require(p.post_diameter > 0 && p.post_height > 0, "post_diameter/post_height", "must be > 0");
   Require(p.tube_sides >= 3 && p.tube_sides <= 32, "tube_sides", "must be in [3, 32]");
   Require(p.leader_sway >= 0 && p.leader_sway <= 10, "leader_sway", "must be in [0, 10]");
+  Require(p.background_rows >= 0 && p.background_rows <= 10, "background_rows",
+          "must be in [0, 10]");
+  Require(p.row_spacing >= 1.5 && p.row_spacing <= 10, "row_spacing", "must be in [1.5, 10] m");
+  Require(p.background_trees >= 1 && p.background_trees <= 50, "background_trees",
+          "must be in [1, 50]");
+  Require(p.background_tube_sides >= 3 && p.background_tube_sides <= 32, "background_tube_sides",
+          "must be in [3, 32]");
   return checks.errors();
 }
 
@@ -377,6 +385,41 @@ void AddTreeSway(const OrchardParams& params, uint32_t seed, Orchard* orchard) {
   for (PruningPointGt& p : orchard->pruning_points) p.sway.second = lateral_parent.at(p.branch_id);
 }
 
+// Background row k (1, 2, ...) behind the target row: an orchard of its own, from its own seed,
+// moved along the row by up to half a spacing, merged with the next branch and tree ids and
+// its trellis named row_<k>/...; its pruning points are dropped.
+void AddBackgroundRow(const OrchardParams& params, uint32_t seed, int k, Orchard* orchard) {
+  SeededRng rng(seed ^ (0x85ebca6bu * static_cast<uint32_t>(k)));
+  OrchardParams row = params;
+  row.background_rows = 0;
+  row.num_trees = params.background_trees;
+  row.row_y = params.row_y + (params.row_y >= 0 ? 1.0 : -1.0) * k * params.row_spacing;
+  row.center_x = params.center_x + rng.Uniform(-0.5, 0.5) * params.spacing_max;
+  const Orchard behind =
+      GenerateOrchard(row, static_cast<uint32_t>(rng.Uniform(0.0, 4294967295.0)));
+  const uint32_t branch_offset = static_cast<uint32_t>(orchard->branches.size());
+  uint32_t tree_offset = 0;
+  for (const Branch& b : orchard->branches) tree_offset = std::max(tree_offset, b.tree_id + 1);
+  for (Branch b : behind.branches) {
+    b.id += branch_offset;
+    b.tree_id += tree_offset;
+    if (b.parent_id >= 0) b.parent_id += static_cast<int>(branch_offset);
+    b.row = k;
+    orchard->branches.push_back(b);
+  }
+  const std::string prefix = "row_" + std::to_string(k) + "/";
+  for (CollisionCylinder w : behind.wires) {
+    w.name = prefix + w.name;
+    w.row = k;
+    orchard->wires.push_back(w);
+  }
+  for (CollisionCylinder p : behind.posts) {
+    p.name = prefix + p.name;
+    p.row = k;
+    orchard->posts.push_back(p);
+  }
+}
+
 }  // namespace
 
 Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
@@ -391,6 +434,7 @@ Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed) {
   AddTreeSway(params, seed, &orchard);
   AddWires(params, &orchard);
   AddPosts(params, &orchard);
+  for (int k = 1; k <= params.background_rows; ++k) AddBackgroundRow(params, seed, k, &orchard);
   return orchard;
 }
 
@@ -404,39 +448,89 @@ std::string Orchard::BranchName(const Branch& branch) const {
   return os.str();
 }
 
-Mesh Orchard::BuildMesh() const {
-  Mesh mesh;
+namespace {
+
+// Every other point of a branch (and its last): the background rows' tubes, a few pixels wide,
+// need half the rings.
+Branch Decimated(const Branch& b) {
+  Branch out = b;
+  out.points.clear();
+  out.radii.clear();
+  out.sway.clear();
+  const size_t n = b.points.size();
+  for (size_t i = 0; i < n; ++i) {
+    if (i % 2 != 0 && i + 1 != n) continue;  // the even points and the last
+    out.points.push_back(b.points[i]);
+    out.radii.push_back(b.radii[i]);
+    out.sway.push_back(b.sway[i]);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<Mesh> Orchard::BuildMeshes() const {
+  std::vector<Mesh> meshes(1);
+  if (params.background_rows > 0) {
+    meshes.emplace_back();
+    meshes.back().closed = true;  // tubes only
+  }
+  const auto mesh_of = [&](int row) -> Mesh& { return row == 0 ? meshes[0] : meshes[1]; };
+  // Far rows: plain colours (what their bark averages to) and fewer facets.
+  const auto for_row = [&](Appearance a, int row) {
+    if (row == 0) return a;
+    if (a.tex_mix > 0) {
+      for (int c = 0; c < 3; ++c) a.color[c] *= kDistantBarkFactor[c];
+      a.tex_mix = 0.0f;
+    }
+    return a;
+  };
   Appearance bark;
   bark.color = Eigen::Vector3f(0.62f, 0.48f, 0.38f);
   for (const Branch& b : branches) {
     Appearance a = bark;
     const float tint = 0.9f + 0.2f * static_cast<float>((b.id * 2654435761u) % 1000) / 1000.0f;
     a.color *= tint;
-    AppendTube(b.points, b.radii, b.sway, params.tube_sides, a, &mesh);
+    if (b.row == 0) {
+      AppendTube(b.points, b.radii, b.sway, params.tube_sides, a, &mesh_of(0));
+    } else {
+      const Branch coarse = Decimated(b);
+      AppendTube(coarse.points, coarse.radii, coarse.sway, params.background_tube_sides,
+                 for_row(a, b.row), &mesh_of(b.row));
+    }
   }
   Appearance steel;
   steel.color = Eigen::Vector3f(0.55f, 0.57f, 0.6f);
   steel.tex_mix = 0.0f;
   const SwayMode none;
   for (const CollisionCylinder& w : wires) {
-    AppendTube({w.p0, w.p1}, {w.radius, w.radius}, {{none, none}, {none, none}}, 6, steel, &mesh);
+    AppendTube({w.p0, w.p1}, {w.radius, w.radius}, {{none, none}, {none, none}},
+               w.row == 0 ? 6 : params.background_tube_sides, for_row(steel, w.row),
+               &mesh_of(w.row));
   }
   Appearance wood;
   wood.color = Eigen::Vector3f(0.75f, 0.68f, 0.55f);
   wood.uv_scale = 1.0f / 0.3f;
   for (const CollisionCylinder& p : posts) {
-    AppendTube({p.p0, p.p1}, {p.radius, p.radius}, {{none, none}, {none, none}}, 12, wood, &mesh);
+    AppendTube({p.p0, p.p1}, {p.radius, p.radius}, {{none, none}, {none, none}},
+               p.row == 0 ? 12 : params.background_tube_sides, for_row(wood, p.row),
+               &mesh_of(p.row));
   }
   Appearance soil;
   soil.color = Eigen::Vector3f(0.45f, 0.5f, 0.3f);
   soil.uv_scale = 1.0f / 0.5f;
-  AppendGround(0.5 * (trunk_x.front() + trunk_x.back()), params.row_y, ground_z, 40.0, soil, &mesh);
-  return mesh;
+  Mesh ground;
+  ground.casts_shadows = false;
+  AppendGround(0.5 * (trunk_x.front() + trunk_x.back()), params.row_y, ground_z, 40.0, soil,
+               &ground);
+  meshes.push_back(ground);
+  return meshes;
 }
 
-std::vector<CollisionCylinder> Orchard::CollisionCylinders() const {
+std::vector<CollisionCylinder> Orchard::CollisionCylinders(bool background_rows) const {
   std::vector<CollisionCylinder> out;
   for (const Branch& b : branches) {
+    if (b.row != 0 && !background_rows) continue;
     const std::string name = BranchName(b);
     for (size_t i = 0; i + 1 < b.points.size(); ++i) {
       CollisionCylinder c;
@@ -446,11 +540,14 @@ std::vector<CollisionCylinder> Orchard::CollisionCylinders() const {
       c.radius = std::max(b.radii[i], b.radii[i + 1]);
       c.sway0 = b.sway[i];
       c.sway1 = b.sway[i + 1];
+      c.row = b.row;
       out.push_back(c);
     }
   }
-  out.insert(out.end(), wires.begin(), wires.end());
-  out.insert(out.end(), posts.begin(), posts.end());
+  for (const std::vector<CollisionCylinder>* trellis : {&wires, &posts}) {
+    for (const CollisionCylinder& c : *trellis)
+      if (c.row == 0 || background_rows) out.push_back(c);
+  }
   return out;
 }
 

@@ -1,5 +1,6 @@
 #include "pruning_sim/renderer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -11,7 +12,8 @@
 namespace pruning_sim {
 namespace {
 
-const char* kVertexShader = R"(#version 330 core
+// The vertex inputs and the wind sway, shared by the camera's and the sun's (shadow) pass.
+const char* kSwayedVertex = R"(#version 330 core
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
@@ -19,10 +21,20 @@ layout(location = 3) in vec3 a_color;
 layout(location = 4) in float a_tex_mix;
 layout(location = 5) in vec4 a_sway1;
 layout(location = 6) in vec4 a_sway2;
-uniform mat4 u_projection;
-uniform mat4 u_view;
 uniform mat4 u_model;
 uniform vec3 u_wind;  // amplitude [m], sin(w t), cos(w t)
+vec4 SwayedWorld() {
+  // sin(w t + phase) = sin(w t) cos(phase) + cos(w t) sin(phase)
+  float s1 = u_wind.y * cos(a_sway1.w) + u_wind.z * sin(a_sway1.w);
+  float s2 = u_wind.y * cos(a_sway2.w) + u_wind.z * sin(a_sway2.w);
+  vec3 p = a_position + u_wind.x * (a_sway1.xyz * s1 + a_sway2.xyz * s2);
+  return u_model * vec4(p, 1.0);
+}
+)";
+
+const char* kVertexMain = R"(
+uniform mat4 u_projection;
+uniform mat4 u_view;
 out vec3 v_normal;
 out vec3 v_world;
 out vec2 v_uv;
@@ -30,11 +42,7 @@ out vec3 v_color;
 out float v_tex_mix;
 out float v_z;
 void main() {
-  // sin(w t + phase) = sin(w t) cos(phase) + cos(w t) sin(phase)
-  float s1 = u_wind.y * cos(a_sway1.w) + u_wind.z * sin(a_sway1.w);
-  float s2 = u_wind.y * cos(a_sway2.w) + u_wind.z * sin(a_sway2.w);
-  vec3 p = a_position + u_wind.x * (a_sway1.xyz * s1 + a_sway2.xyz * s2);
-  vec4 world = u_model * vec4(p, 1.0);
+  vec4 world = SwayedWorld();
   vec4 camera = u_view * world;
   v_z = camera.z;
   v_world = world.xyz;
@@ -46,7 +54,9 @@ void main() {
 }
 )";
 
-const char* kFragmentShader = R"(#version 330 core
+// Without PLAIN the albedo is the vertex colour times the bark texture (by tex_mix); with it,
+// the vertex colour alone (meshes whose tex_mix is 0 everywhere: no texture lookups).
+const char* kFragmentShader = R"(
 in vec3 v_normal;
 in vec3 v_world;
 in vec2 v_uv;
@@ -55,25 +65,59 @@ in float v_tex_mix;
 in float v_z;
 uniform sampler2D u_bark;
 uniform vec3 u_sun;
+uniform float u_sun_strength;
+uniform float u_exposure;
 uniform vec3 u_camera_position;
+uniform bool u_shadows;
+uniform sampler2DShadow u_shadow_map;
+uniform mat4 u_shadow_matrix;  // world -> shadow map texture coordinates and depth
+uniform float u_shadow_texel;  // [m]
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out float o_depth;
+// 1 in the sun, 0 in the sun's shadow: the bilinear depth comparison of the four texels around
+// the point (hardware PCF), looked up a texel and a half off the surface along its normal so
+// that a surface does not shadow itself.
+float Lit(vec3 n) {
+  vec4 s = u_shadow_matrix * vec4(v_world + 1.5 * u_shadow_texel * n, 1.0);
+  if (any(lessThan(s.xyz, vec3(0.0))) || any(greaterThan(s.xyz, vec3(1.0)))) return 1.0;
+  return texture(u_shadow_map, s.xyz);
+}
 void main() {
   vec3 n = normalize(v_normal);
   if (dot(n, u_camera_position - v_world) < 0.0) n = -n;  // two-sided lighting
   float diffuse = max(dot(n, u_sun), 0.0);
+  if (u_shadows && diffuse > 0.0) diffuse *= Lit(n);
   float sky = 0.5 + 0.5 * n.z;
+#ifdef PLAIN
+  vec3 albedo = v_color;
+#else
   vec3 tex = texture(u_bark, v_uv).rgb;
   vec3 albedo = v_color * mix(vec3(1.0), 1.6 * tex, v_tex_mix);
-  vec3 c = albedo * (0.30 + 0.55 * diffuse + 0.25 * sky);
-  o_color = vec4(clamp(c, 0.0, 1.0), 1.0);
+#endif
+  // With sun_strength 1, lit 1 and exposure 1 every product below is exact: the flat light's
+  // images stay bit for bit what they were before light had parameters.
+  vec3 c = albedo * (0.30 + 0.55 * (u_sun_strength * diffuse) + 0.25 * sky);
+  o_color = vec4(clamp(c * u_exposure, 0.0, 1.0), 1.0);
   o_depth = v_z;
 }
 )";
 
-GLuint Compile(GLenum type, const char* source) {
+// The sun's pass writes depth only.
+const char* kShadowVertexMain = R"(
+uniform mat4 u_shadow_clip;  // world -> the sun's clip space
+void main() { gl_Position = u_shadow_clip * SwayedWorld(); }
+)";
+const char* kShadowFragmentShader = R"(#version 330 core
+void main() {}
+)";
+
+// Half the depth range of the sun's view, on both sides of the shadow square's centre [m]:
+// a 3 m tree 40 m away still shadows the square when the sun stands 4 degrees up.
+constexpr double kShadowDepthRange = 40.0;
+
+GLuint Compile(GLenum type, std::vector<const char*> sources) {
   GLuint shader = glCreateShader(type);
-  glShaderSource(shader, 1, &source, nullptr);
+  glShaderSource(shader, static_cast<GLsizei>(sources.size()), sources.data(), nullptr);
   glCompileShader(shader);
   GLint ok = 0;
   glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
@@ -173,12 +217,29 @@ struct Renderer::Impl {
   EGLDisplay display = EGL_NO_DISPLAY;
   EGLContext context = EGL_NO_CONTEXT;
   std::string egl_path;
-  GLuint program = 0, fbo = 0, color_rb = 0, depth_rb = 0, zbuf_rb = 0, texture = 0;
-  GLint loc_projection = -1, loc_view = -1, loc_model = -1, loc_wind = -1, loc_sun = -1,
-        loc_camera = -1, loc_bark = -1;
+  // The camera's pass: one program for textured meshes, one for plain ones.
+  struct CameraProgram {
+    GLuint id = 0;
+    GLint projection = -1, view = -1, model = -1, wind = -1, sun = -1, sun_strength = -1,
+          exposure = -1, camera = -1, bark = -1, shadows = -1, shadow_map = -1,
+          shadow_matrix = -1, shadow_texel = -1;
+  };
+  CameraProgram textured, plain;
+  GLuint fbo = 0, color_rb = 0, depth_rb = 0, zbuf_rb = 0, texture = 0;
+  // The sun's pass (RendererOptions::shadows).
+  GLuint shadow_program = 0, shadow_fbo = 0, shadow_texture = 0;
+  GLint loc_shadow_clip = -1, loc_shadow_model = -1, loc_shadow_wind = -1;
+  Eigen::Matrix4d shadow_matrix = Eigen::Matrix4d::Zero();  // of the shadow map as rendered
+  uint64_t scene_revision = 0;   // counts the changes of geometry (meshes, poses, sway)
+  uint64_t shadow_revision = 0;  // scene_revision when the shadow map was rendered
+  uint64_t shadow_renders = 0;
+  Light light;
   struct GpuMesh {
     GLuint vao = 0, vbo = 0, ibo = 0;
     GLsizei count = 0;
+    bool textured = true;  // some vertex has tex_mix > 0
+    bool casts_shadows = true;
+    bool closed = false;
     Eigen::Matrix4f model = Eigen::Matrix4f::Identity();
   };
   std::vector<GpuMesh> meshes;
@@ -196,6 +257,9 @@ struct Renderer::Impl {
   void OpenSurfaceless(const std::string& want);
   void BuildProgram();
   void BuildFramebuffer(int width, int height);
+  void BuildShadowMap(int size);
+  // Renders the sun's depth map when the geometry or the sun's view of it changed.
+  void UpdateShadowMap(const Eigen::Matrix4d& world_to_shadow);
   void UploadBarkTexture(uint32_t seed);
 };
 
@@ -242,6 +306,12 @@ void CheckOptions(const RendererOptions& options) {
     throw std::invalid_argument("Renderer: egl_device must be auto | device | surfaceless, got " +
                                 want);
   }
+  if (options.shadows && (options.shadow_map_size < 64 || options.shadow_map_size > 8192 ||
+                          !(options.shadow_extent > 0) || !(options.shadow_look_ahead >= 0))) {
+    throw std::invalid_argument(
+        "Renderer: shadows need 64 <= shadow_map_size <= 8192, shadow_extent > 0 and "
+        "shadow_look_ahead >= 0");
+  }
 }
 
 }  // namespace
@@ -285,10 +355,12 @@ void Renderer::Impl::OpenSurfaceless(const std::string& want) {
   }
 }
 
-void Renderer::Impl::BuildProgram() {
-  GLuint vs = Compile(GL_VERTEX_SHADER, kVertexShader);
-  GLuint fs = Compile(GL_FRAGMENT_SHADER, kFragmentShader);
-  program = glCreateProgram();
+namespace {
+
+GLuint Link(const std::vector<const char*>& vertex, const std::vector<const char*>& fragment) {
+  GLuint vs = Compile(GL_VERTEX_SHADER, vertex);
+  GLuint fs = Compile(GL_FRAGMENT_SHADER, fragment);
+  GLuint program = glCreateProgram();
   glAttachShader(program, vs);
   glAttachShader(program, fs);
   glLinkProgram(program);
@@ -297,13 +369,29 @@ void Renderer::Impl::BuildProgram() {
   if (!ok) throw std::runtime_error("Renderer: shader link failed");
   glDeleteShader(vs);
   glDeleteShader(fs);
-  loc_projection = glGetUniformLocation(program, "u_projection");
-  loc_view = glGetUniformLocation(program, "u_view");
-  loc_model = glGetUniformLocation(program, "u_model");
-  loc_wind = glGetUniformLocation(program, "u_wind");
-  loc_sun = glGetUniformLocation(program, "u_sun");
-  loc_camera = glGetUniformLocation(program, "u_camera_position");
-  loc_bark = glGetUniformLocation(program, "u_bark");
+  return program;
+}
+
+}  // namespace
+
+void Renderer::Impl::BuildProgram() {
+  for (CameraProgram* p : {&textured, &plain}) {
+    const char* version = p == &plain ? "#version 330 core\n#define PLAIN\n" : "#version 330 core\n";
+    p->id = Link({kSwayedVertex, kVertexMain}, {version, kFragmentShader});
+    p->projection = glGetUniformLocation(p->id, "u_projection");
+    p->view = glGetUniformLocation(p->id, "u_view");
+    p->model = glGetUniformLocation(p->id, "u_model");
+    p->wind = glGetUniformLocation(p->id, "u_wind");
+    p->sun = glGetUniformLocation(p->id, "u_sun");
+    p->sun_strength = glGetUniformLocation(p->id, "u_sun_strength");
+    p->exposure = glGetUniformLocation(p->id, "u_exposure");
+    p->shadows = glGetUniformLocation(p->id, "u_shadows");
+    p->shadow_map = glGetUniformLocation(p->id, "u_shadow_map");
+    p->shadow_matrix = glGetUniformLocation(p->id, "u_shadow_matrix");
+    p->shadow_texel = glGetUniformLocation(p->id, "u_shadow_texel");
+    p->camera = glGetUniformLocation(p->id, "u_camera_position");
+    p->bark = glGetUniformLocation(p->id, "u_bark");
+  }
 }
 
 void Renderer::Impl::BuildFramebuffer(int width, int height) {
@@ -331,6 +419,68 @@ void Renderer::Impl::BuildFramebuffer(int width, int height) {
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glDisable(GL_CULL_FACE);
+}
+
+void Renderer::Impl::BuildShadowMap(int size) {
+  shadow_program = Link({kSwayedVertex, kShadowVertexMain}, {kShadowFragmentShader});
+  loc_shadow_clip = glGetUniformLocation(shadow_program, "u_shadow_clip");
+  loc_shadow_model = glGetUniformLocation(shadow_program, "u_model");
+  loc_shadow_wind = glGetUniformLocation(shadow_program, "u_wind");
+  // A depth texture that compares: texture() of a sampler2DShadow gives the lit fraction of
+  // the 2x2 texels around the point (bilinear), 1 outside the map.
+  glGenTextures(1, &shadow_texture);
+  glBindTexture(GL_TEXTURE_2D, shadow_texture);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, size, size, 0, GL_DEPTH_COMPONENT,
+               GL_UNSIGNED_INT, nullptr);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+  glGenFramebuffers(1, &shadow_fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, shadow_texture, 0);
+  glDrawBuffer(GL_NONE);
+  glReadBuffer(GL_NONE);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    throw std::runtime_error("Renderer: shadow framebuffer incomplete");
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+}
+
+void Renderer::Impl::UpdateShadowMap(const Eigen::Matrix4d& world_to_shadow) {
+  if (shadow_renders > 0 && shadow_revision == scene_revision && world_to_shadow == shadow_matrix)
+    return;  // nothing the sun sees has moved
+  GLint size = 0;
+  glBindTexture(GL_TEXTURE_2D, shadow_texture);
+  glGetTexLevelParameteriv(GL_TEXTURE_2D, 0, GL_TEXTURE_WIDTH, &size);
+  glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo);
+  glViewport(0, 0, size, size);
+  const GLfloat one = 1.0f;
+  glClearBufferfv(GL_DEPTH, 0, &one);
+  glUseProgram(shadow_program);
+  // Texture coordinates [0, 1] -> clip space [-1, 1].
+  Eigen::Matrix4d to_clip = Eigen::Matrix4d::Identity() * 2.0;
+  to_clip(3, 3) = 1.0;
+  to_clip.block<3, 1>(0, 3).setConstant(-1.0);
+  const Eigen::Matrix4f clip = (to_clip * world_to_shadow).cast<float>();
+  glUniformMatrix4fv(loc_shadow_clip, 1, GL_FALSE, clip.data());
+  glUniform3fv(loc_shadow_wind, 1, wind.data());
+  // Slope-scaled offset against acne on surfaces that face the sun at a grazing angle.
+  glEnable(GL_POLYGON_OFFSET_FILL);
+  glPolygonOffset(2.0f, 4.0f);
+  for (const GpuMesh& g : meshes) {
+    if (!g.casts_shadows) continue;
+    glUniformMatrix4fv(loc_shadow_model, 1, GL_FALSE, g.model.data());
+    glBindVertexArray(g.vao);
+    glDrawElements(GL_TRIANGLES, g.count, GL_UNSIGNED_INT, nullptr);
+  }
+  glBindVertexArray(0);
+  glDisable(GL_POLYGON_OFFSET_FILL);
+  shadow_matrix = world_to_shadow;
+  shadow_revision = scene_revision;
+  ++shadow_renders;
 }
 
 void Renderer::Impl::UploadBarkTexture(uint32_t seed) {
@@ -364,6 +514,7 @@ Renderer::Renderer(const RendererOptions& options) : options_(options), impl_(ne
   impl_->BuildProgram();
   impl_->BuildFramebuffer(options.camera.width, options.camera.height);
   impl_->UploadBarkTexture(options.texture_seed);
+  if (options.shadows) impl_->BuildShadowMap(options.shadow_map_size);
   if (glGetError() != GL_NO_ERROR) throw std::runtime_error("Renderer: GL error during setup");
 }
 
@@ -372,11 +523,17 @@ Renderer::~Renderer() {
     eglMakeCurrent(impl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, impl_->context);
     ClearMeshes();
     glDeleteTextures(1, &impl_->texture);
+    if (impl_->shadow_program) {
+      glDeleteTextures(1, &impl_->shadow_texture);
+      glDeleteFramebuffers(1, &impl_->shadow_fbo);
+      glDeleteProgram(impl_->shadow_program);
+    }
     glDeleteRenderbuffers(1, &impl_->color_rb);
     glDeleteRenderbuffers(1, &impl_->depth_rb);
     glDeleteRenderbuffers(1, &impl_->zbuf_rb);
     glDeleteFramebuffers(1, &impl_->fbo);
-    glDeleteProgram(impl_->program);
+    glDeleteProgram(impl_->textured.id);
+    glDeleteProgram(impl_->plain.id);
     eglMakeCurrent(impl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     eglDestroyContext(impl_->display, impl_->context);
     // No eglTerminate: the display is shared by every Renderer of the process.
@@ -412,8 +569,13 @@ int Renderer::AddMesh(const Mesh& mesh) {
   }
   glBindVertexArray(0);
   g.count = static_cast<GLsizei>(mesh.indices.size());
+  g.textured = std::any_of(mesh.vertices.begin(), mesh.vertices.end(),
+                           [](const Vertex& v) { return v.tex_mix > 0.0f; });
+  g.casts_shadows = mesh.casts_shadows;
+  g.closed = mesh.closed;
   impl_->triangles += mesh.indices.size() / 3;
   impl_->meshes.push_back(g);
+  ++impl_->scene_revision;
   return static_cast<int>(impl_->meshes.size()) - 1;
 }
 
@@ -426,25 +588,82 @@ void Renderer::ClearMeshes() {
   }
   impl_->meshes.clear();
   impl_->triangles = 0;
+  ++impl_->scene_revision;
 }
 
 void Renderer::SetModelPose(int handle, const Eigen::Isometry3d& wMo) {
   if (handle < 0 || handle >= static_cast<int>(impl_->meshes.size())) {
     throw std::out_of_range("Renderer::SetModelPose: bad handle");
   }
-  impl_->meshes[handle].model = wMo.matrix().cast<float>();
+  const Eigen::Matrix4f model = wMo.matrix().cast<float>();
+  if (model == impl_->meshes[handle].model) return;
+  impl_->meshes[handle].model = model;
+  ++impl_->scene_revision;
 }
 
 void Renderer::SetWind(double amplitude, double frequency, double time) {
   const double w = std::fmod(2.0 * M_PI * frequency * time, 2.0 * M_PI);
-  impl_->wind = Eigen::Vector3f(static_cast<float>(amplitude), static_cast<float>(std::sin(w)),
-                                static_cast<float>(std::cos(w)));
+  Eigen::Vector3f wind(static_cast<float>(amplitude), static_cast<float>(std::sin(w)),
+                       static_cast<float>(std::cos(w)));
+  if (amplitude == 0.0) wind = Eigen::Vector3f(0.0f, 0.0f, 1.0f);  // still air: one state
+  if (wind == impl_->wind) return;
+  impl_->wind = wind;
+  ++impl_->scene_revision;
+}
+
+void Renderer::SetLight(const Light& light) {
+  if (!light.sun_direction.allFinite() || light.sun_direction.norm() < 1e-6 ||
+      !(light.sun_strength >= 0) || !(light.exposure > 0) || !std::isfinite(light.sun_strength) ||
+      !std::isfinite(light.exposure)) {
+    throw std::invalid_argument(
+        "Renderer::SetLight: need a finite non-zero sun direction, sun_strength >= 0 and "
+        "exposure > 0");
+  }
+  impl_->light = light;
+}
+
+const Light& Renderer::light() const { return impl_->light; }
+
+uint64_t Renderer::shadow_map_renders() const { return impl_->shadow_renders; }
+
+Eigen::Matrix4d ShadowMatrix(const RendererOptions& options, const Eigen::Vector3f& sun_direction,
+                             const Eigen::Isometry3d& wMc) {
+  // The sun's frame: z towards the sun, x horizontal (world x when the sun stands overhead).
+  const Eigen::Vector3d z = sun_direction.cast<double>().normalized();
+  Eigen::Vector3d x = Eigen::Vector3d::UnitZ().cross(z);
+  x = x.norm() > 1e-6 ? x.normalized() : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d y = z.cross(x);
+  const Eigen::Vector3d centre = wMc * Eigen::Vector3d(0.0, 0.0, options.shadow_look_ahead);
+  const double extent = options.shadow_extent;
+  const double texel = 2.0 * extent / options.shadow_map_size;
+  const double grid = texel * std::max(1.0, std::round(0.25 / texel));  // whole texels
+  const double cx = grid * std::round(x.dot(centre) / grid);
+  const double cy = grid * std::round(y.dot(centre) / grid);
+  const double cz = grid * std::round(z.dot(centre) / grid);
+  Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
+  m.block<1, 3>(0, 0) = x.transpose() / (2.0 * extent);
+  m(0, 3) = 0.5 - cx / (2.0 * extent);
+  m.block<1, 3>(1, 0) = y.transpose() / (2.0 * extent);
+  m(1, 3) = 0.5 - cy / (2.0 * extent);
+  // Depth 0 at cz + range (towards the sun), 1 at cz - range.
+  m.block<1, 3>(2, 0) = -z.transpose() / (2.0 * kShadowDepthRange);
+  m(2, 3) = 0.5 + cz / (2.0 * kShadowDepthRange);
+  m(3, 3) = 1.0;
+  return m;
 }
 
 void Renderer::Render(const Eigen::Isometry3d& wMc, RenderOutput* out) {
   impl_->MakeCurrent();
   const CameraIntrinsics& cam = options_.camera;
+  const Light& light = impl_->light;
+  Eigen::Matrix4f shadow_matrix = Eigen::Matrix4f::Identity();
+  if (options_.shadows) {
+    const Eigen::Matrix4d world_to_shadow = ShadowMatrix(options_, light.sun_direction, wMc);
+    impl_->UpdateShadowMap(world_to_shadow);
+    shadow_matrix = world_to_shadow.cast<float>();
+  }
   glBindFramebuffer(GL_FRAMEBUFFER, impl_->fbo);
+  glViewport(0, 0, cam.width, cam.height);
   const GLfloat sky[4] = {options_.sky_color[0], options_.sky_color[1], options_.sky_color[2],
                           1.0f};
   const GLfloat zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
@@ -453,24 +672,41 @@ void Renderer::Render(const Eigen::Isometry3d& wMc, RenderOutput* out) {
   glClearBufferfv(GL_COLOR, 1, zero);
   glClearBufferfv(GL_DEPTH, 0, &one);
 
-  glUseProgram(impl_->program);
   const Eigen::Matrix4f projection =
       ProjectionMatrix(cam, options_.near_clip, options_.far_clip).cast<float>();
   const Eigen::Matrix4f view = wMc.inverse().matrix().cast<float>();
-  const Eigen::Vector3f sun = options_.sun_direction.normalized();
+  const Eigen::Vector3f sun = light.sun_direction.normalized();
   const Eigen::Vector3f camera_position = wMc.translation().cast<float>();
-  glUniformMatrix4fv(impl_->loc_projection, 1, GL_FALSE, projection.data());  // column-major
-  glUniformMatrix4fv(impl_->loc_view, 1, GL_FALSE, view.data());
-  glUniform3fv(impl_->loc_wind, 1, impl_->wind.data());
-  glUniform3fv(impl_->loc_sun, 1, sun.data());
-  glUniform3fv(impl_->loc_camera, 1, camera_position.data());
+  for (const Impl::CameraProgram* p : {&impl_->textured, &impl_->plain}) {
+    glUseProgram(p->id);
+    glUniformMatrix4fv(p->projection, 1, GL_FALSE, projection.data());  // column-major
+    glUniformMatrix4fv(p->view, 1, GL_FALSE, view.data());
+    glUniform3fv(p->wind, 1, impl_->wind.data());
+    glUniform3fv(p->sun, 1, sun.data());
+    glUniform1f(p->sun_strength, light.sun_strength);
+    glUniform1f(p->exposure, light.exposure);
+    glUniform1i(p->shadows, options_.shadows ? 1 : 0);
+    glUniformMatrix4fv(p->shadow_matrix, 1, GL_FALSE, shadow_matrix.data());
+    glUniform1f(p->shadow_texel,
+                static_cast<float>(2.0 * options_.shadow_extent / options_.shadow_map_size));
+    glUniform3fv(p->camera, 1, camera_position.data());
+    glUniform1i(p->bark, 0);
+    // The shadow sampler reads texture unit 1 (an empty unit without shadows: never sampled).
+    glUniform1i(p->shadow_map, 1);
+  }
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, impl_->shadow_texture);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, impl_->texture);
-  glUniform1i(impl_->loc_bark, 0);
+  GLuint in_use = 0;
   for (const Impl::GpuMesh& g : impl_->meshes) {
-    glUniformMatrix4fv(impl_->loc_model, 1, GL_FALSE, g.model.data());
+    const Impl::CameraProgram& p = g.textured ? impl_->textured : impl_->plain;
+    if (p.id != in_use) glUseProgram(in_use = p.id);
+    glUniformMatrix4fv(p.model, 1, GL_FALSE, g.model.data());
+    if (g.closed) glEnable(GL_CULL_FACE);  // back faces of a closed mesh are never seen
     glBindVertexArray(g.vao);
     glDrawElements(GL_TRIANGLES, g.count, GL_UNSIGNED_INT, nullptr);
+    if (g.closed) glDisable(GL_CULL_FACE);
   }
   glBindVertexArray(0);
 

@@ -260,7 +260,9 @@ bool SimNode::OnReset(pruning_msgs::ResetSim::Request& req, pruning_msgs::ResetS
   PublishPruningPoints();
   res.success = true;
   res.message = "world seed " + std::to_string(req.seed) + " with " +
-                std::to_string(sim_->orchard().pruning_points.size()) + " pruning points";
+                std::to_string(sim_->orchard().pruning_points.size()) + " pruning points; " +
+                DescribeLight(sim_->light());
+  ROS_INFO_STREAM_NAMED("pruning_sim", "pruning_sim: " << res.message);
   return true;
 }
 

@@ -101,6 +101,10 @@ void ReadOrchard(ParamReader* r, OrchardParams* o) {
   r->Get("orchard/post_height", &o->post_height);
   r->Get("orchard/tube_sides", &o->tube_sides);
   r->Get("orchard/leader_sway", &o->leader_sway);
+  r->Get("orchard/background_rows", &o->background_rows);
+  r->Get("orchard/row_spacing", &o->row_spacing);
+  r->Get("orchard/background_trees", &o->background_trees);
+  r->Get("orchard/background_tube_sides", &o->background_tube_sides);
 }
 
 // What moves in the scene besides the arm (wind, the occluder) and the calibration board.
@@ -145,6 +149,23 @@ void ReadChecksAndRenderer(ParamReader* r, SimConfig* sim) {
   r->Get("renderer/near_clip", &sim->renderer.near_clip);
   r->Get("renderer/far_clip", &sim->renderer.far_clip);
   r->Get("renderer/sky_color", &sim->renderer.sky_color);
+  r->Get("renderer/shadows", &sim->renderer.shadows);
+  r->Get("renderer/shadow_map_size", &sim->renderer.shadow_map_size);
+  r->Get("renderer/shadow_extent", &sim->renderer.shadow_extent);
+  r->Get("renderer/shadow_look_ahead", &sim->renderer.shadow_look_ahead);
+  LightParams& l = sim->light;
+  r->Get("light/sun_direction", &l.sun_direction);
+  r->Get("light/per_trial", &l.per_trial);
+  r->Get("light/sun_elevation_min", &l.sun_elevation_min);
+  r->Get("light/sun_elevation_max", &l.sun_elevation_max);
+  r->Get("light/sun_azimuth_min", &l.sun_azimuth_min);
+  r->Get("light/sun_azimuth_max", &l.sun_azimuth_max);
+  r->Get("light/sun_strength_min", &l.sun_strength_min);
+  r->Get("light/sun_strength_max", &l.sun_strength_max);
+  r->Get("light/exposure_min", &l.exposure_min);
+  r->Get("light/exposure_max", &l.exposure_max);
+  r->Get("light/exposure_variation", &l.exposure_variation);
+  r->Get("light/exposure_period", &l.exposure_period);
   r->Get("contacts/excluded_links", &sim->contact_excluded_links);
 }
 

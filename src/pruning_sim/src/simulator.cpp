@@ -101,6 +101,34 @@ std::vector<std::string> SimConfigErrors(const SimConfig& c) {
                c.renderer.near_clip);
   checks.Check(c.renderer.near_clip < c.depth.min_z, "renderer/near_clip",
                "must be < camera/depth/min_z", c.renderer.near_clip);
+  const LightParams& l = c.light;
+  checks.Check(l.sun_direction.allFinite() && l.sun_direction.norm() > 1e-6, "light/sun_direction",
+               "must be a finite, non-zero vector", l.sun_direction.norm());
+  checks.Check(l.sun_elevation_min >= 0 && l.sun_elevation_max >= l.sun_elevation_min &&
+                   l.sun_elevation_max <= 0.5 * M_PI,
+               "light/sun_elevation_min,sun_elevation_max", "must be 0 <= min <= max <= pi/2",
+               l.sun_elevation_min);
+  checks.Check(l.sun_azimuth_max >= l.sun_azimuth_min && l.sun_azimuth_min >= -2 * M_PI &&
+                   l.sun_azimuth_max <= 2 * M_PI,
+               "light/sun_azimuth_min,sun_azimuth_max", "must be -2 pi <= min <= max <= 2 pi",
+               l.sun_azimuth_min);
+  checks.Check(l.sun_strength_min >= 0 && l.sun_strength_max >= l.sun_strength_min &&
+                   l.sun_strength_max <= 10,
+               "light/sun_strength_min,sun_strength_max", "must be 0 <= min <= max <= 10",
+               l.sun_strength_min);
+  checks.Check(l.exposure_min > 0 && l.exposure_max >= l.exposure_min && l.exposure_max <= 10,
+               "light/exposure_min,exposure_max", "must be 0 < min <= max <= 10", l.exposure_min);
+  checks.Check(l.exposure_variation >= 0 && l.exposure_variation < 1, "light/exposure_variation",
+               "must be in [0, 1)", l.exposure_variation);
+  checks.Check(l.exposure_period > 0, "light/exposure_period", "must be > 0 s",
+               l.exposure_period);
+  const RendererOptions& ro = c.renderer;
+  checks.Check(ro.shadow_map_size >= 64 && ro.shadow_map_size <= 8192, "renderer/shadow_map_size",
+               "must be in [64, 8192]", ro.shadow_map_size);
+  checks.Check(ro.shadow_extent > 0 && ro.shadow_extent <= 50, "renderer/shadow_extent",
+               "must be in (0, 50] m", ro.shadow_extent);
+  checks.Check(ro.shadow_look_ahead >= 0 && ro.shadow_look_ahead <= 50,
+               "renderer/shadow_look_ahead", "must be in [0, 50] m", ro.shadow_look_ahead);
   const std::string& d = c.renderer.egl_device;
   checks.Check(d == "auto" || d == "device" || d == "surfaceless", "renderer/egl_device",
                "must be auto | device | surfaceless", d);
@@ -155,7 +183,7 @@ void Simulator::Reset(uint32_t seed, const Eigen::VectorXd& q, double start_time
   orchard_ = GenerateOrchard(config_.orchard, seed);
   noiser_.reset(new DepthNoiser(config_.depth, config_.camera.fx, seed));
   renderer_->ClearMeshes();
-  renderer_->AddMesh(orchard_.BuildMesh());
+  for (const Mesh& mesh : orchard_.BuildMeshes()) renderer_->AddMesh(mesh);
   collision_->SetWorld(orchard_);
   occluder_mesh_ = occluder_object_ = -1;
   crossing_ = OccluderCrossing();
@@ -190,9 +218,46 @@ void Simulator::Reset(uint32_t seed, const Eigen::VectorXd& q, double start_time
     wMo.translation() = b.xyz;
     renderer_->SetModelPose(renderer_->AddMesh(board), wMo);
   }
+  DrawLight();
   executor_->Reset(q);
   last_capture_ = CaptureState();
   UpdateDynamic();
+}
+
+Eigen::Vector3d SunDirection(double elevation, double azimuth) {
+  return Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth),
+                         std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
+}
+
+std::string DescribeLight(const Light& light) {
+  const Eigen::Vector3d d = light.sun_direction.cast<double>().normalized();
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(1);
+  os << "sun " << std::asin(d.z()) * 180.0 / M_PI << " deg up, azimuth "
+     << std::atan2(d.y(), d.x()) * 180.0 / M_PI << " deg, strength ";
+  os.precision(2);
+  os << light.sun_strength << ", exposure " << light.exposure;
+  return os.str();
+}
+
+void Simulator::DrawLight() {
+  const LightParams& l = config_.light;
+  trial_light_ = Light();
+  // Normalised by the renderer, in float, as the flat light always was: the same images.
+  trial_light_.sun_direction = l.sun_direction.cast<float>();
+  trial_light_.sun_strength = static_cast<float>(l.sun_strength_min);
+  trial_light_.exposure = static_cast<float>(l.exposure_min);
+  exposure_phase_ = 0.0;
+  if (!l.per_trial) return;
+  // Its own stream: the world and every other draw stay what they are without it.
+  SeededRng rng(seed_ ^ 0x68e31da4u);
+  const double elevation = rng.Uniform(l.sun_elevation_min, l.sun_elevation_max);
+  const double azimuth = rng.Uniform(l.sun_azimuth_min, l.sun_azimuth_max);
+  trial_light_.sun_direction = SunDirection(elevation, azimuth).cast<float>();
+  trial_light_.sun_strength = static_cast<float>(rng.Uniform(l.sun_strength_min, l.sun_strength_max));
+  trial_light_.exposure = static_cast<float>(rng.Uniform(l.exposure_min, l.exposure_max));
+  exposure_phase_ = rng.Uniform(0.0, 2.0 * M_PI);
 }
 
 CommandVerdict Simulator::ReceiveTrajectory(const TrajectoryCommand& command,
@@ -264,6 +329,14 @@ Eigen::Isometry3d Simulator::OccluderPose() const {
 
 void Simulator::UpdateDynamic() {
   renderer_->SetWind(config_.wind.amplitude, config_.wind.frequency, trial_time());
+  Light light = trial_light_;
+  if (config_.light.exposure_variation > 0) {
+    light.exposure *= static_cast<float>(
+        1.0 + config_.light.exposure_variation *
+                  std::sin(2.0 * M_PI * trial_time() / config_.light.exposure_period +
+                           exposure_phase_));
+  }
+  renderer_->SetLight(light);
   if (config_.wind.amplitude > 0)
     collision_->ApplyWind(config_.wind.amplitude, config_.wind.frequency, trial_time());
   if (occluder_mesh_ >= 0) {

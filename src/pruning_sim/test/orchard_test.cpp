@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -28,7 +29,7 @@ TEST(OrchardTest, SameSeedGivesSameWorld) {
     EXPECT_EQ(a.pruning_points[i].position, b.pruning_points[i].position);
     EXPECT_EQ(a.pruning_points[i].branch_id, b.pruning_points[i].branch_id);
   }
-  const Mesh ma = a.BuildMesh(), mb = b.BuildMesh();
+  const Mesh ma = a.BuildMeshes().front(), mb = b.BuildMeshes().front();
   ASSERT_EQ(ma.vertices.size(), mb.vertices.size());
   EXPECT_EQ(
       0, std::memcmp(ma.vertices.data(), mb.vertices.data(), ma.vertices.size() * sizeof(Vertex)));
@@ -145,6 +146,53 @@ TEST(OrchardTest, TallSpindleFacts) {
   }
 }
 
+TEST(OrchardTest, BackgroundRowsLeaveTheTargetRowAsItWasAndStayOutOfReach) {
+  OrchardParams cluttered;
+  cluttered.background_rows = 3;
+  const Orchard alone = GenerateOrchard(OrchardParams(), 42);
+  const Orchard clutter = GenerateOrchard(cluttered, 42);
+  // The target row, its trellis and its cuts are those of the row alone.
+  ASSERT_GT(clutter.branches.size(), alone.branches.size());
+  for (size_t i = 0; i < alone.branches.size(); ++i) {
+    EXPECT_EQ(clutter.branches[i].points, alone.branches[i].points);
+    EXPECT_EQ(clutter.branches[i].row, 0);
+  }
+  ASSERT_EQ(clutter.pruning_points.size(), alone.pruning_points.size());
+  for (size_t i = 0; i < alone.pruning_points.size(); ++i) {
+    EXPECT_EQ(clutter.pruning_points[i].position, alone.pruning_points[i].position);
+  }
+  EXPECT_EQ(clutter.trunk_x, alone.trunk_x);
+  // The rows behind: whole trees (ids and parents of their own), row_spacing apart, every
+  // point at least 1.5 m behind the target row's trunks.
+  std::map<int, int> leaders_per_row;
+  std::set<uint32_t> ids;
+  for (const Branch& b : clutter.branches) {
+    EXPECT_TRUE(ids.insert(b.id).second) << "duplicate branch id " << b.id;
+    if (b.row == 0) continue;
+    if (b.type == Branch::Type::kLeader) {
+      ++leaders_per_row[b.row];
+      EXPECT_NEAR(b.points.front().y(), cluttered.row_y + b.row * cluttered.row_spacing, 0.05);
+    } else {
+      ASSERT_GE(b.parent_id, 0);
+      EXPECT_EQ(clutter.branches[b.parent_id].row, b.row);
+      EXPECT_EQ(clutter.branches[b.parent_id].tree_id, b.tree_id);
+    }
+    for (const Eigen::Vector3d& p : b.points) EXPECT_GT(p.y(), cluttered.row_y + 1.5);
+  }
+  EXPECT_EQ(leaders_per_row, (std::map<int, int>{{1, 9}, {2, 9}, {3, 9}}));
+  // Rendered (untextured, closed), not in the collision world.
+  EXPECT_EQ(clutter.CollisionCylinders().size(), alone.CollisionCylinders().size());
+  EXPECT_GT(clutter.CollisionCylinders(true).size(), 4 * alone.CollisionCylinders().size());
+  const std::vector<Mesh> meshes = clutter.BuildMeshes(), alone_meshes = alone.BuildMeshes();
+  ASSERT_EQ(meshes.size(), 3u);
+  ASSERT_EQ(alone_meshes.size(), 2u);
+  EXPECT_EQ(meshes[0].indices, alone_meshes[0].indices);
+  EXPECT_TRUE(meshes[1].closed);
+  for (const Vertex& v : meshes[1].vertices) ASSERT_EQ(v.tex_mix, 0.0f);
+  EXPECT_FALSE(meshes[2].casts_shadows);  // the ground
+  EXPECT_EQ(meshes[2].indices, alone_meshes[1].indices);
+}
+
 TEST(OrchardTest, RejectsBadParameters) {
   OrchardParams params;
   params.spacing_max = 0.5;  // < spacing_min
@@ -156,6 +204,15 @@ TEST(OrchardTest, RejectsBadParameters) {
     FAIL() << "tube_sides = 2 accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("tube_sides"), std::string::npos);
+  }
+  params = OrchardParams();
+  params.background_rows = 1;
+  params.row_spacing = 1.0;  // the next row within the arm's reach
+  try {
+    ValidateOrchardParams(params);
+    FAIL() << "row_spacing = 1 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("orchard/row_spacing"), std::string::npos) << e.what();
   }
 }
 

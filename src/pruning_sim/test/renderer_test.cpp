@@ -1,4 +1,5 @@
-// EGL renderer: exact projection (marker at its projected pixel), depth and D435 model, texture.
+// EGL renderer: exact projection (marker at its projected pixel), depth and D435 model, texture,
+// light (sun strength, exposure) and the sun's shadows.
 #include <cmath>
 #include <cstdio>
 
@@ -12,9 +13,10 @@ namespace {
 class RendererTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    RendererOptions options;
-    options.sun_direction = Eigen::Vector3f(0, 0, -1);  // the camera looks along world +z here
-    renderer_.reset(new Renderer(options));
+    renderer_.reset(new Renderer(RendererOptions()));
+    Light light;
+    light.sun_direction = Eigen::Vector3f(0, 0, -1);  // the camera looks along world +z here
+    renderer_->SetLight(light);
   }
   std::unique_ptr<Renderer> renderer_;
 };
@@ -137,6 +139,117 @@ TEST_F(RendererTest, BarkTextureHasHighFrequencyDetail) {
   RenderOutput again;
   renderer_->Render(Eigen::Isometry3d::Identity(), &again);
   EXPECT_EQ(out.rgb, again.rgb);
+}
+
+TEST_F(RendererTest, DistantBarkFactorIsTheTexturesMeanColour) {
+  const std::vector<uint8_t> bark = MakeBarkTexture(512, RendererOptions().texture_seed);
+  double mean[3] = {0, 0, 0};
+  for (size_t i = 0; i < bark.size(); i += 4)
+    for (int c = 0; c < 3; ++c) mean[c] += bark[i + c] / 255.0;
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(1.6 * mean[c] / (bark.size() / 4), kDistantBarkFactor[c], 0.005) << "channel " << c;
+  }
+}
+
+// A grey wall 1.5 m ahead of the camera (at the world origin, looking along +z), a 10 cm plate
+// 1.2 m ahead, and the sun behind the camera and to its right, towards (0.3, 0, -1): the plate's
+// shadow falls on the wall 9 cm to the left of the plate, from 57 to 16 px left of the centre
+// column, the plate itself covering +-26 px.
+class ShadowTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    RendererOptions options;
+    options.shadows = true;
+    renderer_.reset(new Renderer(options));
+    plain_.reset(new Renderer(RendererOptions()));
+    for (Renderer* r : {renderer_.get(), plain_.get()}) {
+      Light light;
+      light.sun_direction = Eigen::Vector3f(0.3f, 0.0f, -1.0f);
+      r->SetLight(light);
+      Mesh wall, plate;
+      AppendSquare(Eigen::Vector3d(0, 0, 1.5), Eigen::Vector3d(0, 0, -1), 2.0, Flat(0.8f, 0.8f, 0.8f),
+                   &wall);
+      AppendSquare(Eigen::Vector3d(0, 0, 1.2), Eigen::Vector3d(0, 0, -1), 0.1, Flat(0.2f, 0.2f, 0.9f),
+                   &plate);
+      r->AddMesh(wall);
+      plate_ = r->AddMesh(plate);
+    }
+  }
+  // Green of the wall's pixel `left` px left of the principal point, on its row.
+  static int WallGreen(const RenderOutput& out, int left) {
+    const CameraIntrinsics cam = pruning_description::D435Intrinsics640x480();
+    const int i = static_cast<int>(std::lround(cam.cx)) - left, j = static_cast<int>(std::lround(cam.cy));
+    return out.rgb[(static_cast<size_t>(j) * cam.width + i) * 3 + 1];
+  }
+  std::unique_ptr<Renderer> renderer_, plain_;
+  int plate_ = -1;
+};
+
+TEST_F(ShadowTest, ThePlatesShadowFallsWhereTheSunsRaysPutItAndNowhereElse) {
+  RenderOutput shadowed, flat;
+  renderer_->Render(Eigen::Isometry3d::Identity(), &shadowed);
+  plain_->Render(Eigen::Isometry3d::Identity(), &flat);
+  // In the sun: 0.8 * (0.30 + 0.55 * cos(16.7 deg)) = 0.661 of 255; in the shadow: ambient 0.30.
+  const double lit = 255.0 * 0.8 * (0.30 + 0.55 * (1.0 / std::sqrt(1.09)));
+  const double dark = 255.0 * 0.8 * 0.30;
+  for (int left : {36, 45, 52}) {
+    EXPECT_NEAR(WallGreen(shadowed, left), dark, 1.5) << left << " px left: in the shadow";
+    EXPECT_NEAR(WallGreen(flat, left), lit, 1.5) << left << " px left, without shadows";
+  }
+  for (int left : {-60, -30, 65, 90, 200}) {  // right of the plate, left of the shadow
+    EXPECT_NEAR(WallGreen(shadowed, left), lit, 1.5) << left << " px left: in the sun";
+  }
+  // Only the wall's shadowed part differs from the render without shadows.
+  size_t differing = 0;
+  for (size_t k = 0; k < flat.rgb.size(); ++k) differing += flat.rgb[k] != shadowed.rgb[k];
+  const double shadow_pixels = (57.0 - 26.0) * (0.1 * 615.0 / 1.5) * 3;  // columns x rows x rgb
+  EXPECT_GT(differing, 0.7 * shadow_pixels);
+  EXPECT_LT(differing, 1.3 * shadow_pixels);
+  EXPECT_EQ(shadowed.depth, flat.depth);
+}
+
+TEST_F(ShadowTest, SunStrengthAndExposureScaleTheColour) {
+  RenderOutput out;
+  Light light = renderer_->light();
+  light.exposure = 0.5f;
+  renderer_->SetLight(light);
+  renderer_->Render(Eigen::Isometry3d::Identity(), &out);
+  EXPECT_NEAR(WallGreen(out, 200), 0.5 * 255.0 * 0.8 * (0.30 + 0.55 / std::sqrt(1.09)), 1.0);
+  EXPECT_NEAR(WallGreen(out, 45), 0.5 * 255.0 * 0.8 * 0.30, 1.0);
+  light.exposure = 1.0f;
+  light.sun_strength = 0.0f;  // no sun: the ambient light alone, shadow or not
+  renderer_->SetLight(light);
+  renderer_->Render(Eigen::Isometry3d::Identity(), &out);
+  EXPECT_NEAR(WallGreen(out, 200), 255.0 * 0.8 * 0.30, 1.0);
+  EXPECT_NEAR(WallGreen(out, 45), 255.0 * 0.8 * 0.30, 1.0);
+  light.exposure = 0.0f;
+  EXPECT_THROW(renderer_->SetLight(light), std::invalid_argument);
+  light.exposure = 1.0f;
+  light.sun_direction = Eigen::Vector3f::Zero();
+  EXPECT_THROW(renderer_->SetLight(light), std::invalid_argument);
+}
+
+TEST_F(ShadowTest, TheShadowMapIsRenderedAgainOnlyWhenSomethingTheSunSeesMoved) {
+  RenderOutput out;
+  Eigen::Isometry3d camera = Eigen::Isometry3d::Identity();
+  renderer_->Render(camera, &out);
+  renderer_->Render(camera, &out);
+  EXPECT_EQ(renderer_->shadow_map_renders(), 1u);
+  camera.translation().x() = 0.002;  // within the square's grid: the same square
+  renderer_->Render(camera, &out);
+  renderer_->SetWind(0.0, 0.5, 1.0);  // still air at another time: nothing moved
+  renderer_->Render(camera, &out);
+  EXPECT_EQ(renderer_->shadow_map_renders(), 1u);
+  Eigen::Isometry3d moved = Eigen::Isometry3d::Identity();
+  moved.translation().x() = 0.2;
+  renderer_->SetModelPose(plate_, moved);
+  renderer_->Render(camera, &out);
+  EXPECT_EQ(renderer_->shadow_map_renders(), 2u);
+  // The plate moved 20 cm to the right, and so did its shadow: 45 px left is in the sun now.
+  EXPECT_NEAR(WallGreen(out, 45), 255.0 * 0.8 * (0.30 + 0.55 / std::sqrt(1.09)), 1.5);
+  camera.translation().x() = 1.0;  // the camera a metre on: another square
+  renderer_->Render(camera, &out);
+  EXPECT_EQ(renderer_->shadow_map_renders(), 3u);
 }
 
 TEST(ProjectionTest, ConventionPixelCentreAtInteger) {

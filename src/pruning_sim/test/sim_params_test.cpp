@@ -2,6 +2,9 @@
 // (config/pruning_sim.yaml, pruning_description's d435_640x480.yaml under camera/ and
 // ur5e_joint_limits.yaml under joint_limits/), typed as rosparam types them: no error, and the
 // code's defaults are the files' values.
+#include <dirent.h>
+
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -49,6 +52,49 @@ TEST(SimParamsTest, TheShippedFilesReadWithoutErrorAndHoldTheCodeDefaults) {
       << "the YAML files and the code disagree on:" << Lines(reader.differing_defaults());
   EXPECT_EQ(sim.joint_limits[2].max_position, M_PI);
   EXPECT_EQ(sim.velocity_scale, 0.5);
+}
+
+// rosparam load of a scenario over the node's namespace: its maps merge into the tree's.
+void Overlay(const XmlRpc::XmlRpcValue& over, XmlRpc::XmlRpcValue* tree) {
+  for (auto it = over.begin(); it != over.end(); ++it) {
+    XmlRpc::XmlRpcValue value = it->second;
+    if (value.getType() == XmlRpc::XmlRpcValue::TypeStruct && tree->hasMember(it->first) &&
+        (*tree)[it->first].getType() == XmlRpc::XmlRpcValue::TypeStruct) {
+      Overlay(value, &(*tree)[it->first]);
+    } else {
+      (*tree)[it->first] = value;
+    }
+  }
+}
+
+TEST(SimParamsTest, EveryScenarioReadsWithoutErrorOverTheShippedFile) {
+  const std::string dir = std::string(PRUNING_SIM_CONFIG_DIR) + "/scenarios";
+  std::vector<std::string> names;
+  DIR* d = opendir(dir.c_str());
+  ASSERT_NE(d, nullptr) << dir;
+  while (const dirent* entry = readdir(d)) {
+    const std::string name = entry->d_name;
+    if (name.size() > 5 && name.substr(name.size() - 5) == ".yaml") names.push_back(name);
+  }
+  closedir(d);
+  std::sort(names.begin(), names.end());
+  for (const char* wanted : {"clutter.yaml", "low_sun.yaml", "occlusion.yaml"}) {
+    EXPECT_NE(std::find(names.begin(), names.end(), wanted), names.end()) << wanted;
+  }
+  for (const std::string& name : names) {
+    XmlRpc::XmlRpcValue tree = ShippedTree();
+    Overlay(pruning_description::LoadYamlParams(dir + "/" + name), &tree);
+    pruning_description::ParamReader reader(tree, kSimConfigFile);
+    NodeConfig node;
+    SimConfig sim;
+    ReadSimParams(&reader, &node, &sim);
+    EXPECT_TRUE(reader.errors().empty()) << name << Lines(reader.errors());
+    if (name == "low_sun.yaml") {
+      EXPECT_TRUE(sim.light.per_trial && sim.renderer.shadows);
+      EXPECT_LE(sim.light.sun_elevation_max, 20.5 * M_PI / 180.0);
+    }
+    if (name == "clutter.yaml") EXPECT_EQ(sim.orchard.background_rows, 3);
+  }
 }
 
 TEST(SimParamsTest, EveryProblemIsReportedAtOnce) {

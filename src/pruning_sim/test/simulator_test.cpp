@@ -333,6 +333,56 @@ TEST(SimulatorTest, ShearDrivenIntoABranchReportsTheContact) {
   EXPECT_TRUE(touched) << "no shear_link contact with " << branch;
 }
 
+TEST(SimulatorTest, EachTrialDrawsItsSunFromItsSeedAndTheExposureHunts) {
+  SimConfig config;
+  config.light.per_trial = true;
+  config.light.sun_elevation_min = 0.1;
+  config.light.sun_elevation_max = 0.3;
+  config.light.sun_strength_min = 1.2;
+  config.light.sun_strength_max = 1.8;
+  config.light.exposure_min = 0.7;
+  config.light.exposure_max = 1.3;
+  config.light.exposure_variation = 0.2;
+  config.light.exposure_period = 2.0;
+  Simulator sim(config, Urdf());
+  const auto light_of = [&](uint32_t seed) {
+    sim.Reset(seed, config.start_q);
+    return sim.light();
+  };
+  const Light a = light_of(5), b = light_of(6), a_again = light_of(5);
+  EXPECT_EQ(a.sun_direction, a_again.sun_direction);  // keyed on the seed alone
+  EXPECT_EQ(a.exposure, a_again.exposure);
+  EXPECT_NE(a.sun_direction, b.sun_direction);
+  std::vector<float> exposures;
+  for (uint32_t seed = 1; seed <= 20; ++seed) {
+    const Light l = light_of(seed);
+    const double elevation = std::asin(l.sun_direction.normalized().z());
+    EXPECT_GE(elevation, 0.1 - 1e-6);
+    EXPECT_LE(elevation, 0.3 + 1e-6);
+    EXPECT_GE(l.sun_strength, 1.2f);
+    EXPECT_LE(l.sun_strength, 1.8f);
+    EXPECT_GE(l.exposure, 0.7f * 0.8f - 1e-6f);
+    EXPECT_LE(l.exposure, 1.3f * 1.2f + 1e-6f);
+    // Over a period the gain hunts by +-20 %, around the trial's own.
+    float lo = l.exposure, hi = l.exposure;
+    for (int k = 0; k < 60; ++k) {
+      sim.Step();
+      lo = std::min(lo, sim.light().exposure);
+      hi = std::max(hi, sim.light().exposure);
+    }
+    EXPECT_NEAR(hi / lo, 1.2 / 0.8, 0.02) << "seed " << seed;
+    EXPECT_EQ(sim.light().sun_direction, l.sun_direction);  // the sun stands still in a trial
+    exposures.push_back(l.exposure);
+  }
+  EXPECT_NE(exposures.front(), exposures.back());
+  // Without per_trial: the configured sun, whatever the seed.
+  Simulator flat(SimConfig(), Urdf());
+  flat.Reset(5, flat.config().start_q);
+  EXPECT_EQ(flat.light().sun_direction, Eigen::Vector3f(0.4f, -0.5f, 0.77f));
+  EXPECT_EQ(flat.light().exposure, 1.0f);
+  EXPECT_EQ(DescribeLight(flat.light()), "sun 50.3 deg up, azimuth -51.3 deg, strength 1.00, exposure 1.00");
+}
+
 TEST(SimulatorTest, BadConfigurationNamesTheKey) {
   SimConfig config;
   config.velocity_scale = -1;
@@ -353,6 +403,19 @@ TEST(SimulatorTest, BadConfigurationNamesTheKey) {
   }
   config = SimConfig();
   config.renderer.egl_device = "glx";
+  EXPECT_THROW(ValidateSimConfig(config), std::invalid_argument);
+  config = SimConfig();
+  config.light.sun_elevation_max = 2.0;  // beyond the zenith
+  try {
+    ValidateSimConfig(config);
+    FAIL() << "sun elevation 2 rad accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("light/sun_elevation_min,sun_elevation_max"),
+              std::string::npos)
+        << e.what();
+  }
+  config = SimConfig();
+  config.renderer.shadow_map_size = 16;
   EXPECT_THROW(ValidateSimConfig(config), std::invalid_argument);
   config = SimConfig();
   config.orchard.num_trees = 0;

@@ -32,7 +32,16 @@ static_assert(sizeof(Vertex) == 20 * sizeof(float), "Vertex must be tightly pack
 struct Mesh {
   std::vector<Vertex> vertices;
   std::vector<uint32_t> indices;
+  bool casts_shadows = true;  // false: not in the sun's shadow pass (the ground: nothing below it)
+  // Every triangle is wound counter-clockwise seen from outside a closed surface (AppendTube's
+  // tubes): the renderer may skip the faces turned away from the camera.
+  bool closed = false;
 };
+
+// What a bark-textured surface averages to when its texture is finer than a pixel: 1.6 times
+// the mean colour of MakeBarkTexture (renderer.h; a test holds the two together). Far geometry
+// (the clutter's background rows) takes it as a plain colour and skips the texture.
+constexpr float kDistantBarkFactor[3] = {0.80f, 0.72f, 0.62f};
 
 // Appearance shared by all vertices of one primitive.
 struct Appearance {

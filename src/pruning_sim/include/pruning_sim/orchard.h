@@ -48,6 +48,15 @@ struct OrchardParams {
   // wind's amplitude, horizontally, growing as (z / height)^2, and it carries its laterals and
   // their pruning points (docs/evaluation.md, "Wind"). 0 = still leaders (the laterals sway).
   double leader_sway = 0.0;
+  // Clutter (docs/evaluation.md, "Clutter"): this many more rows behind the target row, every
+  // row_spacing further from the robot, of background_trees trees each, grown like the target
+  // row's (with their own trellis) from their own seed streams. They are rendered, but they
+  // are not in the collision world: the nearest is at least 1.5 m behind the target row,
+  // beyond the arm's reach. Their laterals carry no pruning points. 0 = the target row alone.
+  int background_rows = 0;
+  double row_spacing = 3.0;
+  int background_trees = 9;
+  int background_tube_sides = 4;  // facets of their tubes (3 m and more away: a few pixels wide)
 };
 
 // A leader, lateral or sub-branch: a tapered polyline with per-point wind-sway modes.
@@ -60,6 +69,7 @@ struct Branch {
   std::vector<Eigen::Vector3d> points;              // world [m], base first
   std::vector<double> radii;                        // [m], one per point
   std::vector<std::pair<SwayMode, SwayMode>> sway;  // (own, parent) mode per point
+  int row = 0;  // 0: the target row; k: background row k (OrchardParams::background_rows)
 };
 
 // A cylinder of the collision world (branch segment, wire, post), with its sway at both ends.
@@ -68,6 +78,7 @@ struct CollisionCylinder {
   Eigen::Vector3d p0, p1;
   double radius = 0.0;
   std::pair<SwayMode, SwayMode> sway0, sway1;
+  int row = 0;  // as Branch::row
 };
 
 // A ground-truth cut point on a lateral, near the trunk.
@@ -98,10 +109,12 @@ struct Orchard {
   double ground_z = 0.0;
   std::vector<PruningPointGt> pruning_points;
 
-  // Render mesh of everything (trees, wires, posts, ground).
-  Mesh BuildMesh() const;
-  // Collision cylinders of all branches, wires and posts (the ground is a plane at ground_z).
-  std::vector<CollisionCylinder> CollisionCylinders() const;
+  // Render meshes, drawn in this order: the target row (trees, wires, posts), the background
+  // rows (if any: untextured, kDistantBarkFactor), the ground (casts no shadow).
+  std::vector<Mesh> BuildMeshes() const;
+  // Collision cylinders of the target row's branches, wires and posts (the ground is a plane
+  // at ground_z); with background_rows, those of the rows behind it too (rendering peers).
+  std::vector<CollisionCylinder> CollisionCylinders(bool background_rows = false) const;
   // World object name of a branch (tree_<t>/leader or tree_<t>/branch_<id>).
   std::string BranchName(const Branch& branch) const;
 };

@@ -53,6 +53,23 @@ struct OccluderParams {
   double crossing_speed = 0.15;
 };
 
+// The sun and the camera's exposure (docs/evaluation.md, "Low sun and shadows"). Without
+// per_trial the sun stands where sun_direction says, at sun_strength_min, exposure_min; with it
+// every trial draws, from its seed, the sun's elevation above the horizon and its azimuth
+// (from world +x towards +y) [rad], its strength and the exposure gain, uniformly in
+// [min, max]. The exposure then varies in the trial as gain * (1 + exposure_variation *
+// sin(2 pi t / exposure_period + phase)), the phase drawn too: an auto exposure that hunts.
+struct LightParams {
+  Eigen::Vector3d sun_direction = Eigen::Vector3d(0.4, -0.5, 0.77);  // towards the sun, world
+  bool per_trial = false;
+  double sun_elevation_min = 0.1, sun_elevation_max = 0.35;  // [rad]
+  double sun_azimuth_min = -M_PI, sun_azimuth_max = M_PI;    // [rad]
+  double sun_strength_min = 1.0, sun_strength_max = 1.0;
+  double exposure_min = 1.0, exposure_max = 1.0;
+  double exposure_variation = 0.0;  // relative, [0, 1)
+  double exposure_period = 3.0;     // [s]
+};
+
 // A chessboard standing in the world, for the hand-eye calibration (render only: no contacts).
 struct CalibrationBoardParams {
   bool enabled = false;
@@ -81,6 +98,12 @@ struct ApproachCheckParams {
   std::vector<std::string> shear_links = {"shear_link"};
 };
 
+// The unit vector towards a sun at elevation (above the horizon) and azimuth (from world +x
+// towards +y) [rad].
+Eigen::Vector3d SunDirection(double elevation, double azimuth);
+// "sun 12.3 deg up, azimuth -120.0 deg, strength 1.50, exposure 0.93", for logs.
+std::string DescribeLight(const Light& light);
+
 // The default start pose of config/pruning_sim.yaml: camera_color_optical_frame at world
 // (0, 0.30, 1.20) looking horizontally along +y at the middle tree.
 Eigen::VectorXd DefaultStartPose();
@@ -103,6 +126,7 @@ struct SimConfig {
   OccluderParams occluder;
   CalibrationBoardParams calibration_board;
   ApproachCheckParams approach;
+  LightParams light;
   RendererOptions renderer;  // camera is overwritten with `camera`
 };
 
@@ -197,6 +221,8 @@ class Simulator {
   // Whether pruning point id is in view and visible in a captured frame (the depth test of
   // ProjectPruningPoints against that frame's depth), at its position then. False when unknown.
   bool PointVisible(const CaptureState& capture, uint32_t id) const;
+  // The light of the last update (drawn at Reset with light/per_trial, the exposure of now).
+  const Light& light() const { return renderer_->light(); }
   const TrajectoryExecutor& controller() const { return *executor_; }
   const std::vector<ContactInfo>& contacts() const { return contacts_; }
   const SimConfig& config() const { return config_; }
@@ -214,6 +240,8 @@ class Simulator {
   };
 
   void UpdateDynamic();
+  // The trial's sun and exposure gain (LightParams), drawn from the seed.
+  void DrawLight();
   Eigen::Isometry3d OccluderPose() const;
   // Projection (u, v, depth, in_view, visible) of a world point with a branch of `diameter`
   // into a captured frame.
@@ -238,6 +266,8 @@ class Simulator {
   int occluder_mesh_ = -1;
   int occluder_object_ = -1;
   OccluderCrossing crossing_;
+  Light trial_light_;            // drawn at Reset; its exposure is the trial's gain
+  double exposure_phase_ = 0.0;  // of the exposure's variation [rad]
   std::vector<ContactInfo> contacts_;
   CaptureState last_capture_;  // of the last render
 };
