@@ -15,11 +15,15 @@ def build_mjcf(scene_path, width, height, fy):
     """MJCF text of the scene dumped by pruning_sim_benchmark --scene."""
     cylinders = []
     camera = None
+    sun, shadows = [0.4, -0.5, 0.77], False  # towards the sun; pruning_sim's flat light
     with open(scene_path) as f:
         for line in f:
             parts = line.split()
             if parts[0] == 'camera':
                 camera = [float(v) for v in parts[1:]]
+            elif parts[0] == 'sun':
+                sun = [float(v) for v in parts[1:4]]
+                shadows = len(parts) > 4 and parts[4] == '1'
             elif parts[0] == 'cyl':
                 cylinders.append([float(v) for v in parts[1:]])
     # wMc rows (3x4); MuJoCo cameras look along -z with y up: x_mj = x_opt, y_mj = -y_opt.
@@ -33,15 +37,17 @@ def build_mjcf(scene_path, width, height, fy):
         geoms.append('<geom type="cylinder" fromto="%g %g %g %g %g %g" size="%g" '
                      'rgba="0.6 0.45 0.35 1"/>'
                      % tuple(c[:6] + [c[6]]))
+    # The same sun; with shadows, MuJoCo's shadow map at pruning_sim's 2048 texels.
     return """<mujoco>
-  <visual><global offwidth="%d" offheight="%d"/><quality shadowsize="0"/></visual>
+  <visual><global offwidth="%d" offheight="%d"/><quality shadowsize="%d"/></visual>
   <worldbody>
-    <light directional="true" dir="-0.4 0.5 -0.77"/>
+    <light directional="true" dir="%g %g %g" castshadow="%s"/>
     <geom type="plane" size="20 20 0.1" rgba="0.45 0.5 0.3 1"/>
     <camera name="d435" pos="%g %g %g" xyaxes="%g %g %g %g %g %g" fovy="%g"/>
     %s
   </worldbody>
-</mujoco>""" % (width, height, pos[0], pos[1], pos[2], xaxis[0], xaxis[1], xaxis[2],
+</mujoco>""" % (width, height, 2048 if shadows else 0, -sun[0], -sun[1], -sun[2],
+                'true' if shadows else 'false', pos[0], pos[1], pos[2], xaxis[0], xaxis[1], xaxis[2],
                 yaxis[0], yaxis[1], yaxis[2], fovy, '\n    '.join(geoms)), len(geoms) + 1
 
 
