@@ -47,8 +47,9 @@ def build_mjcf(scene_path, width, height, fy):
     %s
   </worldbody>
 </mujoco>""" % (width, height, 2048 if shadows else 0, -sun[0], -sun[1], -sun[2],
-                'true' if shadows else 'false', pos[0], pos[1], pos[2], xaxis[0], xaxis[1], xaxis[2],
-                yaxis[0], yaxis[1], yaxis[2], fovy, '\n    '.join(geoms)), len(geoms) + 1
+                'true' if shadows else 'false', pos[0], pos[1], pos[2],
+                xaxis[0], xaxis[1], xaxis[2], yaxis[0], yaxis[1], yaxis[2], fovy,
+                '\n    '.join(geoms)), len(geoms) + 1
 
 
 def main():

@@ -221,8 +221,8 @@ struct Renderer::Impl {
   struct CameraProgram {
     GLuint id = 0;
     GLint projection = -1, view = -1, model = -1, wind = -1, sun = -1, sun_strength = -1,
-          exposure = -1, camera = -1, bark = -1, shadows = -1, shadow_map = -1,
-          shadow_matrix = -1, shadow_texel = -1;
+          exposure = -1, camera = -1, bark = -1, shadows = -1, shadow_map = -1, shadow_matrix = -1,
+          shadow_texel = -1;
   };
   CameraProgram textured, plain;
   GLuint fbo = 0, color_rb = 0, depth_rb = 0, zbuf_rb = 0, texture = 0;
@@ -376,7 +376,8 @@ GLuint Link(const std::vector<const char*>& vertex, const std::vector<const char
 
 void Renderer::Impl::BuildProgram() {
   for (CameraProgram* p : {&textured, &plain}) {
-    const char* version = p == &plain ? "#version 330 core\n#define PLAIN\n" : "#version 330 core\n";
+    const char* version =
+        p == &plain ? "#version 330 core\n#define PLAIN\n" : "#version 330 core\n";
     p->id = Link({kSwayedVertex, kVertexMain}, {version, kFragmentShader});
     p->projection = glGetUniformLocation(p->id, "u_projection");
     p->view = glGetUniformLocation(p->id, "u_view");

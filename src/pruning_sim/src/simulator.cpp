@@ -120,8 +120,7 @@ std::vector<std::string> SimConfigErrors(const SimConfig& c) {
                "light/exposure_min,exposure_max", "must be 0 < min <= max <= 10", l.exposure_min);
   checks.Check(l.exposure_variation >= 0 && l.exposure_variation < 1, "light/exposure_variation",
                "must be in [0, 1)", l.exposure_variation);
-  checks.Check(l.exposure_period > 0, "light/exposure_period", "must be > 0 s",
-               l.exposure_period);
+  checks.Check(l.exposure_period > 0, "light/exposure_period", "must be > 0 s", l.exposure_period);
   const RendererOptions& ro = c.renderer;
   checks.Check(ro.shadow_map_size >= 64 && ro.shadow_map_size <= 8192, "renderer/shadow_map_size",
                "must be in [64, 8192]", ro.shadow_map_size);
@@ -255,7 +254,8 @@ void Simulator::DrawLight() {
   const double elevation = rng.Uniform(l.sun_elevation_min, l.sun_elevation_max);
   const double azimuth = rng.Uniform(l.sun_azimuth_min, l.sun_azimuth_max);
   trial_light_.sun_direction = SunDirection(elevation, azimuth).cast<float>();
-  trial_light_.sun_strength = static_cast<float>(rng.Uniform(l.sun_strength_min, l.sun_strength_max));
+  trial_light_.sun_strength =
+      static_cast<float>(rng.Uniform(l.sun_strength_min, l.sun_strength_max));
   trial_light_.exposure = static_cast<float>(rng.Uniform(l.exposure_min, l.exposure_max));
   exposure_phase_ = rng.Uniform(0.0, 2.0 * M_PI);
 }
@@ -332,9 +332,9 @@ void Simulator::UpdateDynamic() {
   Light light = trial_light_;
   if (config_.light.exposure_variation > 0) {
     light.exposure *= static_cast<float>(
-        1.0 + config_.light.exposure_variation *
-                  std::sin(2.0 * M_PI * trial_time() / config_.light.exposure_period +
-                           exposure_phase_));
+        1.0 +
+        config_.light.exposure_variation *
+            std::sin(2.0 * M_PI * trial_time() / config_.light.exposure_period + exposure_phase_));
   }
   renderer_->SetLight(light);
   if (config_.wind.amplitude > 0)

@@ -167,10 +167,10 @@ class ShadowTest : public ::testing::Test {
       light.sun_direction = Eigen::Vector3f(0.3f, 0.0f, -1.0f);
       r->SetLight(light);
       Mesh wall, plate;
-      AppendSquare(Eigen::Vector3d(0, 0, 1.5), Eigen::Vector3d(0, 0, -1), 2.0, Flat(0.8f, 0.8f, 0.8f),
-                   &wall);
-      AppendSquare(Eigen::Vector3d(0, 0, 1.2), Eigen::Vector3d(0, 0, -1), 0.1, Flat(0.2f, 0.2f, 0.9f),
-                   &plate);
+      AppendSquare(Eigen::Vector3d(0, 0, 1.5), Eigen::Vector3d(0, 0, -1), 2.0,
+                   Flat(0.8f, 0.8f, 0.8f), &wall);
+      AppendSquare(Eigen::Vector3d(0, 0, 1.2), Eigen::Vector3d(0, 0, -1), 0.1,
+                   Flat(0.2f, 0.2f, 0.9f), &plate);
       r->AddMesh(wall);
       plate_ = r->AddMesh(plate);
     }
@@ -178,7 +178,8 @@ class ShadowTest : public ::testing::Test {
   // Green of the wall's pixel `left` px left of the principal point, on its row.
   static int WallGreen(const RenderOutput& out, int left) {
     const CameraIntrinsics cam = pruning_description::D435Intrinsics640x480();
-    const int i = static_cast<int>(std::lround(cam.cx)) - left, j = static_cast<int>(std::lround(cam.cy));
+    const int i = static_cast<int>(std::lround(cam.cx)) - left,
+              j = static_cast<int>(std::lround(cam.cy));
     return out.rgb[(static_cast<size_t>(j) * cam.width + i) * 3 + 1];
   }
   std::unique_ptr<Renderer> renderer_, plain_;

@@ -380,7 +380,8 @@ TEST(SimulatorTest, EachTrialDrawsItsSunFromItsSeedAndTheExposureHunts) {
   flat.Reset(5, flat.config().start_q);
   EXPECT_EQ(flat.light().sun_direction, Eigen::Vector3f(0.4f, -0.5f, 0.77f));
   EXPECT_EQ(flat.light().exposure, 1.0f);
-  EXPECT_EQ(DescribeLight(flat.light()), "sun 50.3 deg up, azimuth -51.3 deg, strength 1.00, exposure 1.00");
+  EXPECT_EQ(DescribeLight(flat.light()),
+            "sun 50.3 deg up, azimuth -51.3 deg, strength 1.00, exposure 1.00");
 }
 
 TEST(SimulatorTest, BadConfigurationNamesTheKey) {
