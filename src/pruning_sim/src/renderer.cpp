@@ -233,6 +233,7 @@ struct Renderer::Impl {
   uint64_t scene_revision = 0;   // counts the changes of geometry (meshes, poses, sway)
   uint64_t shadow_revision = 0;  // scene_revision when the shadow map was rendered
   uint64_t shadow_renders = 0;
+  int shadow_size = 0;  // texels per side of the shadow map
   Light light;
   struct GpuMesh {
     GLuint vao = 0, vbo = 0, ibo = 0;
@@ -379,19 +380,23 @@ void Renderer::Impl::BuildProgram() {
     const char* version =
         p == &plain ? "#version 330 core\n#define PLAIN\n" : "#version 330 core\n";
     p->id = Link({kSwayedVertex, kVertexMain}, {version, kFragmentShader});
-    p->projection = glGetUniformLocation(p->id, "u_projection");
-    p->view = glGetUniformLocation(p->id, "u_view");
-    p->model = glGetUniformLocation(p->id, "u_model");
-    p->wind = glGetUniformLocation(p->id, "u_wind");
-    p->sun = glGetUniformLocation(p->id, "u_sun");
-    p->sun_strength = glGetUniformLocation(p->id, "u_sun_strength");
-    p->exposure = glGetUniformLocation(p->id, "u_exposure");
-    p->shadows = glGetUniformLocation(p->id, "u_shadows");
-    p->shadow_map = glGetUniformLocation(p->id, "u_shadow_map");
-    p->shadow_matrix = glGetUniformLocation(p->id, "u_shadow_matrix");
-    p->shadow_texel = glGetUniformLocation(p->id, "u_shadow_texel");
-    p->camera = glGetUniformLocation(p->id, "u_camera_position");
-    p->bark = glGetUniformLocation(p->id, "u_bark");
+    const struct {
+      GLint* location;
+      const char* name;
+    } uniforms[] = {{&p->projection, "u_projection"},
+                    {&p->view, "u_view"},
+                    {&p->model, "u_model"},
+                    {&p->wind, "u_wind"},
+                    {&p->sun, "u_sun"},
+                    {&p->sun_strength, "u_sun_strength"},
+                    {&p->exposure, "u_exposure"},
+                    {&p->shadows, "u_shadows"},
+                    {&p->shadow_map, "u_shadow_map"},
+                    {&p->shadow_matrix, "u_shadow_matrix"},
+                    {&p->shadow_texel, "u_shadow_texel"},
+                    {&p->camera, "u_camera_position"},
+                    {&p->bark, "u_bark"}};
+    for (const auto& u : uniforms) *u.location = glGetUniformLocation(p->id, u.name);
   }
 }
 
@@ -423,6 +428,7 @@ void Renderer::Impl::BuildFramebuffer(int width, int height) {
 }
 
 void Renderer::Impl::BuildShadowMap(int size) {
+  shadow_size = size;
   shadow_program = Link({kSwayedVertex, kShadowVertexMain}, {kShadowFragmentShader});
   loc_shadow_clip = glGetUniformLocation(shadow_program, "u_shadow_clip");
   loc_shadow_model = glGetUniformLocation(shadow_program, "u_model");
@@ -453,11 +459,8 @@ void Renderer::Impl::BuildShadowMap(int size) {
 void Renderer::Impl::UpdateShadowMap(const Eigen::Matrix4d& world_to_shadow) {
   if (shadow_renders > 0 && shadow_revision == scene_revision && world_to_shadow == shadow_matrix)
     return;  // nothing the sun sees has moved
-  GLint size = 0;
-  glBindTexture(GL_TEXTURE_2D, shadow_texture);
-  glGetTexLevelParameteriv(GL_TEXTURE_2D, 0, GL_TEXTURE_WIDTH, &size);
   glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo);
-  glViewport(0, 0, size, size);
+  glViewport(0, 0, shadow_size, shadow_size);
   const GLfloat one = 1.0f;
   glClearBufferfv(GL_DEPTH, 0, &one);
   glUseProgram(shadow_program);
