@@ -13,6 +13,8 @@
   <arg name="tracker_backend" default="klt" doc="klt | cotracker3 | auto"/>
   <arg name="checkpoint" default="" doc="path of CoTracker3's scaled_online.pth"/>
   <arg name="mode" default="lockstep" doc="lockstep | realtime"/>
+  <arg name="lockstep_timeout" default="10.0" doc="simulator: wall-clock wait for the servo's answer to a frame [s]; a run in which one ran out is run again (lockstep_retries)"/>
+  <arg name="lockstep_retries" default="2" doc="reruns of a trial whose lockstep missed a frame, then ERROR"/>
   <arg name="camera_latency" default="" doc="simulator: camera capture to publish [s]; empty = pruning_sim.yaml's (0.066, a D435)"/>
   <arg name="trial_timeout" default="30.0" doc="[s, simulated] a run not ended by then is a TIMEOUT (slow profiles need more)"/>
   <arg name="speed_scaling" default="" doc="simulator: initial speed scaling factor [0, 1]; empty = pruning_sim.yaml's (1.0)"/>
@@ -26,6 +28,7 @@
     <arg name="checkpoint" value="$(arg checkpoint)"/>
     <arg name="seed" value="$(arg base_seed)"/>
     <arg name="mode" value="$(arg mode)"/>
+    <arg name="lockstep_timeout" value="$(arg lockstep_timeout)"/>
     <arg name="respawn_tracker" value="true"/>
     <arg name="camera_latency" value="$(arg camera_latency)"/>
     <arg name="speed_scaling" value="$(arg speed_scaling)"/>
@@ -39,6 +42,7 @@
     <arg name="control_law" value="$(arg control_law)"/>
     <arg name="tracker_backend" value="$(arg tracker_backend)"/>
     <arg name="trial_timeout" value="$(arg trial_timeout)"/>
+    <arg name="lockstep_retries" value="$(arg lockstep_retries)"/>
     <arg name="required" value="true"/>
   </include>
 </launch>

@@ -32,5 +32,7 @@
     <arg name="align_before_approach" value="$(arg align_before_approach)"/>
     <arg name="profile" value="$(arg servo_profile)"/>
     <arg name="use_sim_time" value="true"/>
+    <!-- In lockstep the simulator waits for every cycle: no wall-clock limit may change a result. -->
+    <arg name="ik_timeout" value="$(eval '0.0' if mode == 'lockstep' else '')"/>
   </include>
 </launch>

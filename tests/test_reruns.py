@@ -4,9 +4,11 @@ the second time beside two CPU hogs, and the two trials.csv must be the same byt
 figure comes from the simulator's per-frame ground truth (no /tf lookup), the lockstep makes
 the motion independent of timing, and each trial starts at its own simulated time.
 A campaign interrupted (Ctrl-C) in the middle of a trial records nothing of that trial and,
-started again, resumes to the same report."""
+started again, resumes to the same report. A run in which the simulator did not wait for some
+frame's answer (its lockstep_timeout ran out) is run again and, missed again, is no result."""
 import csv
 import io
+import json
 import os
 import signal
 import subprocess
@@ -23,9 +25,9 @@ needs_sourced_workspace = pytest.mark.skipif(
     reason="source devel/setup.bash first (run_tests.sh does)")
 
 
-def campaign_command(run_dir):
+def campaign_command(run_dir, trials=3, *args):
     return ["roslaunch", "-p", "11399", os.path.join(WORKSPACE, "launch", "campaign.launch"),
-            "run_dir:=%s" % run_dir, "trials:=3"]
+            "run_dir:=%s" % run_dir, "trials:=%d" % trials] + list(args)
 
 
 def run_campaign(run_dir):
@@ -80,3 +82,18 @@ def test_a_campaign_interrupted_mid_trial_reruns_that_trial_on_resume(reference,
     assert not (bags / "trial_001.bag").exists() and not (bags / "trial_001.bag.active").exists()
     assert not (run_dir / "report" / "trials.csv").exists()
     assert run_campaign(str(run_dir)) == reference
+
+
+@needs_sourced_workspace
+def test_a_run_whose_frames_went_on_without_their_answer_is_run_again_then_no_result(tmp_path):
+    # A simulator that waits 0.1 ms for each answer goes on without nearly all of them.
+    run_dir = tmp_path / "impatient"
+    result = subprocess.run(campaign_command(str(run_dir), 1, "lockstep_timeout:=0.0001",
+                                             "lockstep_retries:=1"),
+                            env=ENV, capture_output=True, text=True, timeout=400)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    with open(run_dir / "trials" / "trial_000.json") as stream:
+        record = json.load(stream)
+    assert record["attempts"] == 2 and record["lockstep_missed"] > 0, record
+    assert record["outcome"] == "ERROR" and "without the servo's answer" in record["reason"]
+    assert "running it again (attempt 2 of 2)" in result.stdout + result.stderr

@@ -9,6 +9,9 @@ control_law: ""            # paper | ibvs, sent with /servo/start; "" = the serv
 tracker_backend: klt       # recorded in the results only (the tracker node's own parameter decides)
 trial_timeout: 30.0        # [s, simulated] a run not ended by then is a TIMEOUT (a good run: 7-13 s)
 wall_timeout: 300.0        # [s, wall clock] guard against a stalled pipeline
+lockstep_retries: 2        # a run in which some frame went on without the servo's answer (the
+                           # simulator's lockstep_timeout ran out: a loaded machine) is not the
+                           # deterministic run: it is run again up to this many times, then ERROR
 settle_frames: 3           # frames the simulator publishes after a reset before it pauses for the
                            # listing, the query and the servo's start (then /sim/resume)
 trial_epoch: 1000.0        # [s, simulated] trial i's run starts at trial_epoch * (i + 1) (the clock jumps

@@ -7,6 +7,7 @@
   <arg name="control_law" default="" doc="paper | ibvs, sent with /servo/start; empty = the servo's own"/>
   <arg name="tracker_backend" default="klt" doc="recorded in the results (the tracker node decides)"/>
   <arg name="trial_timeout" default="30.0" doc="[s, simulated] a run not ended by then is a TIMEOUT"/>
+  <arg name="lockstep_retries" default="2" doc="runs again a trial whose lockstep missed a frame, this many times"/>
   <arg name="analyse_at_end" default="true" doc="write the report when the last trial is done"/>
   <arg name="required" default="false" doc="end the whole launch when the trial manager ends"/>
 
@@ -20,6 +21,7 @@
     <param name="control_law" value="$(arg control_law)"/>
     <param name="tracker_backend" value="$(arg tracker_backend)"/>
     <param name="trial_timeout" value="$(arg trial_timeout)"/>
+    <param name="lockstep_retries" value="$(arg lockstep_retries)"/>
     <param name="analyse_at_end" value="$(arg analyse_at_end)"/>
   </node>
 </launch>

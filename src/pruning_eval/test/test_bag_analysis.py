@@ -182,6 +182,22 @@ def test_a_bag_with_a_gap_in_the_run_is_refused(tmp_path, topic, frame):
         bag_reader.analyse_bag(path)
 
 
+@pytest.mark.parametrize("frame", [0, 20, 35])
+def test_a_run_with_a_frame_the_lockstep_did_not_wait_for_is_refused(tmp_path, frame):
+    # Frame 35 is the rest frame, the run's last: its miss shows in frame 36's status.
+    path = str(tmp_path / "missed.bag")
+    write_trial_bag(path, missed_after=[frame])
+    with pytest.raises(bag_reader.LockstepMiss, match="1 frame.*without the servo's answer"):
+        bag_reader.analyse_bag(path)
+
+
+def test_a_lockstep_miss_before_or_after_the_run_is_not_the_run(tmp_path):
+    # Missed before the first frame (the nodes coming up: the count starts at 1) and after rest.
+    path = str(tmp_path / "outside.bag")
+    write_trial_bag(path, missed_after=[36, 40])
+    assert bag_reader.analyse_bag(path)[0].outcome == "REACHED"
+
+
 def test_a_gap_outside_the_run_is_not_a_gap_and_tf_gaps_are_counted(tmp_path):
     path = str(tmp_path / "tail.bag")
     write_trial_bag(path, drop={bag_reader.SIM_STATUS: {40}, bag_reader.TF: {3, 4}})

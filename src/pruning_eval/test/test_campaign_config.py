@@ -53,6 +53,7 @@ def test_only_trials_selects_indices_in_order():
     ("selection", {"min_offset_px": 400.0}, "selection."),
     ("colour", 1, "unknown parameter(s) colour"),
     ("view_attempts", 0, "view_attempts: must be >= 1"),
+    ("lockstep_retries", -1, "lockstep_retries: must be >= 0"),
     ("only_trials", [3, 40], "only_trials: must be a list of trial indices in .0, 40)"),
     ("only_trials", "17", "only_trials: must be a list"),
     ("start_pose_jitter", {"elbow_joint": 1.0}, "start_pose_jitter.elbow_joint: must be in"),

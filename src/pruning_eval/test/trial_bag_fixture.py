@@ -64,7 +64,8 @@ def camera_position(k, reached_at, target=TARGET):
 
 
 def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, contacts=None,
-                    drop=None, wind_offset=None, hidden=None, tracker_lost=None, cut_at=None):
+                    drop=None, wind_offset=None, hidden=None, tracker_lost=None, cut_at=None,
+                    missed_after=()):
     """A trial bag as the trial manager records it. contacts: {frame: [(link, object,
     penetration [m])]}; drop: {topic: set of frames whose message is left out} (a gap);
     wind_offset: a function of the frame, the target's displacement from its rest position
@@ -72,7 +73,9 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
     follows the displaced target); hidden: frames in which the target is hidden from the camera
     (an occluder crossing, recorded in the ground truth as the simulator does); tracker_lost:
     frames in which the tracker reports the target invisible; cut_at: the frame (a float: between
-    two captures) at which a servo with motion compensation states its cut, from the stop on."""
+    two captures) at which a servo with motion compensation states its cut, from the stop on;
+    missed_after: frames whose answer the simulator's lockstep did not wait for (each counts in
+    the missed_commands of the frames after it)."""
     contacts = contacts or {}
     drop = drop or {}
     jpeg = CvBridge().cv2_to_compressed_imgmsg(np.full((120, 160, 3), 90, np.uint8),
@@ -110,7 +113,8 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
             published = stamp + rospy.Duration(LATENCY)
             camera = camera_position(k, reached_at, target_at(k))
             moving = k < reached_at + SETTLE_FRAMES
-            status = SimStatus(frame=k + 1, mode="lockstep", camera_latency=LATENCY)
+            status = SimStatus(frame=k + 1, mode="lockstep", camera_latency=LATENCY,
+                               missed_commands=1 + sum(1 for m in missed_after if m < k))
             status.header.stamp = stamp
             write(bag, bag_reader.SIM_STATUS, k, status, stamp)
             truth = GroundTruth(frame=k + 1, camera_pose=pose(camera, world_R_camera),

@@ -121,7 +121,10 @@ ik:                           # per-cycle IK on the chain frames/base -> frames/
                               # residuals far below the tolerance. false = the paper's loop as
                               # written (alpha ~ 0.01: ~385 iterations per 3 mm step)
   timeout: 0.02               # wall-clock watchdog of one solve (< control_period) [s]: a safety
-                              # fault on an overloaded machine, never the budget (max_iterations is)
+                              # fault on an overloaded machine, never the budget (max_iterations is);
+                              # 0 = none: pruning.launch sets 0 in lockstep, where the simulator
+                              # waits for every cycle and a wall-clock limit would make the result
+                              # depend on the machine's load
 
 frames:
   base: base_link                      # IK chain root (URDF link)

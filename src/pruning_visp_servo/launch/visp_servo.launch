@@ -11,6 +11,7 @@
   <arg name="load_description" default="false"
        doc="load pruning_description's URDF into robot_description"/>
   <arg name="use_sim_time" default="false" doc="follow /clock (the simulator)"/>
+  <arg name="ik_timeout" default="" doc="wall-clock watchdog of one IK solve [s], 0 = none (a lockstep simulation); empty = the config's"/>
   <arg name="description_param" default="robot_description"
        doc="the parameter holding the URDF of the IK chain base_link -> camera (a real robot: a copy of its own, beside the driver's robot_description)"/>
   <arg name="debug" default="false" doc="run the node in gdb"/>
@@ -30,5 +31,6 @@
            value="$(arg align_before_approach)"/>
     <rosparam if="$(eval profile != '')" command="load"
               file="$(find pruning_visp_servo)/config/profiles/$(arg profile).yaml"/>
+    <param if="$(eval ik_timeout != '')" name="ik/timeout" value="$(arg ik_timeout)"/>
   </node>
 </launch>

@@ -119,7 +119,7 @@ std::vector<std::string> ValidateServoParams(const ServoParams& p) {
   check.NonNegative("ik/damping", p.paper_ik.damping);
   check.InRange("ik/max_joint_step", p.paper_ik.max_joint_step, 1e-4, 1.0);
   check.InRange("ik/max_wrist_step", p.paper_ik.max_wrist_step, 1e-4, 1.0);
-  check.Positive("ik/timeout", p.ik_timeout);
+  check.NonNegative("ik/timeout", p.ik_timeout);  // 0: no watchdog
   check.Rule(p.ik_timeout < p.control_period, "ik/timeout", "must be < control_period");
 
   check.Rule(!p.base_frame.empty(), "frames/base", "must not be empty");

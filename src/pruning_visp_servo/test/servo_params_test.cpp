@@ -41,6 +41,10 @@ TEST(ServoParamsTest, BadValuesNameTheirKey) {
   p = ServoParams();
   p.ik_timeout = 0.5;  // longer than a control period
   EXPECT_TRUE(HasErrorFor(p, "ik/timeout"));
+  p.ik_timeout = -0.01;
+  EXPECT_TRUE(HasErrorFor(p, "ik/timeout"));
+  p.ik_timeout = 0.0;  // no watchdog: a lockstep simulation
+  EXPECT_FALSE(HasErrorFor(p, "ik/timeout"));
   p = ServoParams();
   p.lost_after_frames = 0;
   EXPECT_TRUE(HasErrorFor(p, "safety/lost_after_frames"));

@@ -51,6 +51,16 @@ class BagProblem(Exception):
     """A bag that cannot be analysed (truncated, corrupt, or missing what a trial needs)."""
 
 
+class LockstepMiss(BagProblem):
+    """A lockstep run in which some frame went on without the servo's answer (the simulator's
+    lockstep_timeout ran out, on a loaded machine): the motion is not the deterministic one, so
+    it is no result (docs/evaluation.md, "Identical reruns"); the trial manager runs it again."""
+
+    def __init__(self, text, frames):
+        super().__init__(text)
+        self.frames = frames
+
+
 @dataclasses.dataclass
 class TrialSeries:
     """What the report plots for one trial: time [s from start] against the servo's view."""
@@ -273,11 +283,23 @@ def _missing(expected, present, tolerance_ns=1000):
     return missing
 
 
+def _lockstep_misses(run_status, all_status, t_end):
+    """Frames of a lockstep run that went on without their answer: the growth of the simulator's
+    missed_commands over the run's status messages and the first one after it (a frame's miss
+    shows in the next frame's status)."""
+    if run_status[0].mode != "lockstep":
+        return 0
+    after = [m for m in all_status if _ns(m.header) > t_end]
+    last = min(after, key=lambda m: m.frame) if after else run_status[-1]
+    return last.missed_commands - run_status[0].missed_commands
+
+
 def _check_counts(path, topics, run, t_end):
     """Refuses a bag that misses a message of the run on a topic the figures come from (one
     servo state per cycle; per frame one status, ground truth, tracked points in lockstep,
-    joint states and contacts at its publish time); returns the number of joint states of
-    the run without their /tf, which robot_state_publisher may drop (nothing here reads /tf)."""
+    joint states and contacts at its publish time), and a lockstep run with a frame that went
+    on without its answer (LockstepMiss); returns the number of joint states of the run without
+    their /tf, which robot_state_publisher may drop (nothing here reads /tf)."""
     t_start, t_stop = _ns(rospy.Time.from_sec(run.t_start)), _ns(run.terminal.header)
     gaps = []
     cycles = [s.cycles for s in run.states if t_start <= _ns(s.header) <= t_stop]
@@ -289,6 +311,12 @@ def _check_counts(path, topics, run, t_end):
                     key=lambda m: m.frame)
     if not status:
         raise BagProblem("%s: no %s message during the run" % (path, SIM_STATUS))
+    # First: a run out of lockstep also loses messages, and is no result whatever it recorded.
+    missed = _lockstep_misses(status, topics[SIM_STATUS], t_end)
+    if missed:
+        raise LockstepMiss("%s: %d frame(s) of the run went on without the servo's answer "
+                           "(the simulator's lockstep_timeout ran out): not the deterministic run"
+                           % (path, missed), missed)
     frames = [m.frame for m in status]
     if frames != list(range(frames[0], frames[0] + len(frames))):
         gaps.append("%s: %d of frames %d-%d"

@@ -35,6 +35,7 @@ class CampaignConfig:
     tracker_backend: str = "klt"
     trial_timeout: float = 30.0
     wall_timeout: float = 300.0
+    lockstep_retries: int = 2
     settle_frames: int = 3
     trial_epoch: float = 1000.0
     lost_grace: float = 2.0
@@ -141,6 +142,7 @@ def load_campaign_config(params, source="trial_manager.yaml"):
         tracker_backend=str(params.get("tracker_backend", _DEFAULTS.tracker_backend)),
         trial_timeout=_number(params, "trial_timeout", float, 0.0, strict_low=True),
         wall_timeout=_number(params, "wall_timeout", float, 0.0, strict_low=True),
+        lockstep_retries=_number(params, "lockstep_retries", int, 0, 10),
         settle_frames=_number(params, "settle_frames", int, 1),
         trial_epoch=_number(params, "trial_epoch", float, 0.0),
         lost_grace=_number(params, "lost_grace", float, 0.0),

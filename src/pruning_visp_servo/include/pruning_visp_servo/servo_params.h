@@ -73,7 +73,7 @@ struct ServoParams {
     options.predictor_step = true;
     return options;
   }();
-  double ik_timeout = 0.02;  // ik/timeout [s] (both solvers)
+  double ik_timeout = 0.02;  // ik/timeout [s] (both solvers); 0: no wall-clock watchdog
 
   // --- Frames and inputs.
   std::string base_frame = "base_link";                     // frames/base
