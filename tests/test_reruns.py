@@ -86,10 +86,11 @@ def test_a_campaign_interrupted_mid_trial_reruns_that_trial_on_resume(reference,
 
 @needs_sourced_workspace
 def test_a_run_whose_frames_went_on_without_their_answer_is_run_again_then_no_result(tmp_path):
-    # A simulator that waits 0.1 ms for each answer goes on without nearly all of them.
+    # A simulator that waits 0.1 ms for each answer goes on without nearly all of them (and
+    # the run, out of step, need not last: 4 s simulated at most).
     run_dir = tmp_path / "impatient"
     result = subprocess.run(campaign_command(str(run_dir), 1, "lockstep_timeout:=0.0001",
-                                             "lockstep_retries:=1"),
+                                             "lockstep_retries:=1", "trial_timeout:=4.0"),
                             env=ENV, capture_output=True, text=True, timeout=400)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     with open(run_dir / "trials" / "trial_000.json") as stream:
