@@ -5,6 +5,11 @@
 #
 #   ./run_campaign.sh [RUN_NAME] [roslaunch args, e.g. trials:=5 control_law:=paper]
 #
+# With shard:=i/n it runs shard i of n (every n-th trial from trial i) in results/<run>/shard_i_of_n/
+# on master port BASE+1+i (BASE: ROS_MASTER_URI's, 11311 by default), so that the n shards of a
+# campaign run side by side; `analyze_bags results/<run>` then writes the report of them all
+# (docs/evaluation.md, "Shards").
+#
 # One campaign per ROS master port (ROS_MASTER_URI, default http://localhost:11311): when a
 # master already answers there, or processes of an earlier run on that port are alive, it
 # refuses (exit status 2) and says what runs; a campaign must not share the master and nodes
@@ -32,6 +37,21 @@ MASTER_HOST="${MASTER_HOST%:*}"
 if ! [[ "$MASTER_PORT" =~ ^[0-9]+$ ]] || [ -z "$MASTER_HOST" ]; then
   echo "run_campaign.sh: error: cannot tell the host and port of ROS_MASTER_URI=$ROS_MASTER_URI" >&2
   exit 2
+fi
+SHARD=""
+for arg in "$@"; do
+  case "$arg" in shard:=*) SHARD="${arg#shard:=}" ;; esac
+done
+RUN_SUBDIR=""
+if [ -n "$SHARD" ]; then
+  if ! [[ "$SHARD" =~ ^([0-9]+)/([0-9]+)$ ]] || [ "${BASH_REMATCH[1]}" -ge "${BASH_REMATCH[2]}" ]; then
+    echo "run_campaign.sh: error: shard:=$SHARD: must be i/n with 0 <= i < n (shard i of n)" >&2
+    exit 2
+  fi
+  # Each shard its own master (BASE+1+i) and folder: shards of one campaign never share either.
+  MASTER_PORT=$((MASTER_PORT + 1 + BASH_REMATCH[1]))
+  ROS_MASTER_URI="http://$MASTER_HOST:$MASTER_PORT"
+  RUN_SUBDIR="/shard_${BASH_REMATCH[1]}_of_${BASH_REMATCH[2]}"
 fi
 
 # The processes of a campaign on this master port, one "PID STARTTIME SESSION COMMAND ARGS"
@@ -140,11 +160,11 @@ refuse_if_port_in_use
 # shellcheck disable=SC1091
 source "$WORKSPACE/workspace_env.bash"
 
-RUN_DIR="$WORKSPACE/results/$RUN_NAME"
+RUN_DIR="$WORKSPACE/results/$RUN_NAME$RUN_SUBDIR"
 refuse_if_port_in_use
 require_loopback_only run_campaign.sh
 mkdir -p "$RUN_DIR"
-echo "run_campaign.sh: campaign $RUN_NAME -> $RUN_DIR"
+echo "run_campaign.sh: campaign $RUN_NAME -> $RUN_DIR (ROS master port $MASTER_PORT)"
 started=$(date +%s)
 
 launch_alive() {  # roslaunch runs (started, not a zombie)
@@ -275,3 +295,7 @@ if [ ! -f "$RUN_DIR/report/report.md" ]; then
 fi
 cat "$RUN_DIR/report/report.md"
 echo "run_campaign.sh: report in $RUN_DIR/report/ (report.md, trials.csv, summary.json, figures)"
+if [ -n "$SHARD" ]; then
+  echo "run_campaign.sh: shard $SHARD done; once every shard is, the report of them all:"
+  echo "  source devel/setup.bash && devel/lib/pruning_eval/analyze_bags results/$RUN_NAME"
+fi

@@ -5,6 +5,7 @@
   <arg name="run_dir" doc="results folder of this run, e.g. $(env PWD)/results/my_run"/>
   <arg name="trials" default="40" doc="number of trials"/>
   <arg name="only_trials" default="[]" doc="run only these trial indices, e.g. [17,30]; [] = all"/>
+  <arg name="shard" default="" doc="i/n: run only shard i of n of the trials (round robin; run_campaign.sh gives it its own folder and port); empty = all"/>
   <arg name="base_seed" default="1000" doc="trial i uses world seed base_seed + i"/>
   <arg name="control_law" default="ibvs" doc="paper | ibvs"/>
   <arg name="align_before_approach" default="" doc="servo: centre the target before advancing (true; false: as the paper's law); empty = the servo config's (true) or its profile's"/>
@@ -38,6 +39,7 @@
     <arg name="run_dir" value="$(arg run_dir)"/>
     <arg name="trials" value="$(arg trials)"/>
     <arg name="only_trials" value="$(arg only_trials)"/>
+    <arg name="shard" value="$(arg shard)"/>
     <arg name="base_seed" value="$(arg base_seed)"/>
     <arg name="control_law" value="$(arg control_law)"/>
     <arg name="tracker_backend" value="$(arg tracker_backend)"/>

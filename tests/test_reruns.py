@@ -5,7 +5,9 @@ figure comes from the simulator's per-frame ground truth (no /tf lookup), the lo
 the motion independent of timing, and each trial starts at its own simulated time.
 A campaign interrupted (Ctrl-C) in the middle of a trial records nothing of that trial and,
 started again, resumes to the same report. A run in which the simulator did not wait for some
-frame's answer (its lockstep_timeout ran out) is run again and, missed again, is no result."""
+frame's answer (its lockstep_timeout ran out) is run again and, missed again, is no result.
+The same campaign run as three shards side by side (run_campaign.sh shard:=i/3) and merged
+(analyze_bags) gives the same trials.csv."""
 import csv
 import io
 import json
@@ -98,3 +100,23 @@ def test_a_run_whose_frames_went_on_without_their_answer_is_run_again_then_no_re
     assert record["attempts"] == 2 and record["lockstep_missed"] > 0, record
     assert record["outcome"] == "ERROR" and "without the servo's answer" in record["reason"]
     assert "running it again (attempt 2 of 2)" in result.stdout + result.stderr
+
+
+@needs_sourced_workspace
+def test_three_shards_side_by_side_merge_into_the_campaign_run_in_one_go(reference, workspace):
+    env = dict(ENV, ROS_MASTER_URI="http://127.0.0.1:11430")  # the shards: ports 11431-11433
+    shards = [subprocess.Popen([str(workspace / "run_campaign.sh"), "sharded", "trials:=3",
+                                "shard:=%d/3" % i], env=env, stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, text=True) for i in range(3)]
+    outputs = [shard.communicate(timeout=600)[0] for shard in shards]
+    for shard, output in zip(shards, outputs):
+        assert shard.returncode == 0, output[-3000:]
+    run = workspace / "results" / "sharded"
+    assert sorted(p.name for p in run.iterdir()) == ["shard_0_of_3", "shard_1_of_3",
+                                                     "shard_2_of_3"]
+    assert "shard_1_of_3 (ROS master port 11432)" in outputs[1], outputs[1][-2000:]
+    analyze_bags = os.path.join(WORKSPACE, "devel", "lib", "pruning_eval", "analyze_bags")
+    merge = subprocess.run([sys.executable, analyze_bags, str(run), "--no-progress"], env=ENV,
+                           capture_output=True, text=True, timeout=300)
+    assert merge.returncode == 0, merge.stderr[-2000:]
+    assert (run / "report" / "trials.csv").read_text() == reference

@@ -2,6 +2,8 @@
 # run_dir is set by launch/campaign.launch (results/<run>).
 trials: 40                 # number of trials in the campaign
 only_trials: []            # run only these trial indices (e.g. [17, 30] to rerun two); [] = all
+shard: ""                  # "i/n": of those, only the i-th, (i+n)-th, ... (shard i of n; run_campaign.sh
+                           # gives each shard its own folder and master port); "" = all
 base_seed: 1000            # trial i resets the simulator with world seed base_seed + i ...
 seed_attempts: 5           # ... or, without an eligible target there, with that world's own fallback seeds
                            # 2^31 + 16 (base_seed + i) + k, k = 1..seed_attempts-1 (at most 16 in all)

@@ -3,6 +3,7 @@
   <arg name="run_dir" doc="results folder of this run (bags, trial results, report)"/>
   <arg name="trials" default="40" doc="number of trials"/>
   <arg name="only_trials" default="[]" doc="run only these trial indices, e.g. [17,30]; [] = all"/>
+  <arg name="shard" default="" doc="i/n: run only shard i of n of those trials (round robin); empty = all"/>
   <arg name="base_seed" default="1000" doc="trial i uses world seed base_seed + i"/>
   <arg name="control_law" default="" doc="paper | ibvs, sent with /servo/start; empty = the servo's own"/>
   <arg name="tracker_backend" default="klt" doc="recorded in the results (the tracker node decides)"/>
@@ -17,6 +18,7 @@
     <param name="run_dir" value="$(arg run_dir)"/>
     <param name="trials" value="$(arg trials)"/>
     <rosparam param="only_trials" subst_value="true">$(arg only_trials)</rosparam>
+    <param name="shard" type="str" value="$(arg shard)"/>
     <param name="base_seed" value="$(arg base_seed)"/>
     <param name="control_law" value="$(arg control_law)"/>
     <param name="tracker_backend" value="$(arg tracker_backend)"/>

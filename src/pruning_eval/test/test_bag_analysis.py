@@ -84,8 +84,8 @@ def test_the_cut_is_at_rest_unless_the_servo_states_it(tmp_path):
 def test_report_writes_every_artefact_and_skips_bad_bags(tmp_path):
     run = tmp_path / "run"
     (run / "bags").mkdir(parents=True)
-    write_trial_bag(str(run / "bags" / "trial_000.bag"))
-    write_trial_bag(str(run / "bags" / "trial_001.bag"))
+    write_trial_bag(str(run / "bags" / "trial_000.bag"), trial_index=0)
+    write_trial_bag(str(run / "bags" / "trial_001.bag"), trial_index=1)
     truncated = run / "bags" / "trial_002.bag"
     write_trial_bag(str(truncated))
     with open(truncated, "r+b") as stream:
@@ -108,6 +108,25 @@ def test_report_writes_every_artefact_and_skips_bad_bags(tmp_path):
     assert "| Mean EE error (stop frame) | 3.00 mm | n/a |" in markdown
     assert "Skipped bags" in markdown
     assert len((out / "trials.csv").read_text().splitlines()) == 3
+
+
+def test_a_folder_of_shards_gives_one_report_in_trial_order(tmp_path):
+    run = tmp_path / "run"
+    for shard, trials in (("shard_0_of_2", (0, 2)), ("shard_1_of_2", (1,))):
+        (run / shard / "bags").mkdir(parents=True)
+        for trial in trials:
+            write_trial_bag(str(run / shard / "bags" / ("trial_%03d.bag" % trial)),
+                            trial_index=trial, reached_at=30 + trial)
+    summary = report.write_report(str(run), progress=False)
+    assert summary["total_trials"] == 3 and summary["bags_skipped"] == []
+    rows = (run / "report" / "trials.csv").read_text().splitlines()[1:]
+    assert [row.split(",")[0] for row in rows] == ["0", "1", "2"]
+    # A shard of another run in the same folder: its trial 1 is not counted twice.
+    (run / "shard_1_of_3" / "bags").mkdir(parents=True)
+    write_trial_bag(str(run / "shard_1_of_3" / "bags" / "trial_001.bag"), trial_index=1)
+    summary = report.write_report(str(run), progress=False)
+    assert summary["total_trials"] == 3 and len(summary["bags_skipped"]) == 1
+    assert "a second bag of trial 1" in summary["bags_skipped"][0]
 
 
 def test_a_bag_without_servo_states_is_a_clear_problem(tmp_path):

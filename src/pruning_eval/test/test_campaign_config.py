@@ -35,6 +35,18 @@ def test_the_code_defaults_are_the_shipped_file_s_values():
     assert differ == {}
 
 
+def test_the_shards_of_a_campaign_run_each_of_its_trials_once():
+    for only in ([], [2, 5, 6, 9, 11]):
+        whole = campaign_config.campaign_trials(
+            campaign_config.load_campaign_config(shipped(trials=12, only_trials=only)))
+        shards = [campaign_config.campaign_trials(campaign_config.load_campaign_config(
+            shipped(trials=12, only_trials=only, shard="%d/3" % i))) for i in range(3)]
+        assert sorted(sum(shards, [])) == whole
+        assert max(map(len, shards)) - min(map(len, shards)) <= 1
+    assert shards[1] == [5, 11]
+    assert campaign_config.load_campaign_config(shipped(shard="0/1")).shard == ()
+
+
 def test_only_trials_selects_indices_in_order():
     config = campaign_config.load_campaign_config(shipped(only_trials=[30, 17, 30]))
     assert config.only_trials == (17, 30)
@@ -53,6 +65,9 @@ def test_only_trials_selects_indices_in_order():
     ("selection", {"min_offset_px": 400.0}, "selection."),
     ("colour", 1, "unknown parameter(s) colour"),
     ("view_attempts", 0, "view_attempts: must be >= 1"),
+    ("shard", "3/3", "shard: must be i/n with 0 <= i < n"),
+    ("shard", "1", "shard: must be i/n"),
+    ("shard", "-1/2", "shard: must be i/n"),
     ("lockstep_retries", -1, "lockstep_retries: must be >= 0"),
     ("only_trials", [3, 40], "only_trials: must be a list of trial indices in .0, 40)"),
     ("only_trials", "17", "only_trials: must be a list"),

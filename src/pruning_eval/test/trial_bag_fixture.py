@@ -65,7 +65,7 @@ def camera_position(k, reached_at, target=TARGET):
 
 def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, contacts=None,
                     drop=None, wind_offset=None, hidden=None, tracker_lost=None, cut_at=None,
-                    missed_after=()):
+                    missed_after=(), trial_index=3):
     """A trial bag as the trial manager records it. contacts: {frame: [(link, object,
     penetration [m])]}; drop: {topic: set of frames whose message is left out} (a gap);
     wind_offset: a function of the frame, the target's displacement from its rest position
@@ -87,8 +87,9 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
 
     with rosbag.Bag(path, "w") as bag:
         t0 = rospy.Time(100.0)
-        start = TrialResult(trial_index=3, seed=11, target_id=target_id, control_law="ibvs",
-                            tracker_backend="klt", outcome="STARTED", rest_speed=0.002,
+        start = TrialResult(trial_index=trial_index, seed=11, target_id=target_id,
+                            control_law="ibvs", tracker_backend="klt", outcome="STARTED",
+                            rest_speed=0.002,
                             rest_frames=REST_FRAMES, shear_links=["shear_link"])
 
         def target_at(k):

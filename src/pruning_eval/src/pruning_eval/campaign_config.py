@@ -29,6 +29,7 @@ class CampaignConfig:
     run_dir: str
     trials: int = 40
     only_trials: tuple = ()
+    shard: tuple = ()  # (i, n): of those trials this campaign runs the i-th, (i+n)-th, ...
     base_seed: int = 1000
     seed_attempts: int = 5
     control_law: str = ""
@@ -100,6 +101,30 @@ def _trial_indices(value, trials):
     return tuple(sorted(set(value)))
 
 
+def _shard(value):
+    """shard: "i/n" (shard i of n, 0 <= i < n) -> (i, n); "" = the whole campaign."""
+    if value in ("", None):
+        return ()
+    parts = str(value).split("/")
+    if len(parts) == 2 and all(p.strip().isdigit() for p in parts):
+        index, count = int(parts[0]), int(parts[1])
+        if 0 <= index < count:
+            return () if count == 1 else (index, count)
+    raise ConfigError("shard: must be i/n with 0 <= i < n (shard i of n), or empty, got %r"
+                      % (value,))
+
+
+def campaign_trials(config):
+    """The trial indices this campaign runs, in order: only_trials (or every trial) and, of
+    those, with a shard (i, n), the i-th, (i+n)-th, ... (round robin: the n shards of a campaign
+    share its trials evenly and together run each once; docs/evaluation.md, "Shards")."""
+    indices = list(config.only_trials or range(config.trials))
+    if config.shard:
+        index, count = config.shard
+        indices = indices[index::count]
+    return indices
+
+
 def load_campaign_config(params, source="trial_manager.yaml"):
     """CampaignConfig from a flat dict of parameters (the node's private namespace)."""
     known = {field.name for field in dataclasses.fields(CampaignConfig)}
@@ -136,6 +161,7 @@ def load_campaign_config(params, source="trial_manager.yaml"):
         run_dir=run_dir,
         trials=trials,
         only_trials=_trial_indices(params.get("only_trials", []), trials),
+        shard=_shard(params.get("shard", "")),
         base_seed=_number(params, "base_seed", int, 0),
         seed_attempts=_number(params, "seed_attempts", int, 1, MAX_SEED_ATTEMPTS),
         control_law=control_law,
