@@ -1,13 +1,12 @@
 """The same campaign command gives byte-identical per-trial results, run after run, also with
-the machine loaded (docs/evaluation.md, "Identical reruns"): a 3-trial campaign is run twice,
-the second time beside two CPU hogs, and the two trials.csv must be the same bytes. Every
+the machine loaded (docs/evaluation.md, "Identical reruns"): a 3-trial campaign is run in one
+go, then again as three shards side by side (run_campaign.sh shard:=i/3) beside two CPU hogs,
+and the merged trials.csv (analyze_bags) must be the same bytes. Every
 figure comes from the simulator's per-frame ground truth (no /tf lookup), the lockstep makes
 the motion independent of timing, and each trial starts at its own simulated time.
 A campaign interrupted (Ctrl-C) in the middle of a trial records nothing of that trial and,
 started again, resumes to the same report. A run in which the simulator did not wait for some
-frame's answer (its lockstep_timeout ran out) is run again and, missed again, is no result.
-The same campaign run as three shards side by side (run_campaign.sh shard:=i/3) and merged
-(analyze_bags) gives the same trials.csv."""
+frame's answer (its lockstep_timeout ran out) is run again and, missed again, is no result."""
 import csv
 import io
 import json
@@ -44,19 +43,6 @@ def run_campaign(run_dir):
 def reference(tmp_path_factory):
     """trials.csv of the 3-trial campaign run once on an idle machine."""
     return run_campaign(str(tmp_path_factory.mktemp("reference")))
-
-
-@needs_sourced_workspace
-def test_a_campaign_rerun_under_load_gives_identical_trials(reference, tmp_path):
-    hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
-    try:
-        second = run_campaign(str(tmp_path / "second"))
-    finally:
-        for hog in hogs:
-            hog.kill()
-    rows = list(csv.DictReader(io.StringIO(reference)))
-    assert len(rows) == 3 and all(row["outcome"] == "REACHED" for row in rows), reference
-    assert second == reference
 
 
 @needs_sourced_workspace
@@ -103,12 +89,21 @@ def test_a_run_whose_frames_went_on_without_their_answer_is_run_again_then_no_re
 
 
 @needs_sourced_workspace
-def test_three_shards_side_by_side_merge_into_the_campaign_run_in_one_go(reference, workspace):
+def test_three_shards_beside_cpu_hogs_merge_into_the_campaign_run_in_one_go(reference, workspace):
+    # The rerun under load: three shards side by side (each trial in a campaign of its own) and
+    # two CPU hogs on the 2 cores.
+    rows = list(csv.DictReader(io.StringIO(reference)))
+    assert len(rows) == 3 and all(row["outcome"] == "REACHED" for row in rows), reference
     env = dict(ENV, ROS_MASTER_URI="http://127.0.0.1:11430")  # the shards: ports 11431-11433
-    shards = [subprocess.Popen([str(workspace / "run_campaign.sh"), "sharded", "trials:=3",
-                                "shard:=%d/3" % i], env=env, stdout=subprocess.PIPE,
-                               stderr=subprocess.STDOUT, text=True) for i in range(3)]
-    outputs = [shard.communicate(timeout=600)[0] for shard in shards]
+    hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
+    try:
+        shards = [subprocess.Popen([str(workspace / "run_campaign.sh"), "sharded", "trials:=3",
+                                    "shard:=%d/3" % i], env=env, stdout=subprocess.PIPE,
+                                   stderr=subprocess.STDOUT, text=True) for i in range(3)]
+        outputs = [shard.communicate(timeout=900)[0] for shard in shards]
+    finally:
+        for hog in hogs:
+            hog.kill()
     for shard, output in zip(shards, outputs):
         assert shard.returncode == 0, output[-3000:]
     run = workspace / "results" / "sharded"
