@@ -39,21 +39,29 @@ record_failure() {  # name message: a JUnit file with one failed test case
     "$1" "$1" "$2" > "$RESULTS/failure-$1.xml"
 }
 
+phase_started=$SECONDS
+phase_took() {  # phase_took NAME: how long the phase took (the CI's time budget is watched)
+  echo "=== $1 took $((SECONDS - phase_started)) s"
+  phase_started=$SECONDS
+}
+
 if [ ${#PYTEST_FILTER[@]} -eq 0 ]; then
   echo "=== gtest and package rostests (catkin_make run_tests)"
   catkin_make run_tests -j"$(nproc)" 2>&1 | grep -vE '^\[ *[0-9]+%\]|^Scanning|^Consolidate'
   # A test that does not build must count as failed, not vanish from the count.
   [ "${PIPESTATUS[0]}" -eq 0 ] || record_failure "catkin_make_run_tests" "building or running the package tests failed (see above)"
+  phase_took "gtest and package rostests"
 fi
 
 echo "=== Python unit tests (pytest)"
 mapfile -t pytest_files < <(ls src/*/test/test_*.py tests/test_*.py 2>/dev/null)
 if [ ${#pytest_files[@]} -gt 0 ]; then
-  /usr/bin/python3 -m pytest -q -p no:cacheprovider --import-mode=importlib \
+  /usr/bin/python3 -m pytest -q -p no:cacheprovider --import-mode=importlib --durations=12 \
     --junitxml="$RESULTS/pytest/pytest.xml" "${PYTEST_FILTER[@]}" "${pytest_files[@]}"
   status=$?
   # Exit 5 is "nothing collected" (a -k filter); 0/1 are counted from the XML.
   [ $status -le 1 ] || [ $status -eq 5 ] || record_failure "pytest" "pytest stopped with exit status $status"
+  phase_took "Python tests"
 fi
 
 if [ ${#PYTEST_FILTER[@]} -eq 0 ]; then
@@ -63,6 +71,7 @@ if [ ${#PYTEST_FILTER[@]} -eq 0 ]; then
     name="$(basename "$launch" .test)"
     rostest --results-filename="$name.xml" --results-base-dir="$RESULTS/integration" "$launch" \
       || [ -s "$RESULTS/integration/$name.xml" ] || record_failure "$name" "rostest $launch failed without a result file"
+    phase_took "rostest $launch"
   done
 fi
 
