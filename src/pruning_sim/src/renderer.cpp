@@ -244,7 +244,6 @@ struct Renderer::Impl {
     Eigen::Matrix4f model = Eigen::Matrix4f::Identity();
   };
   std::vector<GpuMesh> meshes;
-  std::vector<uint8_t> rgba;  // the colour read back as stored (RGBA8), before alpha is dropped
   Eigen::Vector3f wind = Eigen::Vector3f(0.0f, 0.0f, 1.0f);
   size_t triangles = 0;
 
@@ -719,15 +718,7 @@ void Renderer::Render(const Eigen::Isometry3d& wMc, RenderOutput* out) {
   out->rgb.resize(pixels * 3);
   out->depth.resize(pixels);
   glReadBuffer(GL_COLOR_ATTACHMENT0);
-  // Read as stored (a copy in llvmpipe; GL_RGB would convert pixel by pixel), then drop alpha.
-  std::vector<uint8_t>& rgba = impl_->rgba;
-  rgba.resize(pixels * 4);
-  glReadPixels(0, 0, cam.width, cam.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-  for (size_t i = 0; i < pixels; ++i) {
-    out->rgb[3 * i] = rgba[4 * i];
-    out->rgb[3 * i + 1] = rgba[4 * i + 1];
-    out->rgb[3 * i + 2] = rgba[4 * i + 2];
-  }
+  glReadPixels(0, 0, cam.width, cam.height, GL_RGB, GL_UNSIGNED_BYTE, out->rgb.data());
   glReadBuffer(GL_COLOR_ATTACHMENT1);
   glReadPixels(0, 0, cam.width, cam.height, GL_RED, GL_FLOAT, out->depth.data());
   const GLenum err = glGetError();
