@@ -24,7 +24,6 @@ find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EPOXY REQUIRED epoxy)
-find_package(Threads REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -56,8 +55,7 @@ target_include_directories(${PROJECT_NAME}_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_D
 target_include_directories(${PROJECT_NAME}_core SYSTEM PRIVATE
   ${BULLET_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS} ${EPOXY_INCLUDE_DIRS})
 target_link_libraries(${PROJECT_NAME}_core PUBLIC ${pruning_description_LIBRARIES}
-  PRIVATE ${BULLET_LIBRARIES} ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES} ${EPOXY_LIBRARIES}
-  Threads::Threads)
+  PRIVATE ${BULLET_LIBRARIES} ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES} ${EPOXY_LIBRARIES})
 target_compile_options(${PROJECT_NAME}_core PRIVATE -Wall -Wextra)
 
 # The node: ROS wiring only.

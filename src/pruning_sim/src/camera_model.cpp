@@ -1,11 +1,8 @@
 #include "pruning_sim/camera_model.h"
 
-#include <algorithm>
 #include <cmath>
-#include <functional>
 #include <random>
 #include <stdexcept>
-#include <thread>
 
 namespace pruning_sim {
 namespace {
@@ -38,12 +35,11 @@ double DepthNoiseRms(const DepthModel& model, double fx, double z) {
   return model.noise_factor * z * z * model.subpixel / (fx * model.baseline);
 }
 
-DepthNoiser::DepthNoiser(const DepthModel& model, double fx, uint32_t seed, int threads)
-    : model_(model), fx_(fx), seed_(seed), threads_(threads) {
+DepthNoiser::DepthNoiser(const DepthModel& model, double fx, uint32_t seed)
+    : model_(model), fx_(fx), seed_(seed) {
   if (!(fx > 0.0) || !(model.baseline > 0.0) || !(model.depth_unit > 0.0)) {
     throw std::invalid_argument("DepthNoiser: fx, baseline and depth_unit must be > 0");
   }
-  if (threads < 1) throw std::invalid_argument("DepthNoiser: threads must be >= 1");
   std::mt19937 rng(0x5EEDu);
   std::normal_distribution<float> normal(0.0f, 1.0f);
   gaussian_table_.resize(1u << kGaussianTableBits);
@@ -53,25 +49,12 @@ DepthNoiser::DepthNoiser(const DepthModel& model, double fx, uint32_t seed, int 
 void DepthNoiser::Apply(const std::vector<float>& depth_m, uint64_t frame,
                         std::vector<uint16_t>* depth_out) const {
   depth_out->resize(depth_m.size());
-  const uint64_t frame_key = SplitMix64((static_cast<uint64_t>(seed_) << 32) ^ frame);
-  const size_t n = depth_m.size();
-  const size_t chunk = (n + threads_ - 1) / threads_;
-  std::vector<std::thread> helpers;
-  for (int t = 1; t < threads_ && t * chunk < n; ++t) {
-    helpers.emplace_back(&DepthNoiser::ApplyRange, this, std::cref(depth_m), frame_key, t * chunk,
-                         std::min(n, (t + 1) * chunk), depth_out);
-  }
-  ApplyRange(depth_m, frame_key, 0, std::min(n, chunk), depth_out);
-  for (std::thread& h : helpers) h.join();
-}
-
-void DepthNoiser::ApplyRange(const std::vector<float>& depth_m, uint64_t frame_key, size_t begin,
-                             size_t end, std::vector<uint16_t>* depth_out) const {
   const double k = model_.noise_factor * model_.subpixel / (fx_ * model_.baseline);
   const double inv_unit = 1.0 / model_.depth_unit;
+  const uint64_t frame_key = SplitMix64((static_cast<uint64_t>(seed_) << 32) ^ frame);
   const uint32_t mask = (1u << kGaussianTableBits) - 1u;
   const double max_count = 65535.0;
-  for (size_t i = begin; i < end; ++i) {
+  for (size_t i = 0; i < depth_m.size(); ++i) {
     const double z = depth_m[i];
     if (!(z >= model_.min_z) || z > model_.max_z) {
       (*depth_out)[i] = 0;

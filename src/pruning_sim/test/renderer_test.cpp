@@ -113,25 +113,6 @@ TEST_F(RendererTest, D435DepthModelMatchesNoiseAndRange) {
   EXPECT_EQ(d1[1000], 0);
 }
 
-// Each pixel's noise is its own hash: splitting a frame among threads must not change a count,
-// nor leave a pixel unwritten (the outputs start as garbage).
-TEST(DepthNoiserTest, CountsDoNotDependOnTheNumberOfThreads) {
-  const DepthModel model;
-  std::vector<float> depth(640 * 480 + 7);
-  for (size_t i = 0; i < depth.size(); ++i)
-    depth[i] = 0.1f + 1e-4f * static_cast<float>(i % 120000);
-  std::vector<uint16_t> one(depth.size(), 0xffff);
-  DepthNoiser(model, 615.0, 5, 1).Apply(depth, 42, &one);
-  EXPECT_EQ(one[0], 0);      // 0.1 m: nearer than min_z
-  EXPECT_GT(one[50000], 0);  // 5.1 m
-  for (int threads : {2, 3, 7}) {
-    std::vector<uint16_t> split(depth.size(), 0xffff);
-    DepthNoiser(model, 615.0, 5, threads).Apply(depth, 42, &split);
-    EXPECT_EQ(split, one) << threads << " threads";
-  }
-  EXPECT_THROW(DepthNoiser(model, 615.0, 5, 0), std::invalid_argument);
-}
-
 TEST_F(RendererTest, BarkTextureHasHighFrequencyDetail) {
   Mesh wall;
   Appearance bark;

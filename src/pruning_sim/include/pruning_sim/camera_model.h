@@ -42,26 +42,18 @@ double DepthNoiseRms(const DepthModel& model, double fx, double z);
 
 // Turns clean linear depth [m] (0 = nothing) into D435-like 16UC1 depth: noise growing with
 // z^2, quantised to depth_unit, 0 outside [min_z, max_z]. Seeded: the same (seed, frame) and
-// input give the same output, whatever the number of threads (each pixel's noise is a hash of
-// the seed, the frame and its index, never a shared random stream).
+// input give the same output.
 class DepthNoiser {
  public:
-  // threads: how many threads share a frame's pixels (>= 1). Two by default: the renderer's
-  // rasteriser threads are idle while the frame's depth is turned into counts.
-  DepthNoiser(const DepthModel& model, double fx, uint32_t seed, int threads = 2);
+  DepthNoiser(const DepthModel& model, double fx, uint32_t seed);
 
   void Apply(const std::vector<float>& depth_m, uint64_t frame,
              std::vector<uint16_t>* depth_out) const;
 
  private:
-  // The pixels [begin, end) of one frame.
-  void ApplyRange(const std::vector<float>& depth_m, uint64_t frame_key, size_t begin, size_t end,
-                  std::vector<uint16_t>* depth_out) const;
-
   DepthModel model_;
   double fx_;
   uint32_t seed_;
-  int threads_;
   std::vector<float> gaussian_table_;  // standard normal samples, indexed by a per-pixel hash
 };
 
