@@ -121,12 +121,6 @@ def test_a_folder_of_shards_gives_one_report_in_trial_order(tmp_path):
     assert summary["total_trials"] == 3 and summary["bags_skipped"] == []
     rows = (run / "report" / "trials.csv").read_text().splitlines()[1:]
     assert [row.split(",")[0] for row in rows] == ["0", "1", "2"]
-    # A shard of another run in the same folder: its trial 1 is not counted twice.
-    (run / "shard_1_of_3" / "bags").mkdir(parents=True)
-    write_trial_bag(str(run / "shard_1_of_3" / "bags" / "trial_001.bag"), trial_index=1)
-    summary = report.write_report(str(run), progress=False)
-    assert summary["total_trials"] == 3 and len(summary["bags_skipped"]) == 1
-    assert "a second bag of trial 1" in summary["bags_skipped"][0]
 
 
 def test_a_bag_without_servo_states_is_a_clear_problem(tmp_path):

@@ -46,20 +46,11 @@ def analyse_bags(bag_paths, progress=True):
     return analysed, problems
 
 
-def one_per_trial(analysed):
-    """The analysed bags in trial order, one per trial index, and a problem text for each bag
-    left out: a folder of shards (docs/evaluation.md, "Shards") gives the rows in the order the
-    campaign run in one go gives them, and two bags of one trial (shards of two different runs
-    in one folder) are not counted twice."""
-    kept, problems, seen = [], [], {}
-    for trial, series in sorted(analysed, key=lambda item: item[0].trial):
-        if trial.trial in seen:
-            problems.append("%s: a second bag of trial %d under the folder (shards of two runs?): "
-                            "left out, the first in path order kept" % (trial.bag, trial.trial))
-            continue
-        seen[trial.trial] = True
-        kept.append((trial, series))
-    return kept, problems
+def in_trial_order(analysed):
+    """The analysed bags sorted by trial index (stable: bags of one index keep their path
+    order): a folder of shards (docs/evaluation.md, "Shards") gives its rows in the order of
+    the campaign run in one go."""
+    return sorted(analysed, key=lambda item: item[0].trial)
 
 
 def _finite(values):
@@ -182,8 +173,7 @@ def write_report(run_path, out_dir=None, progress=True, title="Campaign"):
     os.makedirs(out_dir, exist_ok=True)
     bags = find_bags(run_path)
     analysed, problems = analyse_bags(bags, progress=progress)
-    analysed, repeated = one_per_trial(analysed)
-    problems += repeated
+    analysed = in_trial_order(analysed)
     trials = [trial for trial, _ in analysed]
     summary = metrics.summarize(trials)
     summary["bags_found"] = len(bags)
