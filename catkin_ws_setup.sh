@@ -2,19 +2,23 @@
 # Installs every Debian package the pruning stack needs (debian_packages.txt), the few PyPI
 # packages Debian lacks into .venv (pypi_packages.txt), and builds the catkin workspace
 # (Release, Debian's /usr/bin/python3). Idempotent: when everything is installed it only
-# runs an incremental build. Works from any directory.
+# runs an incremental build. Works from any directory. --with-slurm also installs a
+# single-node-capable Slurm (slurm_packages.txt: slurmctld, slurmd, munge) for the job-array
+# campaigns of slurm/ (docs/cluster.md); nothing else needs it.
 #
-#   ./catkin_ws_setup.sh [--no-build] [--jobs N]
+#   ./catkin_ws_setup.sh [--no-build] [--jobs N] [--with-slurm]
 set -euo pipefail
 
 WORKSPACE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 PACKAGE_LIST="${PRUNING_DEBIAN_PACKAGES:-$WORKSPACE/debian_packages.txt}"  # overridable for the tests
 PYPI_LIST="$WORKSPACE/pypi_packages.txt"
+SLURM_PACKAGE_LIST="${PRUNING_SLURM_PACKAGES:-$WORKSPACE/slurm_packages.txt}"  # overridable for the tests
 VENV="$WORKSPACE/.venv"
 OS_RELEASE_FILE="${PRUNING_OS_RELEASE_FILE:-/etc/os-release}"  # overridable for the tests
 CATKIN_MAKE="${PRUNING_CATKIN_MAKE:-catkin_make}"  # overridable for the tests
 BUILD=1
 JOBS="$(nproc)"
+WITH_SLURM=0
 
 die() { echo "catkin_ws_setup.sh: error: $*" >&2; exit 1; }
 log() { echo "catkin_ws_setup.sh: $*"; }
@@ -23,7 +27,8 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --no-build) BUILD=0 ;;
     --jobs) [ $# -ge 2 ] || die "--jobs needs a number"; JOBS="$2"; shift ;;
-    -h|--help) sed -n '2,7p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --with-slurm) WITH_SLURM=1 ;;
+    -h|--help) sed -n '2,10p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) die "unknown argument '$1' (try --help)" ;;
   esac
   shift
@@ -39,7 +44,9 @@ if [ "$os_id" != "debian" ] || [ "$os_version" != "12" ]; then
   die "this stack needs Debian 12 (bookworm), whose own packages provide ROS 1; found '${os_id:-unknown} ${os_version:-unknown}'"
 fi
 
-mapfile -t packages < <(sed -e 's/#.*//' -e 's/[[:space:]]//g' "$PACKAGE_LIST" | grep -v '^$')
+package_lists=("$PACKAGE_LIST")
+[ "$WITH_SLURM" -eq 0 ] || package_lists+=("$SLURM_PACKAGE_LIST")
+mapfile -t packages < <(sed -e 's/#.*//' -e 's/[[:space:]]//g' "${package_lists[@]}" | grep -v '^$')
 missing=()
 for package in "${packages[@]}"; do
   if [ "$(dpkg-query -W -f='${Status}' "$package" 2>/dev/null)" != "install ok installed" ]; then

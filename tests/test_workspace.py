@@ -152,19 +152,33 @@ def test_setup_without_root_names_the_missing_packages():
         check_unprivileged_setup(pathlib.Path(directory))
 
 
-def check_unprivileged_setup(tmp_path):
+def run_unprivileged_setup(tmp_path, *args):
+    """The setup as user nobody, with one package that is surely not installed in the stack's
+    list and another in the Slurm list."""
     packages = tmp_path / "packages.txt"
     packages.write_text("# one package that is surely not installed\n"
                         "pruning-stack-nonexistent-package\n")
+    slurm_packages = tmp_path / "slurm_packages.txt"
+    slurm_packages.write_text("pruning-slurm-nonexistent-package\n")
     release = tmp_path / "os-release"
     release.write_text('ID=debian\nVERSION_ID="12"\n')
-    env = dict(ENV, PRUNING_OS_RELEASE_FILE=str(release), PRUNING_DEBIAN_PACKAGES=str(packages))
-    result = subprocess.run(["setpriv", "--reuid=nobody", "--regid=nogroup", "--clear-groups",
-                             SETUP, "--no-build"], cwd=str(tmp_path), env=env,
-                            capture_output=True, text=True, timeout=60)
+    env = dict(ENV, PRUNING_OS_RELEASE_FILE=str(release), PRUNING_DEBIAN_PACKAGES=str(packages),
+               PRUNING_SLURM_PACKAGES=str(slurm_packages))
+    return subprocess.run(["setpriv", "--reuid=nobody", "--regid=nogroup", "--clear-groups",
+                           SETUP, "--no-build", *args], cwd=str(tmp_path), env=env,
+                          capture_output=True, text=True, timeout=60)
+
+
+def check_unprivileged_setup(tmp_path):
+    result = run_unprivileged_setup(tmp_path)
     assert result.returncode != 0
     assert "pruning-stack-nonexistent-package" in result.stderr
     assert "run as root or with sudo" in result.stderr
+    assert "pruning-slurm" not in result.stderr, "Slurm is installed only when asked"
+    result = run_unprivileged_setup(tmp_path, "--with-slurm")
+    assert result.returncode != 0
+    assert "pruning-stack-nonexistent-package" in result.stderr
+    assert "pruning-slurm-nonexistent-package" in result.stderr
 
 
 # roslaunch resolves $(find) through the sourced workspace.
