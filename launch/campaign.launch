@@ -15,10 +15,11 @@
   <arg name="checkpoint" default="" doc="path of CoTracker3's scaled_online.pth"/>
   <arg name="mode" default="lockstep" doc="lockstep | realtime"/>
   <arg name="lockstep_timeout" default="10.0" doc="simulator: wall-clock wait for the servo's answer to a frame [s]; a run in which one ran out is run again (lockstep_retries)"/>
-  <arg name="lockstep_retries" default="2" doc="reruns of a trial whose lockstep missed a frame, then ERROR"/>
+  <arg name="lockstep_retries" default="2" doc="reruns of a trial whose lockstep missed a frame, then it is kept without figures"/>
   <arg name="camera_latency" default="" doc="simulator: camera capture to publish [s]; empty = pruning_sim.yaml's (0.066, a D435)"/>
   <arg name="trial_timeout" default="30.0" doc="[s, simulated] a run not ended by then is a TIMEOUT (slow profiles need more)"/>
   <arg name="speed_scaling" default="" doc="simulator: initial speed scaling factor [0, 1]; empty = pruning_sim.yaml's (1.0)"/>
+  <arg name="tracker_host" default="" doc="run the tracker on this machine (a GPU host) over SSH; needs PRUNING_NETWORK=host and ROS_IP (docs/network.md, 'The tracker on another machine'); empty = here"/>
 
   <include file="$(dirname)/pruning.launch">
     <arg name="control_law" value="$(arg control_law)"/>
@@ -33,6 +34,7 @@
     <arg name="respawn_tracker" value="true"/>
     <arg name="camera_latency" value="$(arg camera_latency)"/>
     <arg name="speed_scaling" value="$(arg speed_scaling)"/>
+    <arg name="tracker_host" value="$(arg tracker_host)"/>
   </include>
 
   <include file="$(find pruning_eval)/launch/trial_manager.launch">

@@ -11,6 +11,8 @@
   <arg name="mode" default="lockstep" doc="lockstep | realtime"/>
   <arg name="lockstep_timeout" default="2.0" doc="bounded wall wait for the command answering a frame [s]"/>
   <arg name="respawn_tracker" default="false" doc="restart the tracker if it dies (the campaign sets it)"/>
+  <arg name="tracker_host" default="" doc="run the tracker on this machine (address; a GPU host), the rest here; empty = all here (docs/network.md, 'The tracker on another machine')"/>
+  <arg name="tracker_host_user" default="$(optenv USER root)" doc="SSH user on tracker_host"/>
   <arg name="camera_latency" default="" doc="simulator: camera capture to publish [s]; empty = pruning_sim.yaml's (0.066, a D435)"/>
   <arg name="speed_scaling" default="" doc="simulator: initial speed scaling factor [0, 1]; empty = pruning_sim.yaml's (1.0)"/>
 
@@ -26,6 +28,8 @@
     <arg name="backend" value="$(arg tracker_backend)"/>
     <arg name="checkpoint" value="$(arg checkpoint)"/>
     <arg name="respawn" value="$(arg respawn_tracker)"/>
+    <arg name="host" value="$(arg tracker_host)"/>
+    <arg name="host_user" value="$(arg tracker_host_user)"/>
   </include>
   <include file="$(find pruning_visp_servo)/launch/visp_servo.launch">
     <arg name="control_law" value="$(arg control_law)"/>

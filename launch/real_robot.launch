@@ -16,6 +16,8 @@
   <arg name="control_law" default="ibvs" doc="paper | ibvs"/>
   <arg name="tracker_backend" default="klt" doc="klt | cotracker3 | auto"/>
   <arg name="checkpoint" default="" doc="path of CoTracker3's scaled_online.pth"/>
+  <arg name="tracker_host" default="" doc="run the tracker on this machine (a GPU host) over SSH, the rest here (docs/network.md, 'The tracker on another machine'); empty = here"/>
+  <arg name="tracker_host_user" default="$(optenv USER root)" doc="SSH user on tracker_host"/>
   <arg name="camera_calibration" default="" doc="the YAML hand_eye_calibration wrote (the camera's measured mount); empty = the nominal mount"/>
 
   <param name="/use_sim_time" value="false"/>
@@ -33,6 +35,8 @@
     <arg name="checkpoint" value="$(arg checkpoint)"/>
     <!-- A real camera does not wait for the tracker: track the newest image (docs/tracker.md). -->
     <arg name="live" value="true"/>
+    <arg name="host" value="$(arg tracker_host)"/>
+    <arg name="host_user" value="$(arg tracker_host_user)"/>
   </include>
   <include file="$(find pruning_visp_servo)/launch/visp_servo.launch">
     <arg name="control_law" value="$(arg control_law)"/>

@@ -11,6 +11,9 @@ catkin_package()
 catkin_install_python(PROGRAMS nodes/tracker_node scripts/benchmark_trackers
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# The env-loader of a tracker on another machine (tracker_node.launch host:=); from an install
+# space give it as host_env_loader:=<install>/lib/cotracker_ros/remote_env.sh.
+install(PROGRAMS scripts/remote_env.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   # The Python unit tests (test/test_*.py) run under pytest from run_tests.sh.

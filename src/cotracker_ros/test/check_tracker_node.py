@@ -11,6 +11,7 @@ that a bad parameter makes the node exit non-zero with a message naming the key.
 import math
 import subprocess
 import threading
+import time
 import unittest
 
 import roslib.packages
@@ -62,11 +63,16 @@ class TrackerNodeTest(unittest.TestCase):
         msg.header.frame_id = "camera_color_optical_frame"
         msg.data = img.tobytes()
         count = len(self.points)
+        sent = time.perf_counter()
         self.image_pub.publish(msg)
         with self.cond:
             ok = self.cond.wait_for(lambda: len(self.points) > count, timeout=10.0)
+        round_trip = time.perf_counter() - sent
         self.assertTrue(ok, "no /tracker/points for frame %d within 10 s" % k)
         out = self.points[-1]
+        # The tracker's own time on the image is part of the round trip, never more.
+        self.assertGreater(out.processing_time_s, 0.0)
+        self.assertLess(out.processing_time_s, round_trip)
         self.assertEqual(out.header.stamp, msg.header.stamp, "points stamped with another image")
         self.assertEqual(out.header.frame_id, "camera_color_optical_frame")
         self.assertEqual(out.frames_skipped, 0, "lockstep mode skipped an image")

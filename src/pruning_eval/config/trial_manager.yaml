@@ -13,7 +13,8 @@ trial_timeout: 30.0        # [s, simulated] a run not ended by then is a TIMEOUT
 wall_timeout: 300.0        # [s, wall clock] guard against a stalled pipeline
 lockstep_retries: 2        # a run in which some frame went on without the servo's answer (the
                            # simulator's lockstep_timeout ran out: a loaded machine) is not the
-                           # deterministic run: it is run again up to this many times, then ERROR
+                           # deterministic run: it is run again up to this many times, then kept
+                           # without figures (the report skips its bag, docs/evaluation.md)
 settle_frames: 3           # frames the simulator publishes after a reset before it pauses for the
                            # listing, the query and the servo's start (then /sim/resume)
 trial_epoch: 1000.0        # [s, simulated] trial i's run starts at trial_epoch * (i + 1) (the clock jumps

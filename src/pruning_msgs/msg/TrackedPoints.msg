@@ -7,3 +7,8 @@ pruning_msgs/TrackedPoint[] points
 # mode, where every image is answered; in live mode (docs/tracker.md) the images older than
 # the tracker's budget that it skipped, and those its subscriber queue of 1 dropped.
 uint32 frames_skipped
+# Seconds the tracker spent on this image, on its own wall clock whatever the ROS clock: from
+# the image's arrival in the tracker node to this message's publication (conversion, tracking,
+# the backend's step). The rest of an image's latency (camera to tracker, tracker to
+# subscriber) is the transport's: on another host, the network's (docs/network.md).
+float32 processing_time_s
