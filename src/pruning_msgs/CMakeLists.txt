@@ -19,6 +19,7 @@ add_message_files(FILES
 add_service_files(FILES
   AbortServo.srv
   AddTrackerQuery.srv
+  CutBranch.srv
   ListPruningPoints.srv
   PlaceOccluder.srv
   ResetSim.srv

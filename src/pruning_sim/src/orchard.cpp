@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -130,6 +131,86 @@ std::vector<std::string> OrchardParamErrors(const OrchardParams& p) {
   Require(p.background_tube_sides >= 3 && p.background_tube_sides <= 32, "background_tube_sides",
           "must be in [3, 32]");
   return checks.errors();
+}
+
+bool CutAtPruningPoint(uint32_t point_id, Orchard* orchard, CutResult* result,
+                       std::string* message) {
+  const auto point = std::find_if(orchard->pruning_points.begin(), orchard->pruning_points.end(),
+                                  [point_id](const PruningPointGt& p) { return p.id == point_id; });
+  if (point == orchard->pruning_points.end()) {
+    *message = "no pruning point " + std::to_string(point_id) +
+               " in this world (cut already, or never there)";
+    return false;
+  }
+  const auto lateral = std::find_if(orchard->branches.begin(), orchard->branches.end(),
+                                    [&](const Branch& b) { return b.id == point->branch_id; });
+  if (lateral == orchard->branches.end() || lateral->points.size() < 2) {
+    *message = "pruning point " + std::to_string(point_id) + ": its branch " +
+               std::to_string(point->branch_id) + " is not in this world";
+    return false;
+  }
+  // Where along the lateral the cut lies: the nearest point of its polyline to the cut's axis
+  // point (it lies on the polyline, PointAt in AddPruningPoint).
+  double best = std::numeric_limits<double>::infinity(), s_cut = 0.0, along = 0.0;
+  size_t segment = 0;
+  for (size_t i = 0; i + 1 < lateral->points.size(); ++i) {
+    const Eigen::Vector3d d = lateral->points[i + 1] - lateral->points[i];
+    const double length = d.norm();
+    const double f = std::min(1.0, std::max(0.0, (point->axis_point - lateral->points[i]).dot(d) /
+                                                     std::max(length * length, 1e-12)));
+    const double distance = (lateral->points[i] + f * d - point->axis_point).norm();
+    if (distance < best) {
+      best = distance;
+      s_cut = along + f * length;
+      segment = i;
+    }
+    along += length;
+  }
+  Eigen::Vector3d p, tangent;
+  double r = 0.0;
+  std::pair<SwayMode, SwayMode> sway;
+  PointAt(*lateral, s_cut, &p, &tangent, &r, &sway);
+  *result = CutResult();
+  result->branch_id = lateral->id;
+  result->removed_length = along - s_cut;
+  // Keep the points before the cut, end at the cut.
+  lateral->points.resize(segment + 1);
+  lateral->radii.resize(segment + 1);
+  lateral->sway.resize(segment + 1);
+  lateral->points.push_back(p);
+  lateral->radii.push_back(r);
+  lateral->sway.push_back(sway);
+  // Sub-branches grow from 35-90 % of the lateral's length, beyond the cut near its base
+  // (GrowSubBranches): they fall with the cut part, and their own sub-branches with them.
+  std::vector<uint32_t> falling = {lateral->id};
+  for (size_t k = 0; k < falling.size(); ++k) {
+    for (const Branch& b : orchard->branches) {
+      if (b.parent_id == static_cast<int>(falling[k]) && b.type == Branch::Type::kSubBranch) {
+        falling.push_back(b.id);
+        result->removed_branches.push_back(b.id);
+      }
+    }
+  }
+  const auto removed = [&](uint32_t id) {
+    return std::find(result->removed_branches.begin(), result->removed_branches.end(), id) !=
+           result->removed_branches.end();
+  };
+  orchard->branches.erase(std::remove_if(orchard->branches.begin(), orchard->branches.end(),
+                                         [&](const Branch& b) { return removed(b.id); }),
+                          orchard->branches.end());
+  auto& points = orchard->pruning_points;
+  result->removed_points.push_back(point_id);
+  for (const PruningPointGt& q : points) {
+    if (q.id != point_id && removed(q.branch_id)) result->removed_points.push_back(q.id);
+  }
+  points.erase(std::remove_if(points.begin(), points.end(),
+                              [&](const PruningPointGt& q) {
+                                return std::find(result->removed_points.begin(),
+                                                 result->removed_points.end(),
+                                                 q.id) != result->removed_points.end();
+                              }),
+               points.end());
+  return true;
 }
 
 void ValidateOrchardParams(const OrchardParams& params) {

@@ -75,6 +75,7 @@ SimNode::SimNode(ros::NodeHandle nh, const NodeConfig& node_config, const SimCon
   resume_srv_ = nh_.advertiseService(Global(topics::kSimResume), &SimNode::OnResume, this);
   occluder_srv_ =
       nh_.advertiseService(Global(topics::kSimPlaceOccluder), &SimNode::OnPlaceOccluder, this);
+  cut_srv_ = nh_.advertiseService(Global(topics::kSimCutBranch), &SimNode::OnCutBranch, this);
   ROS_INFO_STREAM_NAMED("pruning_sim", "pruning_sim: " << sim_->renderer().Description() << ", "
                                                        << sim_->renderer().triangle_count()
                                                        << " triangles, mode " << config_.mode
@@ -285,6 +286,29 @@ bool SimNode::OnPlaceOccluder(pruning_msgs::PlaceOccluder::Request& req,
     res.message = "the occluder crosses in front of point " + std::to_string(req.target_id) +
                   " at trial time " + std::to_string(res.crossing_time) + " s";
   }
+  return true;
+}
+
+bool SimNode::OnCutBranch(pruning_msgs::CutBranch::Request& req,
+                          pruning_msgs::CutBranch::Response& res) {
+  CutResult cut;
+  res.success = sim_->CutAtPruningPoint(req.pruning_point_id, &cut, &res.message);
+  if (!res.success) {
+    ROS_ERROR_STREAM_NAMED("pruning_sim", "pruning_sim: cut refused: " << res.message);
+    return true;
+  }
+  res.branch_id = cut.branch_id;
+  res.removed_branches = cut.removed_branches;
+  res.removed_points = cut.removed_points;
+  res.removed_length = cut.removed_length;
+  res.message = "cut at pruning point " + std::to_string(req.pruning_point_id) + ": " +
+                std::to_string(cut.removed_length) + " m of branch " +
+                std::to_string(cut.branch_id) + " and " +
+                std::to_string(cut.removed_branches.size()) + " sub-branches removed";
+  ROS_INFO_STREAM_NAMED("pruning_sim", "pruning_sim: " << res.message);
+  // Frames captured before the cut (still in the camera's latency) show the branch, as a real
+  // camera's would; the next capture is the first without it.
+  PublishPruningPoints();
   return true;
 }
 

@@ -181,11 +181,21 @@ void Simulator::Reset(uint32_t seed, const Eigen::VectorXd& q, double start_time
   reset_frame_ = frame_;
   orchard_ = GenerateOrchard(config_.orchard, seed);
   noiser_.reset(new DepthNoiser(config_.depth, config_.camera.fx, seed));
+  crossing_ = OccluderCrossing();
+  BuildScene();
+  DrawLight();
+  executor_->Reset(q);
+  last_capture_ = CaptureState();
+  UpdateDynamic();
+}
+
+// The orchard's render meshes and collision world, with the occluder and the calibration board
+// where they are enabled (at Reset, and again after a cut changed the orchard).
+void Simulator::BuildScene() {
   renderer_->ClearMeshes();
   for (const Mesh& mesh : orchard_.BuildMeshes()) renderer_->AddMesh(mesh);
   collision_->SetWorld(orchard_);
   occluder_mesh_ = occluder_object_ = -1;
-  crossing_ = OccluderCrossing();
   if (config_.occluder.enabled) {
     // Modelled in its own frame (centre at the origin), moved by OccluderPose().
     const OccluderParams& o = config_.occluder;
@@ -217,10 +227,15 @@ void Simulator::Reset(uint32_t seed, const Eigen::VectorXd& q, double start_time
     wMo.translation() = b.xyz;
     renderer_->SetModelPose(renderer_->AddMesh(board), wMo);
   }
-  DrawLight();
-  executor_->Reset(q);
-  last_capture_ = CaptureState();
+}
+
+bool Simulator::CutAtPruningPoint(uint32_t point_id, CutResult* result, std::string* message) {
+  if (!pruning_sim::CutAtPruningPoint(point_id, &orchard_, result, message)) return false;
+  if (crossing_.point_id == static_cast<int64_t>(point_id)) crossing_ = OccluderCrossing();
+  BuildScene();
+  // The occluder (a moving part) stands where it stood: its pose of now again.
   UpdateDynamic();
+  return true;
 }
 
 Eigen::Vector3d SunDirection(double elevation, double azimuth) {

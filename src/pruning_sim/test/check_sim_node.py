@@ -17,7 +17,7 @@ import rostest
 from cv_bridge import CvBridge
 from pruning_description.urdf_builder import ARM_JOINTS
 from pruning_msgs.msg import Contacts, GroundTruth, PruningPoints, ServoState, SimStatus
-from pruning_msgs.srv import ListPruningPoints, ResetSim
+from pruning_msgs.srv import CutBranch, ListPruningPoints, ResetSim
 from rosgraph_msgs.msg import Clock
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import CameraInfo, Image, JointState
@@ -304,6 +304,26 @@ class SimNodeCheck(unittest.TestCase):
             s > stamp and m.points_beyond_limits == 1
             for s, m in self.by_topic['/sim/status'].items())),
             'the point beyond the elbow limit was not counted in /sim/status')
+
+        # A cut: the point and the part of its branch beyond it leave the world (the listing
+        # and /sim/pruning_points); cutting it again is refused, naming it, and changes nothing.
+        rospy.wait_for_service('/sim/cut_branch', HANG)
+        cut_branch = rospy.ServiceProxy('/sim/cut_branch', CutBranch)
+        target = list_points(True).points[0]
+        with self.lock:
+            pruning_points_published = len(self.points)
+        cut = cut_branch(pruning_point_id=target.id)
+        self.assertTrue(cut.success, cut.message)
+        self.assertEqual(cut.branch_id, target.branch_id)
+        self.assertEqual(cut.removed_points[0], target.id)
+        self.assertGreater(cut.removed_length, 0.1)
+        self.assertTrue(self.wait_for(lambda: len(self.points) > pruning_points_published),
+                        'no /sim/pruning_points after the cut')
+        self.assertNotIn(target.id, [p.id for p in self.points[-1].points])
+        self.assertNotIn(target.id, [p.id for p in list_points(False).points])
+        again = cut_branch(pruning_point_id=target.id)
+        self.assertFalse(again.success)
+        self.assertIn('no pruning point %d' % target.id, again.message)
 
     def test_bad_parameters_are_all_named_and_the_node_exits(self):
         # A second simulator under another name, with a misspelt key and a bad value: it must

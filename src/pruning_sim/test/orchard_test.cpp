@@ -216,5 +216,73 @@ TEST(OrchardTest, RejectsBadParameters) {
   }
 }
 
+// A pruning cut: the lateral ends at the cut's axis point (the stub stays), its sub-branches
+// and its pruning point leave the world, nothing else changes; an unknown point changes nothing.
+TEST(OrchardTest, ACutShortensTheLateralToItsStubAndTakesItsSubBranches) {
+  const OrchardParams params;
+  Orchard world = GenerateOrchard(params, 7);
+  // A lateral with sub-branches.
+  const PruningPointGt* cut = nullptr;
+  for (const PruningPointGt& p : world.pruning_points) {
+    for (const Branch& b : world.branches) {
+      if (b.type == Branch::Type::kSubBranch && b.parent_id == static_cast<int>(p.branch_id)) {
+        cut = &p;
+        break;
+      }
+    }
+    if (cut) break;
+  }
+  ASSERT_NE(cut, nullptr);
+  const PruningPointGt target = *cut;
+  const Orchard before = world;
+  std::set<uint32_t> subs;
+  for (const Branch& b : before.branches)
+    if (b.parent_id == static_cast<int>(target.branch_id)) subs.insert(b.id);
+
+  CutResult result;
+  std::string message;
+  ASSERT_TRUE(CutAtPruningPoint(target.id, &world, &result, &message)) << message;
+  EXPECT_EQ(result.branch_id, target.branch_id);
+  EXPECT_EQ(std::set<uint32_t>(result.removed_branches.begin(), result.removed_branches.end()),
+            subs);
+  EXPECT_EQ(result.removed_points, std::vector<uint32_t>{target.id});
+  EXPECT_EQ(world.branches.size(), before.branches.size() - subs.size());
+  EXPECT_EQ(world.pruning_points.size(), before.pruning_points.size() - 1);
+  const Branch* stub = nullptr;
+  for (const Branch& b : world.branches) {
+    EXPECT_EQ(subs.count(b.id), 0u) << "sub-branch " << b.id << " survived the cut";
+    if (b.id == target.branch_id) stub = &b;
+  }
+  ASSERT_NE(stub, nullptr);
+  // The stub ends at the cut; it is the lateral's base up to there.
+  EXPECT_LT((stub->points.back() - target.axis_point).norm(), 1e-9);
+  EXPECT_EQ(stub->points.front(), before.branches[target.branch_id].points.front());
+  double stub_length = 0.0;
+  for (size_t i = 0; i + 1 < stub->points.size(); ++i)
+    stub_length += (stub->points[i + 1] - stub->points[i]).norm();
+  EXPECT_LT(stub_length, 0.12);  // the leader's radius + stub_length (5 cm)
+  EXPECT_GT(result.removed_length, params.lateral_length_min - 0.12);
+  EXPECT_EQ(stub->points.size(), stub->radii.size());
+  EXPECT_EQ(stub->points.size(), stub->sway.size());
+  // Every other branch and pruning point as it was.
+  for (const Branch& b : before.branches) {
+    if (b.id == target.branch_id || subs.count(b.id)) continue;
+    bool found = false;
+    for (const Branch& a : world.branches) {
+      if (a.id != b.id) continue;
+      found = true;
+      EXPECT_EQ(a.points, b.points);
+    }
+    EXPECT_TRUE(found) << "branch " << b.id;
+  }
+  // The same cut again, or a point that never was: refused, nothing changes.
+  const size_t branches = world.branches.size();
+  EXPECT_FALSE(CutAtPruningPoint(target.id, &world, &result, &message));
+  EXPECT_NE(message.find("no pruning point " + std::to_string(target.id)), std::string::npos)
+      << message;
+  EXPECT_FALSE(CutAtPruningPoint(100000, &world, &result, &message));
+  EXPECT_EQ(world.branches.size(), branches);
+}
+
 }  // namespace
 }  // namespace pruning_sim

@@ -384,6 +384,56 @@ TEST(SimulatorTest, EachTrialDrawsItsSunFromItsSeedAndTheExposureHunts) {
             "sun 50.3 deg up, azimuth -51.3 deg, strength 1.00, exposure 1.00");
 }
 
+// A cut takes the lateral beyond it out of the render and the collision world: where the cut
+// part was in front of the camera the depth image now sees past it, and the point is gone
+// from the ground truth.
+TEST(SimulatorTest, ACutBranchLeavesTheImageAndTheGroundTruth) {
+  Simulator sim(SimConfig(), Urdf());
+  RenderOutput before;
+  sim.Render(&before, nullptr);
+  const CameraIntrinsics& cam = sim.config().camera;
+  // A visible point whose lateral, beyond the cut, covers some pixels in front of the row.
+  const Eigen::Isometry3d cMw = sim.last_capture().wMc.inverse();
+  for (const PruningPointView& v : sim.ProjectPruningPoints()) {
+    if (!v.visible) continue;
+    // A pixel where the lateral, 5-15 cm beyond the cut, is the nearest thing.
+    const Branch* lateral = nullptr;
+    for (const Branch& b : sim.orchard().branches)
+      if (b.id == v.point.branch_id) lateral = &b;
+    ASSERT_NE(lateral, nullptr);
+    int i = -1, j = -1;
+    float depth_before = 0.0f;
+    for (const Eigen::Vector3d& p : lateral->points) {
+      const double from_cut = (p - v.point.axis_point).norm();
+      const Eigen::Vector3d c = cMw * p;
+      if (from_cut < 0.05 || from_cut > 0.15 || c.z() <= 0.1) continue;
+      const int pi = static_cast<int>(std::lround(cam.fx * c.x() / c.z() + cam.cx));
+      const int pj = static_cast<int>(std::lround(cam.fy * c.y() / c.z() + cam.cy));
+      if (pi < 0 || pj < 0 || pi >= cam.width || pj >= cam.height) continue;
+      const float d = before.depth[pj * cam.width + pi];
+      if (std::abs(d - c.z()) > 0.03) continue;  // something else in front
+      i = pi;
+      j = pj;
+      depth_before = d;
+      break;
+    }
+    if (i < 0) continue;
+    CutResult result;
+    std::string message;
+    ASSERT_TRUE(sim.CutAtPruningPoint(v.point.id, &result, &message)) << message;
+    sim.Step();
+    RenderOutput after;
+    sim.Render(&after, nullptr);
+    EXPECT_GT(after.depth[j * cam.width + i], depth_before + 0.05)
+        << "the cut part still renders at pixel (" << i << ", " << j << ")";
+    for (const PruningPointView& w : sim.ProjectPruningPoints())
+      EXPECT_NE(w.point.id, v.point.id) << "the cut point is still in the ground truth";
+    EXPECT_FALSE(sim.CutAtPruningPoint(v.point.id, &result, &message));
+    return;
+  }
+  FAIL() << "no visible lateral in front of the row in the default view";
+}
+
 TEST(SimulatorTest, BadConfigurationNamesTheKey) {
   SimConfig config;
   config.velocity_scale = -1;

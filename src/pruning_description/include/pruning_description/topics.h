@@ -41,6 +41,7 @@ constexpr char kSimReset[] = "sim/reset";                            // service
 constexpr char kSimListPruningPoints[] = "sim/list_pruning_points";  // service
 constexpr char kSimResume[] = "sim/resume";                          // service
 constexpr char kSimPlaceOccluder[] = "sim/place_occluder";           // service
+constexpr char kSimCutBranch[] = "sim/cut_branch";                   // service
 
 // The absolute name, in the root namespace.
 inline std::string Global(const char* name) { return std::string("/") + name; }

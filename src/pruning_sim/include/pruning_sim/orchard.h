@@ -122,6 +122,22 @@ struct Orchard {
 // Generates the orchard; the same (params, seed) always gives the same world.
 Orchard GenerateOrchard(const OrchardParams& params, uint32_t seed);
 
+// What a pruning cut took off the tree (CutAtPruningPoint).
+struct CutResult {
+  uint32_t branch_id = 0;                  // the cut lateral; its stub stays
+  std::vector<uint32_t> removed_branches;  // its sub-branches, gone with the cut part
+  std::vector<uint32_t> removed_points;    // pruning points on what was cut off (the cut's own)
+  double removed_length = 0.0;             // of the lateral beyond the cut [m]
+};
+
+// A pruning cut at pruning point point_id (docs/evaluation.md, "Several cuts"): its lateral
+// ends at the cut (its axis point; radius and sway there as they were), its sub-branches go
+// with the part cut off, and the pruning points on what was cut off leave the ground truth.
+// The rest of the world stays as it is (the ids of the other branches and points too).
+// False, with the reason and nothing changed, for an unknown point.
+bool CutAtPruningPoint(uint32_t point_id, Orchard* orchard, CutResult* result,
+                       std::string* message);
+
 // One "orchard/<key>: rule" message per bad value; empty when the parameters are valid.
 std::vector<std::string> OrchardParamErrors(const OrchardParams& params);
 // Throws std::invalid_argument with the first of OrchardParamErrors.

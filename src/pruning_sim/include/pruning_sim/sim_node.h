@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include <pruning_msgs/CutBranch.h>
 #include <pruning_msgs/ListPruningPoints.h>
 #include <pruning_msgs/PlaceOccluder.h>
 #include <pruning_msgs/ResetSim.h>
@@ -61,6 +62,7 @@ class SimNode {
   bool OnResume(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   bool OnPlaceOccluder(pruning_msgs::PlaceOccluder::Request& req,
                        pruning_msgs::PlaceOccluder::Response& res);
+  bool OnCutBranch(pruning_msgs::CutBranch::Request& req, pruning_msgs::CutBranch::Response& res);
   // Realtime mode: the simulated time the wall clock has reached.
   double RealtimeNow() const;
   // The time of the next capture or publish, whichever comes first.
@@ -73,7 +75,7 @@ class SimNode {
       points_pub_, contacts_pub_, status_pub_, ground_truth_pub_, speed_scaling_pub_,
       program_running_pub_;
   ros::Subscriber command_sub_, answer_sub_, speed_scaling_sub_, program_running_sub_;
-  ros::ServiceServer reset_srv_, list_srv_, resume_srv_, occluder_srv_;
+  ros::ServiceServer reset_srv_, list_srv_, resume_srv_, occluder_srv_, cut_srv_;
   RenderOutput render_;
   std::vector<uint16_t> depth_counts_;
   std::deque<PendingFrame> pending_;  // captured, not yet published; oldest first

@@ -173,6 +173,10 @@ class Simulator {
   // is captured at start_time (rounded up to a frame): a trial that starts at the same time runs
   // bit-identically, its arithmetic on the same numbers.
   void Reset(uint32_t seed, const Eigen::VectorXd& q, double start_time = 0.0);
+  // A pruning cut at pruning point point_id (orchard.h, CutAtPruningPoint): the part cut off
+  // leaves the render and the collision world from the next frame on. False, with the reason
+  // and nothing changed, for a point that is not there.
+  bool CutAtPruningPoint(uint32_t point_id, CutResult* result, std::string* message);
   // A joint trajectory arriving now (trajectory_executor.h has the rules).
   CommandVerdict ReceiveTrajectory(const TrajectoryCommand& command, std::string* message);
   // Convenience for tests and benchmarks: a one-point trajectory to q, one period from now.
@@ -240,6 +244,7 @@ class Simulator {
   };
 
   void UpdateDynamic();
+  void BuildScene();
   // The trial's sun and exposure gain (LightParams), drawn from the seed.
   void DrawLight();
   Eigen::Isometry3d OccluderPose() const;
