@@ -247,7 +247,13 @@ bool SimNode::OnReset(pruning_msgs::ResetSim::Request& req, pruning_msgs::ResetS
                   " s is not after the current time " + std::to_string(sim_->time()) + " s";
     return true;
   }
-  sim_->Reset(req.seed, q, req.start_time);
+  if (req.keep_world && req.seed != sim_->seed()) {
+    res.success = false;
+    res.message = "reset refused: keep_world keeps world seed " + std::to_string(sim_->seed()) +
+                  ", not seed " + std::to_string(req.seed);
+    return true;
+  }
+  sim_->Reset(req.seed, q, req.start_time, req.keep_world);
   reset_stamp_ = Stamp(sim_->time());
   pause_after_ = req.pause_after_frames;
   published_since_reset_ = 0;
@@ -260,7 +266,8 @@ bool SimNode::OnReset(pruning_msgs::ResetSim::Request& req, pruning_msgs::ResetS
   ticks_at_last_publish_ = moving_ticks_at_last_publish_ = 0;
   PublishPruningPoints();
   res.success = true;
-  res.message = "world seed " + std::to_string(req.seed) + " with " +
+  res.message = std::string(req.keep_world ? "kept world seed " : "world seed ") +
+                std::to_string(req.seed) + " with " +
                 std::to_string(sim_->orchard().pruning_points.size()) + " pruning points; " +
                 DescribeLight(sim_->light());
   ROS_INFO_STREAM_NAMED("pruning_sim", "pruning_sim: " << res.message);

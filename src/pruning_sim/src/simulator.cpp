@@ -170,7 +170,7 @@ Simulator::Simulator(const SimConfig& config, const std::string& urdf_xml) : con
 
 Simulator::~Simulator() = default;
 
-void Simulator::Reset(uint32_t seed, const Eigen::VectorXd& q, double start_time) {
+void Simulator::Reset(uint32_t seed, const Eigen::VectorXd& q, double start_time, bool keep_world) {
   if (start_time > time_) {
     // The first frame of the new world is captured at start_time (rounded up to a frame).
     frame_ = static_cast<uint64_t>(std::ceil(start_time / config_.dt - 1e-9)) - 1;
@@ -179,7 +179,7 @@ void Simulator::Reset(uint32_t seed, const Eigen::VectorXd& q, double start_time
   }
   seed_ = seed;
   reset_frame_ = frame_;
-  orchard_ = GenerateOrchard(config_.orchard, seed);
+  if (!keep_world) orchard_ = GenerateOrchard(config_.orchard, seed);
   noiser_.reset(new DepthNoiser(config_.depth, config_.camera.fx, seed));
   crossing_ = OccluderCrossing();
   BuildScene();

@@ -324,6 +324,17 @@ class SimNodeCheck(unittest.TestCase):
         again = cut_branch(pruning_point_id=target.id)
         self.assertFalse(again.success)
         self.assertIn('no pruning point %d' % target.id, again.message)
+        # A reset that keeps the world keeps the cut; one of another seed is refused; a plain
+        # reset grows the tree anew.
+        kept = reset_sim(seed=5, keep_world=True)
+        self.assertTrue(kept.success, kept.message)
+        self.assertIn('kept world seed 5', kept.message)
+        self.assertNotIn(target.id, [p.id for p in list_points(False).points])
+        other = reset_sim(seed=6, keep_world=True)
+        self.assertFalse(other.success)
+        self.assertIn('keep_world keeps world seed 5, not seed 6', other.message)
+        self.assertTrue(reset_sim(seed=5).success)
+        self.assertIn(target.id, [p.id for p in list_points(False).points])
 
     def test_bad_parameters_are_all_named_and_the_node_exits(self):
         # A second simulator under another name, with a misspelt key and a bad value: it must

@@ -429,6 +429,16 @@ TEST(SimulatorTest, ACutBranchLeavesTheImageAndTheGroundTruth) {
     for (const PruningPointView& w : sim.ProjectPruningPoints())
       EXPECT_NE(w.point.id, v.point.id) << "the cut point is still in the ground truth";
     EXPECT_FALSE(sim.CutAtPruningPoint(v.point.id, &result, &message));
+    // A reset that keeps the world keeps the cut; a plain one grows the tree anew.
+    const auto listed = [&sim](uint32_t id) {
+      for (const PruningPointGt& p : sim.orchard().pruning_points)
+        if (p.id == id) return true;
+      return false;
+    };
+    sim.Reset(sim.seed(), sim.config().start_q, 0.0, /*keep_world=*/true);
+    EXPECT_FALSE(listed(v.point.id));
+    sim.Reset(sim.seed(), sim.config().start_q);
+    EXPECT_TRUE(listed(v.point.id));
     return;
   }
   FAIL() << "no visible lateral in front of the row in the default view";

@@ -172,7 +172,10 @@ class Simulator {
   // start_time > time(): the clock first jumps forward so that the first frame of the new world
   // is captured at start_time (rounded up to a frame): a trial that starts at the same time runs
   // bit-identically, its arithmetic on the same numbers.
-  void Reset(uint32_t seed, const Eigen::VectorXd& q, double start_time = 0.0);
+  // keep_world: the orchard stays as it is (with its cuts) instead of being grown from the
+  // seed again; the rest (clock, noise, light, arm, occluder) is reset as for a new world.
+  void Reset(uint32_t seed, const Eigen::VectorXd& q, double start_time = 0.0,
+             bool keep_world = false);
   // A pruning cut at pruning point point_id (orchard.h, CutAtPruningPoint): the part cut off
   // leaves the render and the collision world from the next frame on. False, with the reason
   // and nothing changed, for a point that is not there.
