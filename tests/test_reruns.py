@@ -84,6 +84,8 @@ def test_a_run_whose_frames_went_on_without_their_answer_is_run_again_then_no_re
     with open(run_dir / "trials" / "trial_000.json") as stream:
         record = json.load(stream)
     assert record["attempts"] == 2 and record["lockstep_missed"] > 0, record
+    # The rerun ran (at its own, later time: the clock never runs back), not refused.
+    assert "refused" not in record["reason"], record
     assert record["e_pos_mm"] is None and "without the servo's answer" in record["analysis_problem"]
     summary = json.loads((run_dir / "report" / "summary.json").read_text())
     assert summary["total_trials"] == 0 and len(summary["bags_skipped"]) == 1, summary
