@@ -289,12 +289,14 @@ LAUNCH_REAPED=1
 stop_campaign  # normally nothing is left; it waits for the log's last lines
 [ "$launch_status" -eq 0 ] || exit "$launch_status"
 echo "run_campaign.sh: campaign took $(( $(date +%s) - started )) s wall clock"
-if [ ! -f "$RUN_DIR/report/report.md" ]; then
+REPORT="$RUN_DIR/report/report.md"
+[ -f "$REPORT" ] || REPORT="$RUN_DIR/report/trees.md"  # cuts_per_tree:=N (several cuts per tree)
+if [ ! -f "$REPORT" ]; then
   echo "run_campaign.sh: no report was written (see $RUN_DIR/campaign.log)" >&2
   exit 1
 fi
-cat "$RUN_DIR/report/report.md"
-echo "run_campaign.sh: report in $RUN_DIR/report/ (report.md, trials.csv, summary.json, figures)"
+cat "$REPORT"
+echo "run_campaign.sh: report in $RUN_DIR/report/ ($(cd "$RUN_DIR/report" && ls | tr '\n' ' '))"
 if [ -n "$SHARD" ]; then
   echo "run_campaign.sh: shard $SHARD done; once every shard is, the report of them all:"
   echo "  source devel/setup.bash && devel/lib/pruning_eval/analyze_bags results/$RUN_NAME"

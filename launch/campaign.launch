@@ -19,6 +19,7 @@
   <arg name="camera_latency" default="" doc="simulator: camera capture to publish [s]; empty = pruning_sim.yaml's (0.066, a D435)"/>
   <arg name="trial_timeout" default="30.0" doc="[s, simulated] a run not ended by then is a TIMEOUT (slow profiles need more)"/>
   <arg name="speed_scaling" default="" doc="simulator: initial speed scaling factor [0, 1]; empty = pruning_sim.yaml's (1.0)"/>
+  <arg name="cuts_per_tree" default="0" doc="> 0: trial i is tree i, cut up to this many times, cut by cut, with its tree report (docs/evaluation.md, 'Several cuts'); 0 = one cut per trial"/>
   <arg name="tracker_host" default="" doc="run the tracker on this machine (a GPU host) over SSH; needs PRUNING_NETWORK=host and ROS_IP (docs/network.md, 'The tracker on another machine'); empty = here"/>
 
   <include file="$(dirname)/pruning.launch">
@@ -47,6 +48,7 @@
     <arg name="tracker_backend" value="$(arg tracker_backend)"/>
     <arg name="trial_timeout" value="$(arg trial_timeout)"/>
     <arg name="lockstep_retries" value="$(arg lockstep_retries)"/>
+    <arg name="cuts_per_tree" value="$(arg cuts_per_tree)"/>
     <arg name="required" value="true"/>
   </include>
 </launch>

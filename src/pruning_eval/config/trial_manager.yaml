@@ -41,3 +41,10 @@ selection:                 # target choice over the image (docs/evaluation.md)
   min_offset_px: 50.0      # [px] from the image centre, at least
   max_offset_px: 350.0     # [px] at most
   border_px: 20.0          # [px] keep targets this far inside the image edges
+# Several cuts per tree (docs/evaluation.md, "Several cuts")
+cuts_per_tree: 0           # > 0: trial i is tree i (the tree the start view faces), cut up to this many
+                           # times in one world, cut by cut; 0 = one cut per trial (the paper's campaign)
+cut_epoch: 100.0           # [s, simulated] cut k of tree i starts at trial_epoch (i + 1) + (k + 1) cut_epoch,
+                           # its retreat half a cut_epoch later: each on a clock of its own (no reruns)
+retreat_joint_speed: 0.6   # [rad/s] every joint's speed along the retreat (the approach's path backwards)
+retreat_timeout: 20.0      # [s, simulated] the arm must be back at the view pose this long after the retreat starts

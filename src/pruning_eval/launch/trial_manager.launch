@@ -10,6 +10,7 @@
   <arg name="trial_timeout" default="30.0" doc="[s, simulated] a run not ended by then is a TIMEOUT"/>
   <arg name="lockstep_retries" default="2" doc="runs again a trial whose lockstep missed a frame, this many times"/>
   <arg name="analyse_at_end" default="true" doc="write the report when the last trial is done"/>
+  <arg name="cuts_per_tree" default="0" doc="> 0: trial i is tree i, cut up to this many times (docs/evaluation.md, 'Several cuts'); 0 = one cut per trial"/>
   <arg name="required" default="false" doc="end the whole launch when the trial manager ends"/>
 
   <node pkg="pruning_eval" type="trial_manager" name="trial_manager" output="screen"
@@ -25,5 +26,6 @@
     <param name="trial_timeout" value="$(arg trial_timeout)"/>
     <param name="lockstep_retries" value="$(arg lockstep_retries)"/>
     <param name="analyse_at_end" value="$(arg analyse_at_end)"/>
+    <param name="cuts_per_tree" value="$(arg cuts_per_tree)"/>
   </node>
 </launch>

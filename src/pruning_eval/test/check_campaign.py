@@ -19,6 +19,9 @@
                   holds; trial 0
                   reaches its target, its cut is "following" and E_pos at the cut is below
                   ~max_e_pos_cut_mm.
+  tree_cuts       cuts_per_tree 3 on one tree: three points reached, cut within 5 mm and gone
+                  from the simulator's ground truth, every retreat back at the view pose
+                  without a contact, and the tree report written.
 """
 import json
 import os
@@ -27,7 +30,7 @@ import unittest
 
 import rosnode
 import rospy
-from pruning_msgs.msg import ServoState, SimStatus
+from pruning_msgs.msg import PruningPoints, ServoState, SimStatus
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
@@ -89,6 +92,31 @@ class CampaignCheck(unittest.TestCase):
         reached = [r["e_pos_mm"] for r in results if r["outcome"] == "REACHED"]
         self.assertEqual(summary["reached"], len(reached))
         self.assertAlmostEqual(summary["mean_ee_error_mm"], sum(reached) / len(reached), places=6)
+
+    def check_tree_cuts(self):
+        """Several cuts on one tree (cuts_per_tree 3): each point reached, cut within 5 mm,
+        gone from the world, the arm back at the view pose without touching anything else."""
+        points = []
+        rospy.Subscriber("/sim/pruning_points", PruningPoints, points.append)
+        result = wait_for(lambda: load_trial(self.run_dir, 0), RESULT_WAIT, "trial_000.json")
+        self.assertEqual(result["outcome"], "DONE", result)
+        self.assertEqual((result["attempted"], result["succeeded"], result["collisions"]),
+                         (3, 3, 0), result)
+        cut_ids = [cut["point_id"] for cut in result["cuts"]]
+        self.assertEqual(len(set(cut_ids)), 3, result)
+        for cut in result["cuts"]:
+            self.assertEqual(cut["outcome"], "REACHED", cut)
+            self.assertTrue(cut["closed"], cut)
+            self.assertLess(cut["e_pos_cut_mm"], 5.0, cut)
+            self.assertEqual(cut["retreat_contacts"], [], cut)
+            self.assertTrue(os.path.exists(cut["bag"]), cut)
+        wait_for(lambda: points, 10.0, "/sim/pruning_points")
+        self.assertFalse(set(cut_ids) & {p.id for p in points[-1].points},
+                         "cut points are still in the simulator's ground truth")
+        report = os.path.join(self.run_dir, "report", "trees.md")
+        wait_for(lambda: os.path.exists(report), 30.0, report)
+        with open(report) as stream:
+            self.assertIn("**3 (100.0 % of the reachable)**", stream.read())
 
     def check_driver_like(self):
         statuses, scaling_seen = [], []

@@ -73,6 +73,10 @@ def test_only_trials_selects_indices_in_order():
     ("only_trials", "17", "only_trials: must be a list"),
     ("start_pose_jitter", {"elbow_joint": 1.0}, "start_pose_jitter.elbow_joint: must be in"),
     ("start_pose_jitter", [0.1], "start_pose_jitter: must map joint names"),
+    ("cuts_per_tree", -1, "cuts_per_tree: must be >= 0"),
+    ("cuts_per_tree", 10, "= 1100 s) must fit in a trial_epoch (1000 s)"),
+    ("retreat_joint_speed", 0.0, "retreat_joint_speed: must be > 0"),
+    ("retreat_joint_speed", 4.0, "retreat_joint_speed: must be > 0 and <= 3.14"),
 ])
 def test_bad_values_are_named(key, value, message):
     with pytest.raises(campaign_config.ConfigError,
@@ -98,3 +102,8 @@ def test_seeds_beyond_the_fallback_range_are_refused():
                                               "base_seed": campaign_config.MAX_PRIMARY_SEED})
     with pytest.raises(campaign_config.ConfigError, match="seed_attempts"):
         campaign_config.load_campaign_config({"run_dir": "/tmp/x", "seed_attempts": 17})
+
+
+def test_the_shipped_campaign_is_one_cut_per_trial_and_nine_cuts_fit_a_tree():
+    assert campaign_config.load_campaign_config(shipped()).cuts_per_tree == 0
+    assert campaign_config.load_campaign_config(shipped(cuts_per_tree=9)).cuts_per_tree == 9

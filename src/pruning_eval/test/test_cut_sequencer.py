@@ -5,7 +5,7 @@ import math
 import random
 
 from pruning_eval.cut_sequencer import (RETREAT, STOP, Candidate, CutSequencer, order_targets,
-                                        path_length)
+                                        path_length, trees_summary, trees_table)
 
 START = (0.0, 0.30, 1.20)
 
@@ -96,3 +96,23 @@ def test_the_summary_counts_a_cut_as_a_success_only_within_5_mm_and_without_cont
     assert summary["success_rate"] == 0.4
     assert summary["collisions"] == 0 and not summary["stopped_by_collision"]
     assert summary["mean_time_per_cut_s"] == 7.5
+
+
+def test_the_campaign_table_counts_the_cuts_of_every_tree_against_its_reachable_points():
+    trees = []
+    for trial, (outcomes, errors) in enumerate(((["REACHED", "REACHED"], [0.5, 1.5]),
+                                                (["REACHED", "LOST"], [7.0, None]))):
+        sequencer = CutSequencer(tree_id=2)
+        for point_id, (outcome, e_pos) in enumerate(zip(outcomes, errors)):
+            sequencer.approached(point_id, outcome, math.nan if e_pos is None else e_pos)
+            sequencer.retreated(10.0)
+        tree = sequencer.summary(reachable_at_start=2)
+        tree.update(trial=trial, seed=1000 + trial)
+        trees.append(tree)
+    total = trees_summary(trees)
+    assert (total["trees"], total["attempted"], total["succeeded"]) == (2, 4, 2)
+    assert total["success_rate"] == 0.5 and total["max_e_pos_mm"] == 7.0
+    assert abs(total["mean_e_pos_mm"] - 3.0) < 1e-12  # over the three cuts made
+    table = trees_table(trees)
+    assert "| 2 (1, 1001) | 2 | 2 | 0 | 7.00, n/a | 0 | 10.0 |" in table
+    assert "**2 (50.0 % of the reachable)**" in table

@@ -56,6 +56,14 @@ class CampaignConfig:
     start_pose_jitter: tuple = (("shoulder_pan_joint", 0.25), ("wrist_1_joint", 0.18),
                                 ("wrist_2_joint", 0.08))
     selection: SelectionRules = SelectionRules()
+    # Several cuts per tree (docs/evaluation.md, "Several cuts"): > 0 makes trial i tree i,
+    # cut up to this many times; 0 = one cut per trial, the campaign of the paper.
+    cuts_per_tree: int = 0
+    cut_epoch: float = 100.0          # [s, simulated] cut k of tree i starts at
+    #                                   trial_epoch (i + 1) + (k + 1) cut_epoch, its retreat
+    #                                   half a cut_epoch later
+    retreat_joint_speed: float = 0.6  # [rad/s] of every joint along the retreat
+    retreat_timeout: float = 20.0     # [s, simulated] to reach the view pose after the retreat
 
 
 def _number(params, key, kind, low=-math.inf, high=math.inf, strict_low=False,
@@ -186,10 +194,19 @@ def load_campaign_config(params, source="trial_manager.yaml"):
         good_enough_px=_number(params, "good_enough_px", float, 0.0),
         start_pose_jitter=_jitter(params.get("start_pose_jitter",
                                              dict(_DEFAULTS.start_pose_jitter))),
-        selection=rules)
+        selection=rules,
+        cuts_per_tree=_number(params, "cuts_per_tree", int, 0, 100),
+        cut_epoch=_number(params, "cut_epoch", float, 0.0, strict_low=True),
+        retreat_joint_speed=_number(params, "retreat_joint_speed", float, 0.0, 3.14,
+                                    strict_low=True),
+        retreat_timeout=_number(params, "retreat_timeout", float, 0.0, strict_low=True))
     if config.base_seed + config.trials - 1 > MAX_PRIMARY_SEED:
         raise ConfigError("base_seed: base_seed + trials - 1 must be <= %d, got %d"
                           % (MAX_PRIMARY_SEED, config.base_seed + config.trials - 1))
+    if config.cuts_per_tree and (config.cuts_per_tree + 1) * config.cut_epoch > config.trial_epoch:
+        raise ConfigError("cut_epoch: a tree's view and its cuts ((cuts_per_tree + 1) x cut_epoch "
+                          "= %g s) must fit in a trial_epoch (%g s)"
+                          % ((config.cuts_per_tree + 1) * config.cut_epoch, config.trial_epoch))
     if config.min_reach >= config.max_reach:
         raise ConfigError("min_reach (%g) must be < max_reach (%g)"
                           % (config.min_reach, config.max_reach))

@@ -140,5 +140,55 @@ class CutSequencer:
                 else math.nan,
                 "collisions": sum(r.collisions for r in self.records),
                 "e_pos_mm": [r.e_pos_mm for r in self.records],
+                "cut": [r.cut for r in self.records],
+                "points": [r.point_id for r in self.records],
+                "outcomes": [r.outcome for r in self.records],
                 "mean_time_per_cut_s": sum(times) / len(times) if times else math.nan,
                 "stopped_by_collision": self.stopped}
+
+
+def trees_summary(trees):
+    """The campaign's figures over its trees' results (CutSequencer.summary dicts, each with
+    its trial index and seed): cuts attempted and succeeded, the share of the points reachable
+    at the start that were cut within CUT_TOLERANCE_MM without contact (the issue's target:
+    >= 95 %), E_pos over the cuts made, collisions, the mean time per cut."""
+    cut_errors = [e for tree in trees for e, cut in zip(tree["e_pos_mm"], tree["cut"]) if cut
+                  and e is not None and not math.isnan(e)]
+    reachable = sum(tree["reachable_at_start"] for tree in trees)
+    succeeded = sum(tree["succeeded"] for tree in trees)
+    times = [t for t in (tree["mean_time_per_cut_s"] for tree in trees)
+             if t is not None and not math.isnan(t)]
+    return {"trees": len(trees), "attempted": sum(tree["attempted"] for tree in trees),
+            "succeeded": succeeded, "reachable_at_start": reachable,
+            "success_rate": succeeded / reachable if reachable else math.nan,
+            "mean_e_pos_mm": sum(cut_errors) / len(cut_errors) if cut_errors else math.nan,
+            "max_e_pos_mm": max(cut_errors) if cut_errors else math.nan,
+            "collisions": sum(tree["collisions"] for tree in trees),
+            "mean_time_per_cut_s": sum(times) / len(times) if times else math.nan}
+
+
+def _mm(values):
+    return ", ".join("n/a" if v is None or math.isnan(v) else "%.2f" % v for v in values) or "-"
+
+
+def trees_table(trees):
+    """The report's table (Markdown): one row per tree, then the campaign's totals."""
+    lines = ["| tree (trial, seed) | reachable at start | attempted | cut < %g mm, no contact | "
+             "E_pos per cut [mm] | collisions | mean time per cut [s] |" % CUT_TOLERANCE_MM,
+             "|---|---|---|---|---|---|---|"]
+    for tree in trees:
+        time_per_cut = tree["mean_time_per_cut_s"]
+        lines.append("| %d (%d, %d) | %d | %d | %d | %s | %d | %s |" % (
+            tree["tree_id"], tree["trial"], tree["seed"], tree["reachable_at_start"],
+            tree["attempted"], tree["succeeded"], _mm(tree["e_pos_mm"]), tree["collisions"],
+            "n/a" if time_per_cut is None or math.isnan(time_per_cut) else "%.1f" % time_per_cut))
+    total = trees_summary(trees)
+    lines.append("| **all trees (%d)** | %d | %d | **%d (%s of the reachable)** | mean %s, "
+                 "max %s | %d | %s |" % (
+                     total["trees"], total["reachable_at_start"], total["attempted"],
+                     total["succeeded"], "n/a" if math.isnan(total["success_rate"])
+                     else "%.1f %%" % (100 * total["success_rate"]),
+                     _mm([total["mean_e_pos_mm"]]), _mm([total["max_e_pos_mm"]]),
+                     total["collisions"], "n/a" if math.isnan(total["mean_time_per_cut_s"])
+                     else "%.1f" % total["mean_time_per_cut_s"]))
+    return "\n".join(lines) + "\n"
