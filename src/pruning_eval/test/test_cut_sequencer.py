@@ -86,13 +86,17 @@ def test_a_collision_stops_the_tree_whether_on_the_way_in_or_back():
 
 def test_the_summary_counts_a_cut_as_a_success_only_within_5_mm_and_without_contact():
     sequencer = CutSequencer(tree_id=2)
+    # Four points reachable at the start; a fifth uncovered later counts too.
+    sequencer.candidates([point(i, 0.1 * i, 1.2) for i in range(1, 5)])
+    sequencer.candidates([point(7, 0.5, 1.3), point(8, 0.6, 1.3, reachable=False)])
     for point_id, outcome, e_pos in ((1, "REACHED", 0.9), (2, "REACHED", 6.0), (3, "LOST", None),
                                      (4, "REACHED", 1.5)):
         sequencer.approached(point_id, outcome, math.nan if e_pos is None else e_pos)
         sequencer.retreated(5.0 + point_id)
-    summary = sequencer.summary(reachable_at_start=5)
+    summary = sequencer.summary(reachable_at_start=4)
     assert summary["attempted"] == 4
     assert summary["succeeded"] == 2
+    assert summary["reachable"] == 5 and summary["reachable_at_start"] == 4
     assert summary["success_rate"] == 0.4
     assert summary["collisions"] == 0 and not summary["stopped_by_collision"]
     assert summary["mean_time_per_cut_s"] == 7.5
@@ -103,6 +107,7 @@ def test_the_campaign_table_counts_the_cuts_of_every_tree_against_its_reachable_
     for trial, (outcomes, errors) in enumerate(((["REACHED", "REACHED"], [0.5, 1.5]),
                                                 (["REACHED", "LOST"], [7.0, None]))):
         sequencer = CutSequencer(tree_id=2)
+        sequencer.candidates([point(0, 0.0, 1.2), point(1, 0.1, 1.2)])
         for point_id, (outcome, e_pos) in enumerate(zip(outcomes, errors)):
             sequencer.approached(point_id, outcome, math.nan if e_pos is None else e_pos)
             sequencer.retreated(10.0)
@@ -114,5 +119,5 @@ def test_the_campaign_table_counts_the_cuts_of_every_tree_against_its_reachable_
     assert total["success_rate"] == 0.5 and total["max_e_pos_mm"] == 7.0
     assert abs(total["mean_e_pos_mm"] - 3.0) < 1e-12  # over the three cuts made
     table = trees_table(trees)
-    assert "| 2 (1, 1001) | 2 | 2 | 0 | 7.00, n/a | 0 | 10.0 |" in table
+    assert "| 2 (1, 1001) | 2 (2) | 2 | 0 | 7.00, n/a | 0 | 10.0 |" in table
     assert "**2 (50.0 % of the reachable)**" in table

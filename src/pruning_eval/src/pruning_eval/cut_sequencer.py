@@ -86,11 +86,14 @@ class CutSequencer:
         self.records = []
         self.stopped = False
         self._tried = set()
+        self.reachable_seen = set()  # every point of the tree reachable in some plan's view
 
     def candidates(self, listing):
         """The points of this tree still to try: visible, reachable, not tried yet."""
-        return [c for c in listing if c.tree_id == self.tree_id and c.visible and c.reachable
-                and c.point_id not in self._tried]
+        reachable = [c for c in listing
+                     if c.tree_id == self.tree_id and c.visible and c.reachable]
+        self.reachable_seen.update(c.point_id for c in reachable)
+        return [c for c in reachable if c.point_id not in self._tried]
 
     def plan(self, listing, shear_position):
         """The remaining order from where the shear is (the first is the next target); empty
@@ -129,15 +132,17 @@ class CutSequencer:
     def summary(self, reachable_at_start):
         """The tree's figures: cuts attempted and succeeded (reached, cut within
         CUT_TOLERANCE_MM, no contact of the arm with anything but the target's branch), E_pos
-        per cut, collisions, the mean time per cut; reachable_at_start: the points of the tree
-        the first plan could reach (the issue's denominator)."""
+        per cut, collisions, the mean time per cut; the success rate is over every point of
+        the tree that some plan could reach (a cut can uncover points behind it);
+        reachable_at_start: those the first plan could reach, for the record."""
         succeeded = [r for r in self.records
                      if r.cut and r.collisions == 0 and r.e_pos_mm < CUT_TOLERANCE_MM]
         times = [r.time_s for r in self.records if not math.isnan(r.time_s)]
+        reachable = len(self.reachable_seen)
         return {"tree_id": self.tree_id, "attempted": len(self.records),
                 "succeeded": len(succeeded), "reachable_at_start": reachable_at_start,
-                "success_rate": len(succeeded) / reachable_at_start if reachable_at_start
-                else math.nan,
+                "reachable": reachable,
+                "success_rate": len(succeeded) / reachable if reachable else math.nan,
                 "collisions": sum(r.collisions for r in self.records),
                 "e_pos_mm": [r.e_pos_mm for r in self.records],
                 "cut": [r.cut for r in self.records],
@@ -149,17 +154,17 @@ class CutSequencer:
 
 def trees_summary(trees):
     """The campaign's figures over its trees' results (CutSequencer.summary dicts, each with
-    its trial index and seed): cuts attempted and succeeded, the share of the points reachable
-    at the start that were cut within CUT_TOLERANCE_MM without contact (the issue's target:
-    >= 95 %), E_pos over the cuts made, collisions, the mean time per cut."""
+    its trial index and seed): cuts attempted and succeeded, the share of the points some plan
+    could reach that were cut within CUT_TOLERANCE_MM without contact (the target: >= 95 %),
+    E_pos over the cuts made, collisions, the mean time per cut."""
     cut_errors = [e for tree in trees for e, cut in zip(tree["e_pos_mm"], tree["cut"]) if cut
                   and e is not None and not math.isnan(e)]
-    reachable = sum(tree["reachable_at_start"] for tree in trees)
+    reachable = sum(tree["reachable"] for tree in trees)
     succeeded = sum(tree["succeeded"] for tree in trees)
     times = [t for t in (tree["mean_time_per_cut_s"] for tree in trees)
              if t is not None and not math.isnan(t)]
     return {"trees": len(trees), "attempted": sum(tree["attempted"] for tree in trees),
-            "succeeded": succeeded, "reachable_at_start": reachable,
+            "succeeded": succeeded, "reachable": reachable,
             "success_rate": succeeded / reachable if reachable else math.nan,
             "mean_e_pos_mm": sum(cut_errors) / len(cut_errors) if cut_errors else math.nan,
             "max_e_pos_mm": max(cut_errors) if cut_errors else math.nan,
@@ -173,19 +178,20 @@ def _mm(values):
 
 def trees_table(trees):
     """The report's table (Markdown): one row per tree, then the campaign's totals."""
-    lines = ["| tree (trial, seed) | reachable at start | attempted | cut < %g mm, no contact | "
-             "E_pos per cut [mm] | collisions | mean time per cut [s] |" % CUT_TOLERANCE_MM,
+    lines = ["| tree (trial, seed) | reachable (at start) | attempted | cut < %g mm, no contact "
+             "| E_pos per cut [mm] | collisions | mean time per cut [s] |" % CUT_TOLERANCE_MM,
              "|---|---|---|---|---|---|---|"]
     for tree in trees:
         time_per_cut = tree["mean_time_per_cut_s"]
-        lines.append("| %d (%d, %d) | %d | %d | %d | %s | %d | %s |" % (
-            tree["tree_id"], tree["trial"], tree["seed"], tree["reachable_at_start"],
+        lines.append("| %d (%d, %d) | %d (%d) | %d | %d | %s | %d | %s |" % (
+            tree["tree_id"], tree["trial"], tree["seed"], tree["reachable"],
+            tree["reachable_at_start"],
             tree["attempted"], tree["succeeded"], _mm(tree["e_pos_mm"]), tree["collisions"],
             "n/a" if time_per_cut is None or math.isnan(time_per_cut) else "%.1f" % time_per_cut))
     total = trees_summary(trees)
     lines.append("| **all trees (%d)** | %d | %d | **%d (%s of the reachable)** | mean %s, "
                  "max %s | %d | %s |" % (
-                     total["trees"], total["reachable_at_start"], total["attempted"],
+                     total["trees"], total["reachable"], total["attempted"],
                      total["succeeded"], "n/a" if math.isnan(total["success_rate"])
                      else "%.1f %%" % (100 * total["success_rate"]),
                      _mm([total["mean_e_pos_mm"]]), _mm([total["max_e_pos_mm"]]),
