@@ -15,6 +15,8 @@
        the servo its own copy of the full description for its IK chain. -->
   <arg name="control_law" default="ibvs" doc="paper | ibvs"/>
   <arg name="tracker_backend" default="klt" doc="klt | cotracker3 | auto"/>
+  <arg name="servo_profile" default="" doc="servo: a profile of pruning_visp_servo/config/profiles/ loaded over its config, e.g. cut_orientation; empty = none"/>
+  <arg name="tracker_follow_turns" default="$(eval 'true' if servo_profile == 'cut_orientation' else '')" doc="klt: follow a turning camera; default: true with servo_profile cut_orientation, else the tracker config's (false)"/>
   <arg name="checkpoint" default="" doc="path of CoTracker3's scaled_online.pth"/>
   <arg name="tracker_host" default="" doc="run the tracker on this machine (a GPU host) over SSH, the rest here (docs/network.md, 'The tracker on another machine'); empty = here"/>
   <arg name="tracker_host_user" default="$(optenv USER root)" doc="SSH user on tracker_host"/>
@@ -35,11 +37,13 @@
     <arg name="checkpoint" value="$(arg checkpoint)"/>
     <!-- A real camera does not wait for the tracker: track the newest image (docs/tracker.md). -->
     <arg name="live" value="true"/>
+    <arg name="follow_turns" value="$(arg tracker_follow_turns)"/>
     <arg name="host" value="$(arg tracker_host)"/>
     <arg name="host_user" value="$(arg tracker_host_user)"/>
   </include>
   <include file="$(find pruning_visp_servo)/launch/visp_servo.launch">
     <arg name="control_law" value="$(arg control_law)"/>
+    <arg name="profile" value="$(arg servo_profile)"/>
     <arg name="use_sim_time" value="false"/>
     <arg name="description_param" value="/pruning/robot_description"/>
   </include>

@@ -25,9 +25,11 @@ include_directories(SYSTEM ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR} ${orocos
   ${urdfdom_INCLUDE_DIRS})
 
 # ROS-free C++ core shared by the simulator and the servo: the arm's kinematics from the URDF,
-# Eigen <-> KDL frames, the camera intrinsics type, the parameter reader and its YAML loader.
+# Eigen <-> KDL frames, the camera intrinsics type, the cut plane and the blade's alignment with
+# it, the parameter reader and its YAML loader.
 add_library(${PROJECT_NAME}
   src/arm_kinematics.cpp
+  src/cut_plane.cpp
   src/eigen_kdl.cpp
   src/param_reader.cpp
   src/yaml_params.cpp)

@@ -36,10 +36,12 @@ add_library(${PROJECT_NAME}_ik
 target_link_libraries(${PROJECT_NAME}_ik PUBLIC ${pruning_description_LIBRARIES}
   ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES})
 
-# ROS-free control core: laws (paper, ViSP IBVS), robust depth, run state machine, controller.
+# ROS-free control core: laws (paper, ViSP IBVS), robust depth, cut orientation, run state
+# machine, controller.
 add_library(${PROJECT_NAME}_control
   src/control_law.cpp
   src/control_law_registry.cpp
+  src/cut_orientation.cpp
   src/joint_history.cpp
   src/joint_motion_limits.cpp
   src/robot_status.cpp
@@ -95,7 +97,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(${PROJECT_NAME}_ik_test ${PROJECT_NAME}_ik gtest_main)
 
   catkin_add_gtest(${PROJECT_NAME}_control_test
-    test/control_law_test.cpp test/joint_motion_limits_test.cpp test/robot_status_test.cpp
+    test/control_law_test.cpp test/cut_orientation_test.cpp test/joint_motion_limits_test.cpp
+    test/robot_status_test.cpp
     test/robust_depth_test.cpp test/servo_controller_test.cpp
     test/servo_params_test.cpp test/target_motion_test.cpp)
   target_compile_definitions(${PROJECT_NAME}_control_test PRIVATE

@@ -93,6 +93,15 @@ klt:
   # the branch (another depth) and say nothing about it.
   aperture_ratio: 0.3
   support_agreement_px: 0.2
+  # A turning camera (the servo's cut orientation rolls it, docs/tracker.md "A turning
+  # camera"): with follow_turns, when the support points say the image turned about the point
+  # by more than turn_deadband [rad, >= 0] in a frame, their motion is fitted as a turn, zoom
+  # and shift, and the drift anchor's reference is turned with it. Off by default: a camera
+  # that keeps its orientation gains nothing from it, and the noise of support points near the
+  # point passes the deadband in some frames (8 of 40 trials of seeds 1000 moved by up to
+  # 0.14 mm). pruning.launch turns it on with servo_profile:=cut_orientation.
+  follow_turns: false
+  turn_deadband: 0.003
 
 cotracker3:
   # scaled_online.pth (plain state dict, loaded strictly with weights_only=True). Empty = the

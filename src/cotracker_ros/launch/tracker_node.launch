@@ -6,6 +6,7 @@
        doc="path of scaled_online.pth; empty: the file's value (klt when none, see the file)"/>
   <arg name="live" default=""
        doc="true: live mode for a real camera (queue 1, stale images skipped, docs/tracker.md); false: lockstep; empty: the file's value (false)"/>
+  <arg name="follow_turns" default="" doc="klt: follow a turning camera (the servo's cut orientation; docs/tracker.md, 'A turning camera'); empty: the file's value (false)"/>
   <arg name="debug" default="false" doc="run the node under pdb"/>
   <arg name="respawn" default="false" doc="restart the node when it dies (else its death ends the launch)"/>
   <arg name="host" default=""
@@ -28,5 +29,7 @@
     <param name="cotracker3/checkpoint" value="$(arg checkpoint)"
            if="$(eval arg('checkpoint') != '')"/>
     <param name="live" type="bool" value="$(arg live)" if="$(eval arg('live') != '')"/>
+    <param name="klt/follow_turns" type="bool" value="$(arg follow_turns)"
+           if="$(eval arg('follow_turns') != '')"/>
   </node>
 </launch>

@@ -276,6 +276,42 @@ def test_a_turning_aliased_point_stays_visible():
     assert final < 1.5, "final error after a 30 degree turn %.2f px" % final
 
 
+@pytest.mark.parametrize("degrees_per_frame", [0.3, 0.6])
+def test_a_turning_camera_is_followed_by_the_drift_anchor(degrees_per_frame):
+    """The servo's cut orientation rolls the camera by up to 0.6 deg a frame. With
+    follow_turns the support points' turn is fitted and the drift anchor's reference is turned
+    with it; without (the default, a camera that keeps its orientation) the anchor cannot
+    confirm the point and the frame-to-frame LK drifts (1.2-1.4 px after 100 frames here; 3-4 px
+    mean tracker error in the servo's trials on the development seeds, 0.1-0.4 px with it)."""
+    frames_count = 100
+    frames, truth = turning_bark_sequence(frames_count, degrees_per_frame)
+    x0, y0 = 330.0, 245.0
+    final = {}
+    for follow_turns in (True, False):
+        outputs = run(KltTracker(KltOptions(follow_turns=follow_turns)), frames, {1: (x0, y0)})
+        assert all(outputs[k][1].visible for k in range(1, frames_count))
+        x, y = truth(frames_count - 1, x0, y0)
+        final[follow_turns] = math.hypot(outputs[-1][1].u - x, outputs[-1][1].v - y)
+    assert final[False] > 1.0, "the test must show the drift without the turn: %r" % final
+    assert final[True] < 0.3, final
+
+
+def test_turns_are_followed_only_when_asked_and_beyond_the_deadband():
+    """Off by default (tracker.yaml, KltOptions); on, a turn below turn_deadband leaves the
+    zoom-and-shift fit in charge: with the deadband above the sequence's turn the estimates are
+    those of a tracker that does not follow turns."""
+    assert KltOptions().follow_turns is False
+    frames_count = 40
+    frames, _ = turning_bark_sequence(frames_count, 0.3)
+    tracks = []
+    for options in (KltOptions(), KltOptions(follow_turns=True, turn_deadband=0.49),
+                    KltOptions(follow_turns=True)):
+        outputs = run(KltTracker(options), frames, {1: (330.0, 245.0)})
+        tracks.append([(o[1].u, o[1].v, o[1].visible, o[1].confidence) for o in outputs[1:]])
+    assert tracks[0] == tracks[1]
+    assert tracks[2] != tracks[0]
+
+
 def repeating_bark_sequence(frames_count, speed, stop_frame, hidden, period=18, seed=7):
     """A horizontal branch whose bark repeats every `period` px (a look-alike one period along)
     on a textured background, the scene moving right at `speed` px per frame until stop_frame,

@@ -447,4 +447,10 @@
     <child link="shear_link" />
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0" />
   </joint>
+  <link name="shear_blade" />
+  <joint name="pruner_tcp-shear_blade" type="fixed">
+    <parent link="pruner_tcp" />
+    <child link="shear_blade" />
+    <origin xyz="0.0 0.0 0.0" rpy="0.226026632811 -1.167632019539 -1.815774989922" />
+  </joint>
 </robot>

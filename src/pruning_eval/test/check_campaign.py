@@ -19,11 +19,17 @@
                   holds; trial 0
                   reaches its target, its cut is "following" and E_pos at the cut is below
                   ~max_e_pos_cut_mm.
+  cut_orientation the servo turns the blade onto the cut plane: trial 0 reaches its target
+                  with E_pos < ~max_e_pos_mm and the blade plane within
+                  ~max_cut_plane_error_deg of the cut plane at rest (the analysis, from the
+                  simulator's branch axis); the servo's own estimate of that angle starts far
+                  off (> 10 deg), and the camera turned (angular twists were commanded).
   tree_cuts       cuts_per_tree 3 on one tree: three points reached, cut within 5 mm and gone
                   from the simulator's ground truth, every retreat back at the view pose
                   without a contact, and the tree report written.
 """
 import json
+import math
 import os
 import time
 import unittest
@@ -179,6 +185,24 @@ class CampaignCheck(unittest.TestCase):
         self.assertEqual([s.header.stamp.to_sec() for s in stopped
                           if moved(s) and s.header.stamp >= cut], [],
                          "the arm was driven after the cut")
+
+    def check_cut_orientation(self):
+        result = wait_for(lambda: load_trial(self.run_dir, 0), RESULT_WAIT, "trial_000.json")
+        self.assertEqual(result["outcome"], "REACHED", "trial 0: %s" % result)
+        self.assertNotIn("analysis_problem", result)
+        self.assertLess(result["e_pos_mm"], rospy.get_param("~max_e_pos_mm"), result)
+        self.assertLess(result["cut_plane_error_deg"],
+                        rospy.get_param("~max_cut_plane_error_deg"), result)
+        believed = [math.degrees(s.cut_plane_error) for s in self.states
+                    if math.isfinite(s.cut_plane_error)]
+        self.assertTrue(believed, "the servo never estimated the branch axis")
+        self.assertGreater(believed[0], 10.0, "the start pose was already aligned: no test")
+        self.assertLess(believed[-1], 1.0, believed[-5:])
+
+        def turned(state):
+            twist = state.camera_twist.angular
+            return abs(twist.x) + abs(twist.y) + abs(twist.z) > 0.0
+        self.assertTrue(any(turned(s) for s in self.states), "the camera never turned")
 
     def check_tracker_killed(self):
         wait_for(lambda: any(s.phase == ServoState.APPROACHING for s in self.states), 120.0,

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import rosbag
 import rospy
+from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import CameraInfo
 
 from pruning_eval import bag_reader, metrics, report
@@ -59,6 +60,30 @@ def test_with_wind_the_error_is_against_the_target_where_it_is_then(tmp_path):
     assert trial.e_pos_mm == pytest.approx(1000 * (LATERAL_MISS + REST_DRIFT), abs=1e-6)
     assert trial.final_pixel_error_true == pytest.approx(FX * LATERAL_MISS / 0.20, abs=1e-6)
     assert trial.mean_tracker_error == pytest.approx(math.hypot(*TRACKER_OFFSET), abs=1e-6)
+
+
+def test_the_blade_plane_error_is_measured_at_rest_against_the_cut_plane(tmp_path):
+    # The real shear's blade: normal (0, 0.924, 0.383) in pruner_tcp (= the optical frame
+    # here); the camera looks along world +y, so in the world it is (0, 0.383, -0.924).
+    normal_in_tcp = np.array([0.0, 0.92388, 0.38268])
+    blade_in_tcp = Rotation.align_vectors([normal_in_tcp], [[0.0, 0.0, 1.0]])[0].as_matrix()
+    normal = world_R_camera @ normal_in_tcp
+    # A branch 30 degrees off that normal, across it toward world x.
+    axis = math.cos(math.radians(30)) * normal + math.sin(math.radians(30)) * np.array([1, 0, 0])
+    path = str(tmp_path / "trial_003.bag")
+    write_trial_bag(path, blade_in_tcp=blade_in_tcp, branch_axis=axis)
+    trial, _ = bag_reader.analyse_bag(path)
+    assert trial.cut_plane_error_deg == pytest.approx(30.0, abs=1e-4)
+    # A cut tilted by 30 degrees: the plane the trial asked for is another one.
+    write_trial_bag(path, blade_in_tcp=blade_in_tcp, branch_axis=axis, cut_angle=math.radians(30))
+    tilted, _ = bag_reader.analyse_bag(path)
+    expected = metrics.plane_angle_deg(
+        normal, metrics.cut_plane_normal(axis, (0, 0, 1), math.radians(30)))
+    assert tilted.cut_plane_error_deg == pytest.approx(expected, abs=1e-4)
+    assert abs(expected - 30.0) > 5.0
+    # A bag without the blade frame (an older robot description): not measured.
+    write_trial_bag(path, branch_axis=axis)
+    assert math.isnan(bag_reader.analyse_bag(path)[0].cut_plane_error_deg)
 
 
 def test_the_cut_is_at_rest_unless_the_servo_states_it(tmp_path):

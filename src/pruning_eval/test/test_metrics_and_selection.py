@@ -5,6 +5,7 @@ import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from pruning_eval import metrics, target_selection
@@ -167,3 +168,33 @@ def test_the_95th_percentile_of_the_error_at_rest():
     trials = [metrics.TrialMetrics(trial=i, bag="", outcome="REACHED", e_pos_mm=float(i))
               for i in range(1, 21)]
     assert metrics.summarize(trials)["p95_ee_error_mm"] == pytest.approx(19.05)
+
+
+def test_the_cut_plane_is_square_to_the_branch_or_tilted_up_by_the_cut_angle():
+    axis = np.array([1.0, 0.0, 0.2]) / np.linalg.norm([1.0, 0.0, 0.2])
+    up = (0.0, 0.0, 1.0)
+    assert np.allclose(metrics.cut_plane_normal(axis, up, 0.0), axis)
+    tilted = metrics.cut_plane_normal(axis, up, math.radians(20.0))
+    assert math.isclose(math.degrees(math.acos(tilted @ axis)), 20.0, abs_tol=1e-9)
+    assert tilted[2] > axis[2] and abs(tilted[1]) < 1e-12  # face up, about the line across
+    vertical = metrics.cut_plane_normal(up, up, 0.3)  # a vertical branch: still defined
+    assert math.isclose(np.linalg.norm(vertical), 1.0) and math.isclose(vertical[2], math.cos(0.3))
+
+
+def test_the_plane_angle_is_unoriented_and_between_0_and_90_degrees():
+    assert metrics.plane_angle_deg((0, 0, 1), (0, 0, -1)) == 0.0
+    assert math.isclose(metrics.plane_angle_deg((1, 0, 0), (1, 1, 0)), 45.0)
+    assert math.isclose(metrics.plane_angle_deg((1, 0, 0), (-1, 1, 0)), 45.0)
+    assert math.isclose(metrics.plane_angle_deg((1, 0, 0), (0, 1, 0)), 90.0)
+
+
+def test_the_blade_plane_error_is_summarised_over_the_reached_trials():
+    trials = [metrics.TrialMetrics(trial=i, bag="", outcome="REACHED", e_pos_mm=1.0,
+                                   cut_plane_error_deg=float(i)) for i in range(1, 5)]
+    trials.append(metrics.TrialMetrics(trial=9, bag="", outcome="FAULT",
+                                       cut_plane_error_deg=80.0))
+    summary = metrics.summarize(trials)
+    assert summary["mean_cut_plane_error_deg"] == 2.5
+    assert summary["max_cut_plane_error_deg"] == 4.0
+    assert math.isclose(summary["p95_cut_plane_error_deg"], 3.85)
+    assert "Mean blade-plane error (at rest) | 2.50 deg" in metrics.table1_markdown({"x": summary})

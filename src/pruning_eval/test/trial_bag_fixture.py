@@ -65,7 +65,8 @@ def camera_position(k, reached_at, target=TARGET):
 
 def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, contacts=None,
                     drop=None, wind_offset=None, hidden=None, tracker_lost=None, cut_at=None,
-                    missed_after=(), trial_index=3):
+                    missed_after=(), trial_index=3, blade_in_tcp=None, branch_axis=None,
+                    cut_angle=0.0):
     """A trial bag as the trial manager records it. contacts: {frame: [(link, object,
     penetration [m])]}; drop: {topic: set of frames whose message is left out} (a gap);
     wind_offset: a function of the frame, the target's displacement from its rest position
@@ -75,7 +76,9 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
     frames in which the tracker reports the target invisible; cut_at: the frame (a float: between
     two captures) at which a servo with motion compensation states its cut, from the stop on;
     missed_after: frames whose answer the simulator's lockstep did not wait for (each counts in
-    the missed_commands of the frames after it)."""
+    the missed_commands of the frames after it); blade_in_tcp: the rotation of shear_blade in
+    pruner_tcp (recorded in /tf_static, as robot_state_publisher does), None = a robot without
+    it; branch_axis: the target branch's axis (world), cut_angle: the trial's [rad]."""
     contacts = contacts or {}
     drop = drop or {}
     jpeg = CvBridge().cv2_to_compressed_imgmsg(np.full((120, 160, 3), 90, np.uint8),
@@ -90,7 +93,8 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
         start = TrialResult(trial_index=trial_index, seed=11, target_id=target_id,
                             control_law="ibvs", tracker_backend="klt", outcome="STARTED",
                             rest_speed=0.002,
-                            rest_frames=REST_FRAMES, shear_links=["shear_link"])
+                            rest_frames=REST_FRAMES, shear_links=["shear_link"],
+                            cut_angle=cut_angle)
 
         def target_at(k):
             return TARGET + (wind_offset(k) if wind_offset else 0.0)
@@ -106,9 +110,15 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
         (points.points[0].position.x, points.points[0].position.y,
          points.points[0].position.z) = TARGET
         points.points[1].position.x = 5.0
+        if branch_axis is not None:
+            (points.points[0].axis.x, points.points[0].axis.y,
+             points.points[0].axis.z) = branch_axis
         bag.write(bag_reader.PRUNING_POINTS, points, t0)
-        static = transform("camera_color_optical_frame", "pruner_tcp", t0, (0, 0, 0.20), np.eye(3))
-        bag.write(bag_reader.TF_STATIC, TFMessage([static]), t0)
+        static = [transform("camera_color_optical_frame", "pruner_tcp", t0, (0, 0, 0.20),
+                            np.eye(3))]
+        if blade_in_tcp is not None:
+            static.append(transform("pruner_tcp", "shear_blade", t0, (0, 0, 0), blade_in_tcp))
+        bag.write(bag_reader.TF_STATIC, TFMessage(static), t0)
         for k in range(frames):
             stamp = rospy.Time(100.0 + k * DT)
             published = stamp + rospy.Duration(LATENCY)

@@ -27,3 +27,7 @@ string reason              # why the phase is what it is (empty when nothing to 
 # following (the cut waits for the arm to rest, docs/evaluation.md).
 geometry_msgs/Vector3 target_velocity
 time cut_stamp
+# Cut orientation (orientation/enabled; docs/controller.md): the angle between the shear's blade
+# plane and the cut plane the servo aims for, from its own branch axis estimate [rad]; NaN
+# while it has none (or orientation is off). The evaluation measures it against the truth.
+float64 cut_plane_error

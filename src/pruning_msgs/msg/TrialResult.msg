@@ -22,3 +22,4 @@ float64 wall_time               # wall-clock seconds [s]
 float64 rest_speed              # the arm is at rest when every |joint velocity| is below this [rad/s] ...
 uint32 rest_frames              # ... for this many frames in a row; E_pos is taken at the last of them
 string[] shear_links            # robot links allowed to touch the target's branch (any other contact: COLLISION)
+float64 cut_angle               # the cut plane asked for: perpendicular to the branch axis tilted by this, its face up [rad] (the servo's orientation/cut_angle; docs/evaluation.md)

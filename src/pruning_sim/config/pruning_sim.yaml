@@ -139,10 +139,15 @@ approach:                  # ListPruningPoints' approach_clear: the lines of sig
   # nothing but the target's branch, and that only with the shear (docs/evaluation.md)
   stop_depth: 0.20         # the approach ends with the point this far ahead of the camera (the servo's stop) [m]
   advance_samples: 8       # arm poses checked along the advance, + the centring ones
+  turn_samples: 24         # ... along an advance that turns the blade (turn_blade): the arm
+                           # sweeps more between two poses
   sway_phases: 4           # with wind, the arm is also checked against the trees at this many
                            # phases of a sway period (a swaying branch meets it at none); 0 = as
                            # they are only
   shear_links: [shear_link]  # the robot links that may touch the target's branch
+  blade_frame: shear_blade # URDF link whose z is the blade plane's normal: a ListPruningPoints
+                           # request with turn_blade checks the approach that turns it onto the
+                           # cut plane (the servo's orientation/enabled, docs/controller.md)
 
 renderer:
   egl_device: auto         # auto: NVIDIA EGL device if any, else Mesa surfaceless (llvmpipe); device | surfaceless

@@ -321,7 +321,10 @@ bool SimNode::OnCutBranch(pruning_msgs::CutBranch::Request& req,
 
 bool SimNode::OnList(pruning_msgs::ListPruningPoints::Request& req,
                      pruning_msgs::ListPruningPoints::Response& res) {
-  for (const PruningPointView& v : sim_->ProjectPruningPoints(published_capture_)) {
+  pruning_sim::ApproachOrientation orientation;
+  orientation.turn_blade = req.turn_blade;
+  orientation.cut_angle = req.cut_angle;
+  for (const PruningPointView& v : sim_->ProjectPruningPoints(published_capture_, orientation)) {
     if (req.only_visible && !v.visible) continue;
     res.points.push_back(ToPruningPoint(v));
   }

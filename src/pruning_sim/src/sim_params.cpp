@@ -143,8 +143,10 @@ void ReadChecksAndRenderer(ParamReader* r, SimConfig* sim) {
   r->Get("approach/centring_samples", &sim->approach.centring_samples);
   r->Get("approach/stop_depth", &sim->approach.stop_depth);
   r->Get("approach/advance_samples", &sim->approach.advance_samples);
+  r->Get("approach/turn_samples", &sim->approach.turn_samples);
   r->Get("approach/sway_phases", &sim->approach.sway_phases);
   r->Get("approach/shear_links", &sim->approach.shear_links);
+  r->Get("approach/blade_frame", &sim->approach.blade_frame);
   r->Get("renderer/egl_device", &sim->renderer.egl_device);
   r->Get("renderer/near_clip", &sim->renderer.near_clip);
   r->Get("renderer/far_clip", &sim->renderer.far_clip);

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "pruning_description/cut_plane.h"
 #include "pruning_description/param_reader.h"
 #include "pruning_sim/seeded_rng.h"
 
@@ -94,6 +95,8 @@ std::vector<std::string> SimConfigErrors(const SimConfig& c) {
                "must be in (0, 1]", c.approach.stop_depth);
   checks.Check(c.approach.advance_samples >= 1 && c.approach.advance_samples <= 100,
                "approach/advance_samples", "must be in [1, 100]", c.approach.advance_samples);
+  checks.Check(c.approach.turn_samples >= 1 && c.approach.turn_samples <= 200,
+               "approach/turn_samples", "must be in [1, 200]", c.approach.turn_samples);
   checks.Check(c.approach.sway_phases >= 0 && c.approach.sway_phases <= 32, "approach/sway_phases",
                "must be in [0, 32]", c.approach.sway_phases);
   checks.Check(c.renderer.near_clip > 0 && c.renderer.far_clip > c.renderer.near_clip,
@@ -146,6 +149,12 @@ Simulator::Simulator(const SimConfig& config, const std::string& urdf_xml) : con
   ValidateSimConfig(config_);
   config_.renderer.camera = config_.camera;
   arm_.reset(new ArmModel(urdf_xml));
+  try {
+    arm_->LinkPose(config_.approach.blade_frame, config_.start_q);  // the turn_blade check's
+  } catch (const std::invalid_argument& error) {
+    throw std::invalid_argument(
+        "approach/blade_frame (pruning_sim.yaml): " + std::string(error.what()) + " in the URDF");
+  }
   std::vector<JointLimit> limits = config_.joint_limits;
   for (JointLimit& l : limits) {
     l.max_velocity *= config_.velocity_scale;
@@ -401,7 +410,8 @@ std::vector<std::pair<uint32_t, Eigen::Vector3d>> Simulator::MovingPruningPoints
   return out;
 }
 
-std::vector<PruningPointView> Simulator::ProjectPruningPoints(const CaptureState& capture) const {
+std::vector<PruningPointView> Simulator::ProjectPruningPoints(
+    const CaptureState& capture, const ApproachOrientation& orientation) const {
   std::vector<PruningPointView> out;
   bool moved_robot = false;
   for (const PruningPointGt& p : orchard_.pruning_points) {
@@ -410,21 +420,21 @@ std::vector<PruningPointView> Simulator::ProjectPruningPoints(const CaptureState
     Project(capture, PruningPointPosition(p, capture.trial_time), p.diameter, &view);
     if (view.in_view && view.depth > config_.approach.end_margin) {
       // The servo first centres the point at constant depth (the camera moves from c0 to
-      // c1, orientation held), then advances along the optical axis: every line of sight on
-      // that way must be free, from the camera up to end_margin before the point.
-      const Eigen::Vector3d axis = capture.wMc.linear().col(2);  // optical z in the world
-      const Eigen::Vector3d c0 = capture.wMc.translation();
-      const Eigen::Vector3d c1 = view.position - view.depth * axis;
+      // c1, orientation held), then advances: every line of sight on that way must be free,
+      // from the camera up to end_margin before the point. Held orientation advances along
+      // the centred line of sight (nothing more to check); a turning blade sweeps new ones.
+      const std::vector<Eigen::Isometry3d> cameras = ApproachPoses(capture.wMc, view, orientation);
+      const size_t sights =
+          orientation.turn_blade ? cameras.size() : config_.approach.centring_samples + 1;
       view.approach_clear = true;
-      for (int k = 0; k <= config_.approach.centring_samples && view.approach_clear; ++k) {
-        const Eigen::Vector3d camera =
-            c0 + (c1 - c0) * (double(k) / config_.approach.centring_samples);
+      for (size_t k = 0; k < sights && view.approach_clear; ++k) {
+        const Eigen::Vector3d camera = cameras[k].translation();
         const Eigen::Vector3d towards = (view.position - camera).normalized();
         view.approach_clear =
             collision_->SweepClear(camera, view.position - config_.approach.end_margin * towards,
                                    config_.approach.corridor_radius);
       }
-      view.arm_clear = view.approach_clear && ArmApproachClear(capture.wMc, view);
+      view.arm_clear = view.approach_clear && ArmApproachClear(cameras, view);
       moved_robot = moved_robot || view.approach_clear;
     }
     out.push_back(view);
@@ -462,27 +472,53 @@ bool Simulator::PointVisible(const CaptureState& capture, uint32_t id) const {
   return false;
 }
 
-bool Simulator::ArmApproachClear(const Eigen::Isometry3d& wMc0,
-                                 const PruningPointView& view) const {
+std::vector<Eigen::Isometry3d> Simulator::ApproachPoses(
+    const Eigen::Isometry3d& wMc0, const PruningPointView& view,
+    const ApproachOrientation& orientation) const {
   const ApproachCheckParams& a = config_.approach;
-  const std::string& target_branch = view.point.branch_name;
-  // The camera poses of the approach ProjectPruningPoints assumes: orientation held, centring
-  // at constant depth (c0 -> c1), then advancing along the optical axis to stop_depth (c2).
+  // Centring at constant depth, orientation held (c0 -> c1), then advancing to stop_depth.
   const Eigen::Vector3d axis = wMc0.linear().col(2);
   const Eigen::Vector3d c0 = wMc0.translation();
   const Eigen::Vector3d c1 = view.position - view.depth * axis;
-  const Eigen::Vector3d c2 = view.position - a.stop_depth * axis;
-  std::vector<Eigen::Vector3d> cameras;
-  for (int k = 0; k <= a.centring_samples; ++k)
-    cameras.push_back(c0 + (c1 - c0) * (double(k) / a.centring_samples));
-  for (int k = 1; k <= a.advance_samples; ++k)
-    cameras.push_back(c1 + (c2 - c1) * (double(k) / a.advance_samples));
+  std::vector<Eigen::Isometry3d> cameras;
+  for (int k = 0; k <= a.centring_samples; ++k) {
+    Eigen::Isometry3d wMc = wMc0;
+    wMc.translation() = c0 + (c1 - c0) * (double(k) / a.centring_samples);
+    cameras.push_back(wMc);
+  }
+  // The turn the servo makes on the way (identity with the orientation held).
+  Eigen::AngleAxisd turn(0.0, Eigen::Vector3d::UnitZ());
+  if (orientation.turn_blade) {
+    const Eigen::Vector3d blade_normal =
+        (arm_->LinkPose("camera_color_optical_frame", executor_->position()).inverse() *
+         arm_->LinkPose(a.blade_frame, executor_->position()))
+            .linear()
+            .col(2);
+    const Eigen::Vector3d cut = pruning_description::CutPlaneNormal(
+        view.point.axis, Eigen::Vector3d::UnitZ(), orientation.cut_angle);
+    turn = Eigen::AngleAxisd(pruning_description::BladeAlignment(
+        blade_normal, wMc0.linear().transpose() * cut, Eigen::Vector3d::UnitZ()));
+  }
+  const int samples = orientation.turn_blade ? a.turn_samples : a.advance_samples;
+  for (int k = 1; k <= samples; ++k) {
+    const double share = double(k) / samples;
+    Eigen::Isometry3d wMc = wMc0;
+    wMc.linear() = wMc0.linear() * Eigen::AngleAxisd(share * turn.angle(), turn.axis());
+    const double depth = view.depth + (a.stop_depth - view.depth) * share;
+    wMc.translation() = view.position - depth * wMc.linear().col(2);
+    cameras.push_back(wMc);
+  }
+  return cameras;
+}
+
+bool Simulator::ArmApproachClear(const std::vector<Eigen::Isometry3d>& cameras,
+                                 const PruningPointView& view) const {
+  const ApproachCheckParams& a = config_.approach;
+  const std::string& target_branch = view.point.branch_name;
   // The arm along the approach (IK from the arm as it is, pose after pose).
   std::vector<Eigen::VectorXd> arm_poses;
   Eigen::VectorXd q = executor_->position();
-  for (const Eigen::Vector3d& camera : cameras) {
-    Eigen::Isometry3d wMc = wMc0;
-    wMc.translation() = camera;
+  for (const Eigen::Isometry3d& wMc : cameras) {
     if (!arm_->SolvePose("camera_color_optical_frame", wMc, q, &q)) {
       return false;  // the arm cannot carry the camera there: not an approach to choose
     }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "polyline_distance.h"
+#include "pruning_description/cut_plane.h"
 #include "pruning_sim/collision_scene.h"
 #include "pruning_sim/simulator.h"
 
@@ -274,6 +275,51 @@ TEST(SimulatorTest, TheArmCheckAllowsOnlyTheShearOnTheTargetBranch) {
   int clear_no_shear = 0;
   for (const PruningPointView& v : FirstFrameViews(no_shear)) clear_no_shear += v.arm_clear;
   EXPECT_LT(clear_no_shear, arm_clear);
+}
+
+TEST(SimulatorTest, TheTurnedApproachEndsWithTheBladeOnTheCutPlaneAndThePointOnTheTcp) {
+  Simulator sim(SimConfig(), Urdf());
+  RenderOutput out;
+  sim.Render(&out, nullptr);
+  const ApproachCheckParams& a = sim.config().approach;
+  const Eigen::VectorXd q = sim.controller().position();
+  const Eigen::Vector3d blade_in_camera =
+      (sim.arm().LinkPose("camera_color_optical_frame", q).inverse() *
+       sim.arm().LinkPose("shear_blade", q))
+          .linear()
+          .col(2);
+  ApproachOrientation held, turned, tilted;
+  turned.turn_blade = tilted.turn_blade = true;
+  tilted.cut_angle = 0.35;
+  int checked = 0;
+  for (const PruningPointView& v : sim.ProjectPruningPoints(sim.last_capture(), turned)) {
+    if (!v.in_view || v.depth < 0.3) continue;
+    const Eigen::Isometry3d& wMc0 = sim.last_capture().wMc;
+    const std::vector<Eigen::Isometry3d> plain = sim.ApproachPoses(wMc0, v, held);
+    ASSERT_EQ(plain.size(), static_cast<size_t>(a.centring_samples + 1 + a.advance_samples));
+    for (const ApproachOrientation& o : {turned, tilted}) {
+      const std::vector<Eigen::Isometry3d> poses = sim.ApproachPoses(wMc0, v, o);
+      ASSERT_EQ(poses.size(), static_cast<size_t>(a.centring_samples + 1 + a.turn_samples));
+      for (int k = 0; k <= a.centring_samples; ++k) {  // centring: orientation held
+        EXPECT_TRUE(poses[k].isApprox(plain[k], 1e-12));
+      }
+      const Eigen::Isometry3d& last = poses.back();
+      const Eigen::Vector3d point_in_camera = last.inverse() * v.position;
+      EXPECT_LT((point_in_camera - Eigen::Vector3d(0, 0, a.stop_depth)).norm(), 1e-9);
+      const Eigen::Vector3d cut =
+          pruning_description::CutPlaneNormal(v.point.axis, Eigen::Vector3d::UnitZ(), o.cut_angle);
+      EXPECT_LT(pruning_description::PlaneAngle(last.linear() * blade_in_camera, cut), 1e-9);
+      EXPECT_TRUE(plain.back().linear().isApprox(wMc0.linear(), 1e-12));  // held: no turn
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 3);
+  // Some approaches stay clear when the blade turns (the campaign still has targets).
+  int arm_clear = 0;
+  for (const PruningPointView& v : sim.ProjectPruningPoints(sim.last_capture(), turned)) {
+    arm_clear += v.arm_clear;
+  }
+  EXPECT_GE(arm_clear, 1);
 }
 
 TEST(SimulatorTest, WithWindTheArmCheckAllowsForTheSway) {

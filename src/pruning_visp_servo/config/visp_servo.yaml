@@ -70,6 +70,32 @@ motion_compensation:          # follow a moving (swaying) target and cut while f
   cut_closing_time: 0.1       # the shear closes this long after that; the cut (and its E_pos)
                               # is then, the arm following the target until it [s] (a guess)
 
+orientation:                  # cut orientation (docs/controller.md, "Cut orientation"): the
+                              # servo estimates the branch axis from the depth image around the
+                              # target and turns the shear's blade plane onto the cut plane with
+                              # a theta-u feature beside the point and depth ones (ibvs only)
+  enabled: false              # false: the orientation is held as the law says (the paper)
+  blade_frame: shear_blade    # URDF link at pruner_tcp whose z is the blade plane's normal
+  cut_angle: 0.0              # the cut plane's tilt from perpendicular to the branch, its face
+                              # turned up [rad]; 0 = a cut square to the branch
+  estimate_min_depth: 0.24    # the axis is estimated while the target depth is in this range
+  estimate_max_depth: 0.6     # [m]: farther the branch is a few pixels wide; nearer the shear
+                              # (which ends at pruner_tcp) enters the neighbourhood below
+  axis_samples: 10            # the axis used is that of the last this many estimates
+  min_axis_samples: 3         # ... once there are this many (then the law turns the blade)
+  tolerance: 0.0087           # REACHED waits for the blade within this of the cut plane, as for
+                              # the centring (or reach_settle_cycles) [rad] (0.5 deg)
+  neighbourhood_radius: 0.025 # depth points within this of the target are its branch [m]
+                              # (the cut is 5 cm from the leader's surface along the lateral,
+                              # nearer in space beside a steep one: 0.035 took in its crotch)
+  self_view_depth: 0.205      # nearer points may be the shear itself: never used [m]
+  depth_continuity: 0.004     # the branch is the surface connected to the target's inside the
+                              # neighbourhood: neighbouring samples within this depth step (plus
+                              # twice their spacing) [m]; the leader beside a steep lateral is not
+  max_samples_per_side: 41    # the neighbourhood's window is sampled on at most this grid
+  min_points: 30              # fewer branch points: no estimate that cycle
+  min_elongation: 1.5         # spread along / across the axis below this: not a branch
+
 depth:                        # robust depth at the tracked pixel
   window_half_size: 3         # window of (2h+1)^2 pixels around the point [px]
   min_z: 0.17                 # D435 min-Z at 640x480: nearer readings are not data [m]

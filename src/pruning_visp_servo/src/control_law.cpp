@@ -11,6 +11,7 @@
 #include <visp3/visual_features/vpFeatureBuilder.h>
 #include <visp3/visual_features/vpFeatureDepth.h>
 #include <visp3/visual_features/vpFeaturePoint.h>
+#include <visp3/visual_features/vpFeatureThetaU.h>
 #include <visp3/vs/vpAdaptiveGain.h>
 #include <visp3/vs/vpServo.h>
 
@@ -74,12 +75,14 @@ CameraStep PaperLaw::StepFor(double error_u, double error_v, double forward_step
 }
 
 struct IbvsLaw::Task {
-  vpServo servo;  // approaching: point + depth features, vz free
-  vpServo align;  // aligning: the point feature only, vz masked (see Compute)
+  vpServo servo;   // approaching: point + depth features, vz free
+  vpServo align;   // aligning: the point feature only, vz masked (see Compute)
+  vpServo orient;  // approaching toward a desired rotation: point + depth + theta-u, 6 DoF
   vpFeaturePoint point;
   vpFeaturePoint point_desired;
   vpFeatureDepth depth;
   vpFeatureDepth depth_desired;
+  vpFeatureThetaU rotation{vpFeatureThetaU::cdRc};  // theta-u of c*Rc; s* = 0 (the default)
   vpCameraParameters camera;
 };
 
@@ -103,7 +106,7 @@ IbvsLaw::IbvsLaw(const IbvsParams& params, const CameraIntrinsics& intrinsics, d
   SetDesiredDepth(desired_depth);
   task_->point.buildFrom(0.0, 0.0, desired_depth);
   task_->depth.buildFrom(0.0, 0.0, desired_depth, 0.0);
-  for (vpServo* servo : {&task_->servo, &task_->align}) {
+  for (vpServo* servo : {&task_->servo, &task_->align, &task_->orient}) {
     servo->setServo(vpServo::EYEINHAND_CAMERA);
     switch (params_.interaction) {
       case InteractionMatrixType::kCurrent:
@@ -121,6 +124,8 @@ IbvsLaw::IbvsLaw(const IbvsParams& params, const CameraIntrinsics& intrinsics, d
     servo->addFeature(task_->point, task_->point_desired);
   }
   task_->servo.addFeature(task_->depth, task_->depth_desired);
+  task_->orient.addFeature(task_->depth, task_->depth_desired);
+  task_->orient.addFeature(task_->rotation);
   vpColVector dof(6, 1.0);
   if (params_.translation_only) dof[3] = dof[4] = dof[5] = 0.0;
   if (params_.translation_only) task_->servo.setCameraDoF(dof);
@@ -134,6 +139,7 @@ IbvsLaw::IbvsLaw(const IbvsParams& params, const CameraIntrinsics& intrinsics, d
 IbvsLaw::~IbvsLaw() {
   task_->servo.kill();
   task_->align.kill();
+  task_->orient.kill();
 }
 
 LawOutput IbvsLaw::Compute(const LawInput& input) {
@@ -150,13 +156,14 @@ LawOutput IbvsLaw::Compute(const LawInput& input) {
     }
   }
   SetDesiredDepth(input.stop_depth);
-  out.step = StepFor(input.u, input.v, depth, input.advance, input.dt, input.target_velocity);
-  out.hold_orientation = params_.translation_only;
+  const Eigen::Matrix3d* cdRc = input.desired_rotation ? &*input.desired_rotation : nullptr;
+  out.step = StepFor(input.u, input.v, depth, input.advance, input.dt, input.target_velocity, cdRc);
+  out.hold_orientation = params_.translation_only && !(input.advance && cdRc);
   return out;
 }
 
 CameraStep IbvsLaw::StepFor(double u, double v, double depth, bool advance, double dt,
-                            const Eigen::Vector3d& target_velocity) {
+                            const Eigen::Vector3d& target_velocity, const Eigen::Matrix3d* cdRc) {
   if (!(depth > 0.0) || !std::isfinite(u) || !std::isfinite(v) || !(dt > 0.0)) {
     throw std::invalid_argument("IbvsLaw::StepFor: needs finite u, v and depth, dt > 0");
   }
@@ -165,7 +172,15 @@ CameraStep IbvsLaw::StepFor(double u, double v, double depth, bool advance, doub
   task_->point.set_Z(depth);
   const double x = task_->point.get_x(), y = task_->point.get_y();
   task_->depth.buildFrom(x, y, depth, std::log(depth / desired_depth_));
-  vpServo& servo = advance ? task_->servo : task_->align;
+  const bool orient = advance && cdRc != nullptr;
+  if (orient) {
+    vpRotationMatrix rotation;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) rotation[r][c] = (*cdRc)(r, c);
+    }
+    task_->rotation.buildFrom(rotation);
+  }
+  vpServo& servo = orient ? task_->orient : advance ? task_->servo : task_->align;
   const vpColVector v_c = servo.computeControlLaw();
   const vpColVector error = servo.getError();
   last_error_ << error[0], error[1], std::log(depth / desired_depth_);

@@ -174,6 +174,7 @@ pruning_msgs::ServoState ToServoState(const CycleOutput& output, const ros::Time
   state.target_velocity.y = output.target_velocity.y();
   state.target_velocity.z = output.target_velocity.z();
   if (std::isfinite(output.cut_stamp)) state.cut_stamp.fromSec(output.cut_stamp);
+  state.cut_plane_error = output.cut_plane_error;
   return state;
 }
 

@@ -41,12 +41,24 @@ ServoController::ServoController(std::shared_ptr<const ArmKinematics> arm,
       state_machine_(params),
       paper_ik_(arm_, IkOptions(params)),
       law_name_(params.control_law),
+      branch_axis_(params.orientation.axis_samples),
       target_motion_(params.motion_compensation) {
   const std::vector<std::string> errors = ValidateServoParams(params_);
   if (!errors.empty()) throw std::invalid_argument("ServoController: " + errors.front());
   if (arm_->root_link() != params_.base_frame || arm_->tip_link() != params_.camera_frame) {
     throw std::invalid_argument("ServoController: the arm model must be the chain " +
                                 params_.base_frame + " -> " + params_.camera_frame);
+  }
+  if (params_.orientation.enabled) {
+    // The blade's plane as the camera sees it: the blade frame's z (the URDF's fixed joints).
+    try {
+      blade_normal_ = arm_->FixedTransform(params_.camera_frame, params_.orientation.blade_frame)
+                          .linear()
+                          .col(2);
+    } catch (const std::runtime_error& error) {
+      throw std::invalid_argument("ServoController: orientation/blade_frame: " +
+                                  std::string(error.what()));
+    }
   }
   // The fast solver is the IK (ik/solver fast) or the paper solver's fallback where its
   // iteration does not converge (near singularities); it needs a UR DH chain.
@@ -92,6 +104,7 @@ bool ServoController::Start(uint32_t target_id, const std::optional<std::string>
   holds_left_ = params_.holds_after_run;
   branch_radii_.clear();
   branch_radius_ = 0.0;
+  branch_axis_.Reset();
   target_motion_.Reset();
   motion_axes_.reset();
   following_since_ = NAN;
@@ -170,6 +183,26 @@ void ServoController::UpdateBranchRadius(const DepthImage& image, double u, doub
   branch_radius_ = sorted.size() % 2 ? sorted[middle] : 0.5 * (sorted[middle - 1] + sorted[middle]);
 }
 
+void ServoController::UpdateBranchAxis(const CycleInput& input, double u, double v, double depth) {
+  const CutOrientationParams& p = params_.orientation;
+  if (!p.enabled || depth < p.estimate_min_depth || depth > p.estimate_max_depth) return;
+  const BranchAxisEstimate estimate =
+      EstimateBranchAxis(*input.depth, intrinsics_, u, v, depth, p.axis);
+  if (!estimate.valid) return;
+  // The camera when the image was taken: the axis is a fact about the tree, kept in the base
+  // frame while the camera turns.
+  const Vector6d& q = input.have_joints_at_image ? input.q_at_image : input.q;
+  branch_axis_.Add(arm_->Fk(q).linear() * estimate.axis);
+}
+
+bool ServoController::CutNormal(Eigen::Vector3d* base_normal) const {
+  const CutOrientationParams& p = params_.orientation;
+  if (!p.enabled || branch_axis_.size() < p.min_axis_samples) return false;
+  // "Up" is the base frame's z (REP-103: base_link z up, as the world's).
+  *base_normal = CutPlaneNormal(branch_axis_.axis(), Eigen::Vector3d::UnitZ(), p.cut_angle);
+  return true;
+}
+
 CycleObservation ServoController::Observe(const CycleInput& input, CycleOutput* out,
                                           const TargetObservation** target) {
   CycleObservation o;
@@ -224,8 +257,14 @@ CycleObservation ServoController::Observe(const CycleInput& input, CycleOutput* 
       if (estimate.valid) {
         out->depth = estimate.depth;
         UpdateBranchRadius(*input.depth, seen->u, seen->v, estimate.depth);
+        if (have_joints) UpdateBranchAxis(input, seen->u, seen->v, estimate.depth);
       }
     }
+  }
+  Eigen::Vector3d cut_normal;
+  if (have_joints && CutNormal(&cut_normal)) {
+    o.cut_plane_error = PlaneAngle(arm_->Fk(input.q).linear() * blade_normal_, cut_normal);
+    out->cut_plane_error = o.cut_plane_error;
   }
   o.branch_radius = branch_radius_;
   if (branch_radius_ > 0.0) out->branch_radius = branch_radius_;
@@ -468,6 +507,14 @@ CycleOutput ServoController::Step(const CycleInput& input) {
     law_input.target_velocity = predicted_velocity;
     out.target_velocity = predicted_velocity;
   }
+  Eigen::Vector3d cut_normal;
+  if (CutNormal(&cut_normal)) {
+    // The rotation that turns the blade plane onto the cut plane with the least turn of the
+    // view, from the commanded pose (the one the law steps from): c*Rc = (cRc*)^T.
+    const Eigen::Vector3d camera_normal = reference_->linear().transpose() * cut_normal;
+    law_input.desired_rotation =
+        BladeAlignment(blade_normal_, camera_normal, Eigen::Vector3d::UnitZ()).transpose();
+  }
   LawOutput law_output = law_->Compute(law_input);
   if (law_output.hold) {
     out.reason = law_output.hold_reason;
@@ -494,6 +541,8 @@ CycleOutput ServoController::Step(const CycleInput& input) {
   }
   state_machine_.ReportIkSuccess();
   reference_ = baseMcamera_next;
+  // A turned camera stays turned: a later cycle that holds the orientation holds this one.
+  if (!law_output.hold_orientation) held_rotation_ = baseMcamera_next.linear();
   const double scale = CommandMove(input, base, q_solution, previous_step, &out);
   out.twist = scale * scaling * shortened * step.twist;
   return out;

@@ -122,6 +122,27 @@ std::vector<std::string> ValidateServoParams(const ServoParams& p) {
   check.NonNegative("ik/timeout", p.ik_timeout);  // 0: no watchdog
   check.Rule(p.ik_timeout < p.control_period, "ik/timeout", "must be < control_period");
 
+  const CutOrientationParams& o = p.orientation;
+  check.Rule(!o.enabled || p.control_law == IbvsLaw::kName, "orientation/enabled",
+             "needs control_law ibvs (the law with the theta-u feature)");
+  check.Rule(!o.blade_frame.empty(), "orientation/blade_frame", "must not be empty");
+  check.InRange("orientation/cut_angle", o.cut_angle, -1.2, 1.2);
+  check.Positive("orientation/estimate_min_depth", o.estimate_min_depth);
+  check.Rule(o.estimate_max_depth > o.estimate_min_depth, "orientation/estimate_max_depth",
+             "must be > orientation/estimate_min_depth");
+  check.Rule(o.axis_samples >= 1 && o.axis_samples <= 1000, "orientation/axis_samples",
+             "must be in [1, 1000]");
+  check.Rule(o.min_axis_samples >= 1 && o.min_axis_samples <= o.axis_samples,
+             "orientation/min_axis_samples", "must be in [1, orientation/axis_samples]");
+  check.InRange("orientation/tolerance", o.tolerance, 1e-4, 0.5);
+  check.InRange("orientation/neighbourhood_radius", o.axis.neighbourhood_radius, 0.005, 0.2);
+  check.NonNegative("orientation/self_view_depth", o.axis.self_view_depth);
+  check.InRange("orientation/depth_continuity", o.axis.depth_continuity, 1e-4, 0.1);
+  check.Rule(o.axis.max_samples_per_side >= 5 && o.axis.max_samples_per_side <= 400,
+             "orientation/max_samples_per_side", "must be in [5, 400]");
+  check.Rule(o.axis.min_points >= 5, "orientation/min_points", "must be >= 5");
+  check.Rule(o.axis.min_elongation >= 1.0, "orientation/min_elongation", "must be >= 1");
+
   check.Rule(!p.base_frame.empty(), "frames/base", "must not be empty");
   check.Rule(!p.camera_frame.empty(), "frames/camera", "must not be empty");
   check.Rule(p.depth_buffer_size >= 1 && p.depth_buffer_size <= 100, "input/depth_buffer_size",
@@ -175,6 +196,21 @@ void ReadControl(pruning_description::ParamReader* r, ServoParams* p) {
   r->Get("motion_compensation/cut_settle_cycles", &mc.cut_settle_cycles);
   r->Get("motion_compensation/max_follow_time", &mc.max_follow_time);
   r->Get("motion_compensation/cut_closing_time", &mc.cut_closing_time);
+  CutOrientationParams& o = p->orientation;
+  r->Get("orientation/enabled", &o.enabled);
+  r->Get("orientation/blade_frame", &o.blade_frame);
+  r->Get("orientation/cut_angle", &o.cut_angle);
+  r->Get("orientation/estimate_min_depth", &o.estimate_min_depth);
+  r->Get("orientation/estimate_max_depth", &o.estimate_max_depth);
+  r->Get("orientation/axis_samples", &o.axis_samples);
+  r->Get("orientation/min_axis_samples", &o.min_axis_samples);
+  r->Get("orientation/tolerance", &o.tolerance);
+  r->Get("orientation/neighbourhood_radius", &o.axis.neighbourhood_radius);
+  r->Get("orientation/self_view_depth", &o.axis.self_view_depth);
+  r->Get("orientation/depth_continuity", &o.axis.depth_continuity);
+  r->Get("orientation/max_samples_per_side", &o.axis.max_samples_per_side);
+  r->Get("orientation/min_points", &o.axis.min_points);
+  r->Get("orientation/min_elongation", &o.axis.min_elongation);
 }
 
 // The robust depth and the safety checks (depth/, safety/, output/).

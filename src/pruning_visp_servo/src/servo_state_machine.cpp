@@ -143,7 +143,8 @@ Verdict ServoStateMachine::Update(const CycleObservation& o) {
   const double stop_depth = params_.stop_depth - o.branch_radius;
   if (o.depth_valid && o.depth <= stop_depth + params_.stop_depth_tolerance) {
     ++settle_cycles_;
-    const bool centred = o.pixel_error <= params_.reach_pixel_tolerance_px;
+    const bool centred = o.pixel_error <= params_.reach_pixel_tolerance_px &&
+                         !(o.cut_plane_error > params_.orientation.tolerance);
     if (!stop_rule_.wait_for_centring || centred || settle_cycles_ >= params_.reach_settle_cycles ||
         o.depth < stop_depth - params_.stop_depth_tolerance) {
       phase_ = Phase::kReached;
@@ -151,6 +152,11 @@ Verdict ServoStateMachine::Update(const CycleObservation& o) {
       std::snprintf(text, sizeof(text), "stop depth reached: %.3f m, pixel error %.1f px", o.depth,
                     o.pixel_error);
       reason_ = text;
+      if (std::isfinite(o.cut_plane_error)) {
+        std::snprintf(text, sizeof(text), ", blade %.1f deg off the cut plane",
+                      o.cut_plane_error * 180.0 / M_PI);
+        reason_ += text;
+      }
       if (o.branch_radius > 0.0) {
         std::snprintf(text, sizeof(text), " (branch radius %.1f mm compensated)",
                       1e3 * o.branch_radius);

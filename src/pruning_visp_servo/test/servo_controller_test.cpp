@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include <gtest/gtest.h>
 
@@ -64,14 +65,23 @@ class ServoControllerTest : public ::testing::Test {
   }
 
   // Frame() with the depth image of a branch (cylinder of radius branch_radius_ along
-  // bAxis_) whose axis passes through bP, when branch_radius_ > 0.
+  // bAxis_) whose axis passes through bP (or bAxisPoint_ when set), when branch_radius_ > 0.
   CycleInput BranchFrame(const Eigen::Vector3d& bP, const Vector6d& q, double t) {
     CycleInput input = Frame(bP, q, t);
     if (branch_radius_ > 0.0) {
       const Eigen::Isometry3d cMb = arm_->Fk(q).inverse();
-      RenderCylinder(intrinsics_, cMb * bP, cMb.linear() * bAxis_, branch_radius_, 2.0f, &depth_);
+      RenderCylinder(intrinsics_, cMb * (bAxisPoint_ ? *bAxisPoint_ : bP), cMb.linear() * bAxis_,
+                     branch_radius_, 2.0f, &depth_);
     }
     return input;
+  }
+
+  // Puts the branch's axis one radius behind bP as the camera at q0 sees it: bP is then the
+  // surface point facing the camera (the simulator's pruning points).
+  void BranchBehind(const Eigen::Vector3d& bP) {
+    const Eigen::Vector3d ray = bP - arm_->Fk(q0_).translation();
+    const Eigen::Vector3d away = (ray - ray.dot(bAxis_) * bAxis_).normalized();
+    bAxisPoint_ = bP + branch_radius_ * away;
   }
 
   // Runs the loop with a perfect arm until REACHED / FAULT or max_cycles.
@@ -97,6 +107,7 @@ class ServoControllerTest : public ::testing::Test {
   DepthImage depth_;
   double branch_radius_ = 0.0;  // > 0: RunToStop sees a branch, not a plane
   Eigen::Vector3d bAxis_ = Eigen::Vector3d::UnitX();
+  std::optional<Eigen::Vector3d> bAxisPoint_;  // set: the branch's axis passes here, not at bP
 };
 
 TEST_F(ServoControllerTest, TargetRightAndBelowMovesTheCameraRightAndDown) {
@@ -326,6 +337,65 @@ TEST_F(ServoControllerTest, BranchRadiusCompensationPutsTheTcpOnTheAxis) {
       }
     }
   }
+}
+
+// Cut orientation: the 2 1/2 D law turns the blade plane onto the plane across the branch,
+// whose axis the servo estimates from the depth image, and still lands the TCP on the target.
+// Without orientation the blade stays where the start pose put it.
+TEST_F(ServoControllerTest, CutOrientationTurnsTheBladeOntoTheCutPlaneAndKeepsTheTcpOnTarget) {
+  branch_radius_ = 0.008;
+  const Eigen::Vector3d bP = TargetAhead(0.03, -0.02, 0.5);
+  const Eigen::Vector3d cTcp(0.0, 0.0, 0.20);
+  const Eigen::Vector3d cBlade =
+      arm_->FixedTransform("camera_color_optical_frame", "shear_blade").linear().col(2);
+  struct Case {
+    Eigen::Vector3d camera_axis;  // the branch as the start pose sees it
+    double cut_angle;             // [rad]
+  };
+  // Across the image (the blade plane ~70 deg off), and into the view with a tilted cut.
+  for (const Case& c : {Case{{1.0, 0.15, 0.3}, 0.0}, Case{{0.6, -0.3, 0.74}, 20.0 * M_PI / 180}}) {
+    bAxis_ = arm_->Fk(q0_).linear() * c.camera_axis.normalized();
+    BranchBehind(bP);
+    const Eigen::Vector3d cut = CutPlaneNormal(bAxis_, Eigen::Vector3d::UnitZ(), c.cut_angle);
+    const double start_angle = PlaneAngle(arm_->Fk(q0_).linear() * cBlade, cut);
+    ASSERT_GT(start_angle, 0.5);  // a real turn is needed (> 28 deg)
+    for (const bool enabled : {true, false}) {
+      ServoParams params;
+      params.control_law = IbvsLaw::kName;
+      params.paper_ik.jacobian = JacobianType::kAnalytic;
+      params.reach_settle_cycles = 300;
+      params.orientation.enabled = enabled;
+      params.orientation.cut_angle = c.cut_angle;
+      auto controller = Started(params, IbvsLaw::kName);
+      Vector6d q;
+      const CycleOutput out = RunToStop(controller.get(), bP, 1500, &q);
+      ASSERT_EQ(out.phase, Phase::kReached) << out.reason;
+      const Eigen::Isometry3d baseMcamera = arm_->Fk(q);
+      const double angle = PlaneAngle(baseMcamera.linear() * cBlade, cut);
+      const Eigen::Vector3d tcp_error = baseMcamera.inverse() * bP - cTcp;
+      EXPECT_LT(tcp_error.norm(), 2e-3) << tcp_error.transpose();
+      if (enabled) {
+        EXPECT_LT(angle, 1.0 * M_PI / 180) << "from " << start_angle << " rad; " << out.reason;
+        EXPECT_NEAR(out.cut_plane_error, angle, 0.5 * M_PI / 180);  // what the servo believes
+        EXPECT_NE(out.reason.find("off the cut plane"), std::string::npos) << out.reason;
+        EXPECT_TRUE(arm_->WithinLimits(q));
+      } else {
+        EXPECT_NEAR(angle, start_angle, 1e-3);  // the orientation held, like the paper
+        EXPECT_TRUE(std::isnan(out.cut_plane_error));
+      }
+    }
+  }
+}
+
+TEST_F(ServoControllerTest, CutOrientationNeedsIbvsAndAKnownBladeFrame) {
+  ServoParams params;
+  params.orientation.enabled = true;  // with the paper law
+  EXPECT_THROW(ServoController(arm_, params), std::invalid_argument);
+  params.control_law = IbvsLaw::kName;
+  params.orientation.blade_frame = "no_such_link";
+  EXPECT_THROW(ServoController(arm_, params), std::invalid_argument);
+  params.orientation.blade_frame = "shear_blade";
+  EXPECT_NO_THROW(ServoController(arm_, params));
 }
 
 TEST_F(ServoControllerTest, FastIkGivesTheSameFirstCommand) {

@@ -166,6 +166,8 @@ def parse_config(params, source="tracker.yaml"):
           k.aperture_ratio)
     check(k.support_agreement_px > 0, "klt/support_agreement_px", "must be > 0",
           k.support_agreement_px)
+    check(0.0 <= k.turn_deadband < 0.5, "klt/turn_deadband", "must be in [0, 0.5)",
+          k.turn_deadband)
     c = cfg.cotracker3
     check(c.device in DEVICES or c.device.startswith("cuda:"), "cotracker3/device",
           "must be auto, cpu, cuda or cuda:N", c.device)

@@ -79,13 +79,15 @@ class KltOptions:
     support_outlier_px: float = 1.0
     aperture_ratio: float = 0.3
     support_agreement_px: float = 0.2
+    follow_turns: bool = False
+    turn_deadband: float = 0.003
 
 
 class _Query:
     """State of one query: key frame, template and the current estimate."""
 
     __slots__ = ("key_gray", "key_origin", "key_pt", "template", "pos", "vel", "visible",
-                 "conf", "lost", "last_ncc", "ref_gray", "ref_pt", "scale", "support")
+                 "conf", "lost", "last_ncc", "ref_gray", "ref_pt", "scale", "angle", "support")
 
     def __init__(self, key_pt):
         # Set by KltTracker._renew_key_frame and _set_reference when the query is added.
@@ -102,6 +104,7 @@ class _Query:
         self.ref_gray = None  # crop of the drift anchor's reference frame around the point
         self.ref_pt = None  # the point in that crop's pixels
         self.scale = 1.0  # image scale now relative to the reference frame (zoom)
+        self.angle = 0.0  # image rotation now relative to the reference frame [rad] (turns)
         self.support = np.zeros((0, 2))  # corners around the point, tracked with it
 
 
@@ -181,9 +184,15 @@ class KltTracker(PointTracker):
         for factor in (1.0 / (1.0 + self.opt.scale_step), 1.0, 1.0 + self.opt.scale_step):
             scale = max(q.scale * factor, MIN_SCALE)
             # The reference crop seen at this scale, the point at the centre: pixel x of the
-            # zoomed view is ref_pt + (x - centre) / scale of the reference.
-            to_reference = np.array([[1.0 / scale, 0.0, q.ref_pt[0] - half / scale],
-                                     [0.0, 1.0 / scale, q.ref_pt[1] - half / scale]])
+            # zoomed view is ref_pt + (x - centre) / scale of the reference; turned by the
+            # image's rotation since the reference (_turn), ref_pt + R(-angle) (x - centre) / scale.
+            if q.angle == 0.0:
+                to_reference = np.array([[1.0 / scale, 0.0, q.ref_pt[0] - half / scale],
+                                         [0.0, 1.0 / scale, q.ref_pt[1] - half / scale]])
+            else:
+                c, s = math.cos(q.angle) / scale, math.sin(q.angle) / scale
+                linear = np.array([[c, s], [-s, c]])
+                to_reference = np.column_stack([linear, q.ref_pt - linear @ centre])
             zoomed = cv2.warpAffine(q.ref_gray, to_reference, (side, side),
                                     flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
                                     borderMode=cv2.BORDER_REPLICATE)
@@ -268,14 +277,32 @@ class KltTracker(PointTracker):
         q.support = fwd
         if len(pts) < 3:
             return None
+        turn = self._turn(pts - q.pos, fwd - q.pos) if self.opt.follow_turns else None
+        if turn is not None:
+            # A turning camera (the cut orientation rolls it): the image turns about the point
+            # by `angle` this frame, which the zoom-and-shift fit below cannot follow.
+            angle, shift, inliers = turn
+            q.angle += angle
+            q.support = fwd[inliers]
+            return shift
         d = (pts - q.pos).reshape(-1)
         design = np.zeros((len(d), 3))  # x' - x0 = s (x - x0) + t
         design[:, 0] = d
         design[0::2, 1] = 1.0
         design[1::2, 2] = 1.0
-        target = (fwd - q.pos).reshape(-1)
         shift = np.median(fwd - pts, axis=0)  # start: the median shift, no zoom
-        params = np.array([1.0, shift[0], shift[1]])
+        fit = self._robust_fit(design, (fwd - q.pos).reshape(-1), [1.0, shift[0], shift[1]])
+        if fit is None:
+            return None
+        params, inliers = fit
+        q.support = fwd[inliers]
+        return params[1:]
+
+    def _robust_fit(self, design, target, params):
+        """Least squares design @ params = target over 2D points (rows x, y interleaved) with
+        Tukey weights (support_outlier_px), five times from params: (params, inlier mask of the
+        points), or None when fewer than 3 points keep a weight or fit within it at the end."""
+        params = np.array(params, dtype=float)
         cutoff = self.opt.support_outlier_px
         for _ in range(5):
             error = np.linalg.norm((target - design @ params).reshape(-1, 2), axis=1)
@@ -284,11 +311,30 @@ class KltTracker(PointTracker):
                 return None
             root = np.sqrt(np.repeat(weights, 2))
             params = np.linalg.lstsq(design * root[:, None], target * root, rcond=None)[0]
-        error = np.linalg.norm((target - design @ params).reshape(-1, 2), axis=1)
-        if np.count_nonzero(error < cutoff) < 3:
+        inliers = np.linalg.norm((target - design @ params).reshape(-1, 2), axis=1) < cutoff
+        if np.count_nonzero(inliers) < 3:
             return None
-        q.support = fwd[error < cutoff]
-        return params[1:]
+        return params, inliers
+
+    def _turn(self, before, after):
+        """The support's motion about the point as a similarity, after = [a -b; b a] before + t
+        (Tukey weights as in the zoom-and-shift fit), when it turns the image by more than
+        turn_deadband [rad] this frame: (angle, t, inliers); else None (no turn worth following:
+        the zoom-and-shift fit stands)."""
+        if len(before) < 3:
+            return None
+        design = np.zeros((2 * len(before), 4))
+        design[0::2, 0], design[0::2, 1], design[0::2, 2] = before[:, 0], -before[:, 1], 1.0
+        design[1::2, 0], design[1::2, 1], design[1::2, 3] = before[:, 1], before[:, 0], 1.0
+        shift = np.median(after - before, axis=0)  # start: the median shift, no turn
+        fit = self._robust_fit(design, after.reshape(-1), [1.0, 0.0, shift[0], shift[1]])
+        if fit is None:
+            return None
+        params, inliers = fit
+        angle = math.atan2(params[1], params[0])
+        if abs(angle) <= self.opt.turn_deadband:
+            return None
+        return angle, params[2:], inliers
 
     def _aperture_correction(self, gray, est, predicted):
         """est moved towards the support's prediction along the direction in which the point's
@@ -390,7 +436,7 @@ class KltTracker(PointTracker):
         """This frame, around pt, becomes the drift anchor's reference, at scale 1. Its crop
         covers the zoomed view down to MIN_SCALE."""
         crop, origin = self._crop(gray, pt, int(math.ceil(self._anchor_half / MIN_SCALE)) + 1)
-        q.ref_gray, q.ref_pt, q.scale = crop.copy(), pt - origin, 1.0
+        q.ref_gray, q.ref_pt, q.scale, q.angle = crop.copy(), pt - origin, 1.0, 0.0
 
     def _renew_key_frame(self, q, gray, pt):
         """The current frame becomes the query's key frame and template source."""

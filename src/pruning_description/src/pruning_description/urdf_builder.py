@@ -252,6 +252,13 @@ def _add_camera_and_shear(writer, kinematics):
                   rpy_from_matrix(rotation))],
                 material="shear_steel", mass=1.2)
     writer.fixed("tool0-shear", "tool0", "shear_link")
+    # shear_blade: the blade's plane at pruner_tcp (docs/interfaces.md, "Frames"): z = the
+    # plane's normal (the blade box's thin axis), x = along the blade toward its tip.
+    tool0_r_blade = np.column_stack([z_axis, np.cross(x_axis, z_axis), x_axis])
+    tool0_r_tcp = (_pose(mount, mount_rpy) @ CAMERA_LINK_M_OPTICAL)[:3, :3]
+    writer.link("shear_blade")
+    writer.fixed("pruner_tcp-shear_blade", "pruner_tcp", "shear_blade",
+                 rpy=rpy_from_matrix(tool0_r_tcp.T @ tool0_r_blade))
 
 
 def _add_world_and_warthog(writer, kinematics):

@@ -42,6 +42,7 @@ RECORDED_TOPICS = (TRIAL_START, TRIAL_RESULT, CAMERA_PREVIEW, CAMERA_INFO, TRACK
 WORLD_FRAME = "world"
 CAMERA_FRAME = "camera_color_optical_frame"
 TCP_FRAME = "pruner_tcp"
+BLADE_FRAME = "shear_blade"  # z: the blade plane's normal (docs/interfaces.md, "Frames")
 PHASE_NAMES = {0: "IDLE", 1: "ALIGNING", 2: "APPROACHING", 3: "REACHED", 4: "LOST", 5: "FAULT"}
 ACTIVE_PHASES = (1, 2)
 END_PHASES = (3, 5)  # REACHED, FAULT
@@ -143,17 +144,41 @@ def _position(pose):
 
 
 def _target(topics, target_id):
-    """The target's recorded PruningPoint (position, branch), or its position from the trial
-    start message alone (no branch)."""
+    """The target's recorded PruningPoint (position, branch, branch axis), or its position
+    from the trial start message alone (no branch, no axis)."""
     for message in reversed(topics[PRUNING_POINTS]):
         for point in message.points:
             if point.id == target_id:
                 return (np.array([point.position.x, point.position.y, point.position.z]),
-                        point.branch_name)
+                        point.branch_name, np.array([point.axis.x, point.axis.y, point.axis.z]))
     if topics[TRIAL_START]:
         p = topics[TRIAL_START][0].target_position
-        return np.array([p.x, p.y, p.z]), ""
+        return np.array([p.x, p.y, p.z]), "", None
     raise BagProblem("no ground-truth position for target %d" % target_id)
+
+
+def _blade_in_tcp(topics):
+    """The blade plane's normal in pruner_tcp (the z of BLADE_FRAME, from the bag's /tf_static),
+    or None in a bag whose robot had no blade frame."""
+    for message in topics[TF_STATIC]:
+        for transform in message.transforms:
+            if transform.header.frame_id == TCP_FRAME and transform.child_frame_id == BLADE_FRAME:
+                q = transform.transform.rotation
+                return Rotation.from_quat([q.x, q.y, q.z, q.w]).as_matrix()[:, 2]
+    return None
+
+
+def _cut_plane_error_deg(run, truth):
+    """The angle between the blade plane and the desired cut plane [deg] in the frame of ground
+    truth `truth` (the target branch's axis as the simulator placed it, the trial's cut_angle,
+    world z up), NaN when the bag lacks the blade frame or the axis."""
+    if run.blade_in_tcp is None or run.target_axis is None:
+        return math.nan
+    q = truth.tcp_pose.orientation
+    blade = Rotation.from_quat([q.x, q.y, q.z, q.w]).as_matrix() @ run.blade_in_tcp
+    cut_angle = getattr(run.start, "cut_angle", 0.0) if run.start is not None else 0.0
+    return metrics.plane_angle_deg(
+        blade, metrics.cut_plane_normal(run.target_axis, (0.0, 0.0, 1.0), cut_angle))
 
 
 def _target_at(run, truth):
@@ -196,6 +221,8 @@ class _Run:
     target_id: int
     target_world: np.ndarray  # the target's rest position [m, world] (_target_at: at a frame)
     target_branch: str        # its branch's name in /sim/contacts
+    target_axis: object       # its branch's axis at the cut (world, unit), or None
+    blade_in_tcp: object      # the blade plane's normal in pruner_tcp, or None
     intrinsics: tuple         # (fx, fy, cx, cy)
     truth: dict               # capture stamp [ns] -> /sim/ground_truth of that frame
     t_start: float            # first ALIGNING / APPROACHING state
@@ -220,9 +247,10 @@ def _run_of(path, topics):
     after = [s for s in states if _stamp(s.header) >= t_start]
     terminal = next((s for s in after if s.phase in END_PHASES),
                     next((s for s in reversed(after) if s.phase != 0), states[-1]))
-    target_world, target_branch = _target(topics, target_id)
+    target_world, target_branch, target_axis = _target(topics, target_id)
     return _Run(start=start, states=states, target_id=target_id, target_world=target_world,
-                target_branch=target_branch, intrinsics=(k[0], k[4], k[2], k[5]),
+                target_branch=target_branch, target_axis=target_axis,
+                blade_in_tcp=_blade_in_tcp(topics), intrinsics=(k[0], k[4], k[2], k[5]),
                 truth={_ns(m.header): m for m in topics[GROUND_TRUTH]}, t_start=t_start,
                 terminal=terminal)
 
@@ -404,6 +432,7 @@ def analyse_bag(path, trial_index=0):
         trial.rest_drift_mm = 1000.0 * float(np.linalg.norm(
             _position(rest_truth.tcp_pose) - _position(stop_truth.tcp_pose)))
         trial.time_to_rest_s = _stamp(rest_truth.header) - t_stop
+        trial.cut_plane_error_deg = _cut_plane_error_deg(run, rest_truth)
     cut_stamp = _cut_stamp(run)
     if cut_stamp is not None:
         error = _error_at(run, cut_stamp)

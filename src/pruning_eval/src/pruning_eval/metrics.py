@@ -44,6 +44,9 @@ class TrialMetrics:
     # waits for the arm to rest (cut_at "rest", the value e_pos_mm).
     e_pos_cut_mm: float = math.nan
     cut_at: str = ""
+    # The angle between the shear's blade plane and the desired cut plane at rest (docs/
+    # evaluation.md, "The cut plane"), in [0, 90] degrees.
+    cut_plane_error_deg: float = math.nan
     rest_drift_mm: float = math.nan    # how far pruner_tcp moved from the stop frame to rest
     time_to_rest_s: float = math.nan   # from the stop frame to the rest frame
     initial_u: float = math.nan
@@ -83,6 +86,36 @@ def rest_index(speeds, rest_speed, rest_frames):
         if run >= rest_frames:
             return index
     return None
+
+
+def cut_plane_normal(axis, up, cut_angle):
+    """The desired cut plane's unit normal for a branch along `axis`: the axis itself for a cut
+    square to the branch (cut_angle 0), else the axis tilted by cut_angle [rad] toward `up`
+    about the horizontal line across the branch (the cut face looks up by cut_angle); for a
+    branch along `up` about up x unit x. The evaluation's own reading of docs/evaluation.md,
+    written apart from the servo's."""
+    a = np.asarray(axis, dtype=float)
+    a = a / np.linalg.norm(a)
+    if cut_angle == 0.0:
+        return a
+    up = np.asarray(up, dtype=float)
+    lifted = up - up.dot(a) * a  # the part of up across the branch
+    if np.linalg.norm(lifted) < 1e-6:
+        across = np.cross(up, [1.0, 0.0, 0.0])
+        if np.linalg.norm(across) < 1e-6:
+            across = np.array([0.0, 1.0, 0.0])
+        lifted = np.cross(a, across / np.linalg.norm(across))
+    lifted = lifted / np.linalg.norm(lifted)
+    return math.cos(cut_angle) * a + math.sin(cut_angle) * lifted
+
+
+def plane_angle_deg(normal_a, normal_b):
+    """The angle between two planes given by their normals, in [0, 90] degrees (planes are
+    unoriented)."""
+    a = np.asarray(normal_a, dtype=float)
+    b = np.asarray(normal_b, dtype=float)
+    a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
+    return math.degrees(math.atan2(np.linalg.norm(np.cross(a, b)), abs(float(a.dot(b)))))
 
 
 def classify_contacts(contacts, target_branch, shear_links):
@@ -183,6 +216,11 @@ def summarize(trials):
         "cuts_while_following": sum(1 for t in reached if t.cut_at == "following"),
         "mean_ee_error_stop_mm": mean_ee_stop,
         "std_ee_error_stop_mm": std_ee_stop,
+        "mean_cut_plane_error_deg": _mean_std(t.cut_plane_error_deg for t in reached)[0],
+        "p95_cut_plane_error_deg": _percentile((t.cut_plane_error_deg for t in reached), 95.0),
+        "max_cut_plane_error_deg": max((t.cut_plane_error_deg for t in reached
+                                        if math.isfinite(t.cut_plane_error_deg)),
+                                       default=math.nan),
         "mean_rest_drift_mm": _mean_std(t.rest_drift_mm for t in reached)[0],
         "max_rest_drift_mm": max((t.rest_drift_mm for t in reached
                                   if math.isfinite(t.rest_drift_mm)), default=math.nan),
@@ -235,6 +273,8 @@ def table1_markdown(columns):
             ("Cuts while following the target", "cuts_while_following", ""),
             ("Mean EE error (stop frame)", "mean_ee_error_stop_mm", " mm"),
             ("Mean drift stop -> rest", "mean_rest_drift_mm", " mm"),
+            ("Mean blade-plane error (at rest)", "mean_cut_plane_error_deg", " deg"),
+            ("95th percentile blade-plane error", "p95_cut_plane_error_deg", " deg"),
             ("Collisions", "collisions", ""),
             ("Success rate (< 2 mm)", "success_2mm", " %"),
             ("Success rate (< 5 mm)", "success_5mm", " %"),

@@ -91,11 +91,26 @@ struct ApproachCheckParams {
   int centring_samples = 8;       // lines of sight checked along the centring move (+ 1)
   double stop_depth = 0.20;       // the servo stops with the point this far ahead of the camera [m]
   int advance_samples = 8;  // arm poses checked along the advance (+ 1), after the centring ones
+  // ... and along an advance that turns the blade, whose arm sweeps more between two poses.
+  int turn_samples = 24;
   // With wind the arm is also checked against the trees at this many evenly spaced phases of
   // one sway period (a swaying branch must not meet the arm at any of them); 0 = as they are.
   int sway_phases = 4;
   // The shear's links: the only robot parts allowed to touch the target's own branch.
   std::vector<std::string> shear_links = {"shear_link"};
+  // The URDF link whose z is the blade plane's normal (an approach that turns the blade).
+  std::string blade_frame = "shear_blade";
+};
+
+// The approach ProjectPruningPoints checks. By default the servo's plain one: orientation held.
+// With turn_blade, the cut orientation's (docs/controller.md, "Cut orientation"): while it
+// advances the camera turns, evenly, by the rotation that puts the blade plane on the cut
+// plane with the least turn of the view (pruning_description::BladeAlignment), the cut plane
+// being the point's branch axis tilted by cut_angle [rad], and keeps the point centred; every
+// line of sight of that way is checked too.
+struct ApproachOrientation {
+  bool turn_blade = false;
+  double cut_angle = 0.0;
 };
 
 // The unit vector towards a sun at elevation (above the horizon) and azimuth (from world +x
@@ -195,11 +210,19 @@ class Simulator {
   void Render(RenderOutput* out, std::vector<uint16_t>* depth_counts);
   const CaptureState& last_capture() const { return last_capture_; }
   // Pruning points projected into a captured frame (visible: depth test against it).
-  std::vector<PruningPointView> ProjectPruningPoints(const CaptureState& capture) const;
+  std::vector<PruningPointView> ProjectPruningPoints(
+      const CaptureState& capture,
+      const ApproachOrientation& orientation = ApproachOrientation()) const;
   std::vector<PruningPointView> ProjectPruningPoints() const {
     return ProjectPruningPoints(last_capture_);
   }
 
+  // The camera poses ProjectPruningPoints checks for the approach from wMc0 to `view`: centring at
+  // constant depth (centring_samples + 1, orientation held), then advancing to stop_depth
+  // (advance_samples), turning the blade with `orientation`.
+  std::vector<Eigen::Isometry3d> ApproachPoses(const Eigen::Isometry3d& wMc0,
+                                               const PruningPointView& view,
+                                               const ApproachOrientation& orientation) const;
   Eigen::Isometry3d CameraPose() const;  // wMc of camera_color_optical_frame
   Eigen::Isometry3d LinkPose(const std::string& link) const;
   uint64_t frame() const { return frame_; }  // captures so far; starts at 1 (no zero stamp)
@@ -255,10 +278,10 @@ class Simulator {
   // into a captured frame.
   void Project(const CaptureState& capture, const Eigen::Vector3d& world, double diameter,
                PruningPointView* view) const;
-  // Whether the arm, carrying the camera from wMc0 along the approach to `view` (centring at
-  // constant depth, then advancing to stop_depth), touches nothing but the target branch
-  // with the shear. Leaves the collision scene's robot at the last pose it checked.
-  bool ArmApproachClear(const Eigen::Isometry3d& wMc0, const PruningPointView& view) const;
+  // Whether the arm, carrying the camera along those poses, touches nothing but the target
+  // branch with the shear. Leaves the collision scene's robot at the last pose it checked.
+  bool ArmApproachClear(const std::vector<Eigen::Isometry3d>& cameras,
+                        const PruningPointView& view) const;
 
   SimConfig config_;
   std::unique_ptr<ArmModel> arm_;

@@ -14,6 +14,7 @@
 #define PRUNING_VISP_SERVO_CONTROL_LAW_H_
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <Eigen/Geometry>
@@ -47,6 +48,10 @@ struct LawInput {
   // above are the target predicted to now, and this is its estimated velocity in the camera
   // frame [m/s], which the law adds to its step; zero: a still target (the plain law).
   Eigen::Vector3d target_velocity = Eigen::Vector3d::Zero();
+  // With cut orientation (docs/controller.md, "Cut orientation"), once the branch axis is
+  // estimated: the rotation c*Rc of the current camera in the one whose blade plane is the cut
+  // plane. A law that controls the orientation turns toward it; nullopt: no goal yet.
+  std::optional<Eigen::Matrix3d> desired_rotation;
 };
 
 // The law's answer for the cycle.
@@ -125,7 +130,9 @@ struct IbvsParams {
 
 // ViSP IBVS: s = (x, y, log(Z/Z*)) from the tracked pixel and the measured depth, s* = (0,0,0);
 // v = -lambda(|e|) L+ e (vpServo), saturated, integrated over the control period. Waits for
-// the centring at the stop depth.
+// the centring at the stop depth. Approaching with a desired rotation it adds the feature
+// theta-u of c*Rc (s* = 0) on all six camera DoF: the 2 1/2 D visual servo of Malis et al.
+// (point, log-depth and theta-u), which keeps the point centred while the camera turns.
 class IbvsLaw : public ControlLaw {
  public:
   static constexpr const char* kName = "ibvs";
@@ -145,9 +152,11 @@ class IbvsLaw : public ControlLaw {
   // vz is zeroed (aligning). vz is limited so that the target does not come closer than Z*.
   // target_velocity: the target's (camera frame) [m/s], added to the law's velocity (the
   // feed-forward that keeps a moving target's error still); the z limits are then relative
-  // to the target.
+  // to the target. cdRc: the desired rotation (LawInput::desired_rotation), used when
+  // advancing; null: the orientation as translation_only says.
   CameraStep StepFor(double u, double v, double depth, bool advance, double dt,
-                     const Eigen::Vector3d& target_velocity = Eigen::Vector3d::Zero());
+                     const Eigen::Vector3d& target_velocity = Eigen::Vector3d::Zero(),
+                     const Eigen::Matrix3d* cdRc = nullptr);
   // Moves the goal Z* (e.g. by the branch radius compensation); desired_depth > 0 [m].
   void SetDesiredDepth(double desired_depth);
   // The last vpServo error vector (x, y, log(Z/Z*)).

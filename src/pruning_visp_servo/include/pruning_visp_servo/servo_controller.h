@@ -12,6 +12,7 @@
 
 #include "pruning_visp_servo/control_law.h"
 #include "pruning_visp_servo/control_law_registry.h"
+#include "pruning_visp_servo/cut_orientation.h"
 #include "pruning_visp_servo/fast_ik_solver.h"
 #include "pruning_visp_servo/ik_types.h"
 #include "pruning_visp_servo/paper_ik_solver.h"
@@ -70,7 +71,10 @@ struct CycleOutput {
   std::string reason;
   double error_u = NAN, error_v = NAN, pixel_error = NAN;  // [px]
   double depth = NAN;                                      // robust depth [m], NaN when unknown
-  double branch_radius = NAN;         // radius compensated in the stop [m], NaN when none
+  double branch_radius = NAN;  // radius compensated in the stop [m], NaN when none
+  // Cut orientation: the angle between the blade plane and the cut plane the servo believes in
+  // (from its branch axis estimate) [rad], NaN while it has none.
+  double cut_plane_error = NAN;
   Vector6d twist = Vector6d::Zero();  // commanded camera twist (camera frame)
   int ik_iterations = 0;
   unsigned cycles = 0;
@@ -155,6 +159,12 @@ class ServoController {
   // With stop/compensate_branch_radius: adds the radius at the target to the samples while
   // approaching (depth below depth/branch_max_z); branch_radius_ = their median.
   void UpdateBranchRadius(const DepthImage& image, double u, double v, double depth);
+  // With orientation/enabled, target depth in the estimate range: the branch axis at the
+  // target into branch_axis_ (base frame, from the camera at the image's capture).
+  void UpdateBranchAxis(const CycleInput& input, double u, double v, double depth);
+  // The desired cut plane's normal (base frame) from branch_axis_; false while too few
+  // estimates.
+  bool CutNormal(Eigen::Vector3d* base_normal) const;
   // Fills out's command with a hold: braking to the last planned stop, or kStop.
   void Hold(double now, CycleOutput* out) const;
   // Joint positions for the camera pose baseMcamera from q; false (with reason) on failure,
@@ -186,9 +196,11 @@ class ServoController {
   TargetMotionEstimator target_motion_;         // motion_compensation
   std::optional<Eigen::Matrix3d> motion_axes_;  // baseR of the estimator's axes (the first
                                                 // view's camera: its z is the depth's)
-  double following_since_ = NAN;     // motion compensation: the stop's clock [s] (NaN: none yet)
-  double cut_stamp_ = NAN;           // ... when the shear closes [s] (NaN: not decided yet)
-  int cut_settle_ = 0;               // ... cycles in a row with the target within cut_tolerance
+  double following_since_ = NAN;  // motion compensation: the stop's clock [s] (NaN: none yet)
+  double cut_stamp_ = NAN;        // ... when the shear closes [s] (NaN: not decided yet)
+  int cut_settle_ = 0;            // ... cycles in a row with the target within cut_tolerance
+  Eigen::Vector3d blade_normal_ = Eigen::Vector3d::UnitZ();  // camera frame (orientation/)
+  BranchAxisFilter branch_axis_;                             // base frame
   std::deque<double> branch_radii_;  // last depth/branch_samples estimates [m]
   double branch_radius_ = 0.0;       // compensated radius [m], 0 = none
 };

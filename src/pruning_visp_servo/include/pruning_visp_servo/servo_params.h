@@ -9,6 +9,7 @@
 
 #include "pruning_description/param_reader.h"
 #include "pruning_visp_servo/control_law.h"
+#include "pruning_visp_servo/cut_orientation.h"
 #include "pruning_visp_servo/joint_motion_limits.h"
 #include "pruning_visp_servo/paper_ik_solver.h"
 #include "pruning_visp_servo/robust_depth.h"
@@ -46,6 +47,9 @@ struct ServoParams {
   // The target's motion estimated and followed by the laws, the cut made while following it
   // (docs/controller.md, "Motion compensation"): motion_compensation/...
   TargetMotionParams motion_compensation;
+  // The blade plane turned onto the cut plane, the branch axis estimated from the depth image
+  // (docs/controller.md, "Cut orientation"): orientation/...
+  CutOrientationParams orientation;
 
   // --- Safety (docs/bad_input.md).
   double min_confidence = 0.5;   // safety/min_confidence: below = not seen [0..1]

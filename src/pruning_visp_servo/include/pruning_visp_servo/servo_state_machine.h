@@ -9,6 +9,7 @@
 #ifndef PRUNING_VISP_SERVO_SERVO_STATE_MACHINE_H_
 #define PRUNING_VISP_SERVO_SERVO_STATE_MACHINE_H_
 
+#include <cmath>
 #include <string>
 
 #include "pruning_visp_servo/control_law.h"
@@ -40,6 +41,10 @@ struct CycleObservation {
   bool depth_mostly_empty = false;
   // Branch radius compensated [m]: the stop is at stop_depth - branch_radius (0: none).
   double branch_radius = 0.0;
+  // With cut orientation: the angle between the blade plane and the cut plane [rad]; NaN
+  // while not controlled (no orientation, or no branch axis yet). REACHED waits for it to be
+  // within orientation/tolerance as for the centring.
+  double cut_plane_error = NAN;
 };
 
 // What the cycle may do.
