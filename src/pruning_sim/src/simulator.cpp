@@ -500,12 +500,17 @@ std::vector<Eigen::Isometry3d> Simulator::ApproachPoses(
         blade_normal, wMc0.linear().transpose() * cut, Eigen::Vector3d::UnitZ()));
   }
   const int samples = orientation.turn_blade ? a.turn_samples : a.advance_samples;
+  const Eigen::Vector3d c2 = view.position - a.stop_depth * axis;  // held: the end of the advance
   for (int k = 1; k <= samples; ++k) {
     const double share = double(k) / samples;
     Eigen::Isometry3d wMc = wMc0;
-    wMc.linear() = wMc0.linear() * Eigen::AngleAxisd(share * turn.angle(), turn.axis());
-    const double depth = view.depth + (a.stop_depth - view.depth) * share;
-    wMc.translation() = view.position - depth * wMc.linear().col(2);
+    if (orientation.turn_blade) {
+      wMc.linear() = wMc0.linear() * Eigen::AngleAxisd(share * turn.angle(), turn.axis());
+      const double depth = view.depth + (a.stop_depth - view.depth) * share;
+      wMc.translation() = view.position - depth * wMc.linear().col(2);
+    } else {
+      wMc.translation() = c1 + (c2 - c1) * share;  // the held advance, as it always was
+    }
     cameras.push_back(wMc);
   }
   return cameras;
