@@ -149,9 +149,12 @@ Simulator::Simulator(const SimConfig& config, const std::string& urdf_xml) : con
   ValidateSimConfig(config_);
   config_.renderer.camera = config_.camera;
   arm_.reset(new ArmModel(urdf_xml));
-  try {
-    arm_->LinkPose(config_.approach.blade_frame, config_.start_q);  // the turn_blade check's
-  } catch (const std::invalid_argument& error) {
+  try {  // the blade plane's normal as the camera sees it, for the turn_blade check
+    blade_in_camera_ =
+        arm_->FixedTransform("camera_color_optical_frame", config_.approach.blade_frame)
+            .linear()
+            .col(2);
+  } catch (const std::exception& error) {
     throw std::invalid_argument(
         "approach/blade_frame (pruning_sim.yaml): " + std::string(error.what()) + " in the URDF");
   }
@@ -489,15 +492,10 @@ std::vector<Eigen::Isometry3d> Simulator::ApproachPoses(
   // The turn the servo makes on the way (identity with the orientation held).
   Eigen::AngleAxisd turn(0.0, Eigen::Vector3d::UnitZ());
   if (orientation.turn_blade) {
-    const Eigen::Vector3d blade_normal =
-        (arm_->LinkPose("camera_color_optical_frame", executor_->position()).inverse() *
-         arm_->LinkPose(a.blade_frame, executor_->position()))
-            .linear()
-            .col(2);
     const Eigen::Vector3d cut = pruning_description::CutPlaneNormal(
         view.point.axis, Eigen::Vector3d::UnitZ(), orientation.cut_angle);
     turn = Eigen::AngleAxisd(pruning_description::BladeAlignment(
-        blade_normal, wMc0.linear().transpose() * cut, Eigen::Vector3d::UnitZ()));
+        blade_in_camera_, wMc0.linear().transpose() * cut, Eigen::Vector3d::UnitZ()));
   }
   const int samples = orientation.turn_blade ? a.turn_samples : a.advance_samples;
   const Eigen::Vector3d c2 = view.position - a.stop_depth * axis;  // held: the end of the advance

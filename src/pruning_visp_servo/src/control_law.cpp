@@ -15,6 +15,8 @@
 #include <visp3/vs/vpAdaptiveGain.h>
 #include <visp3/vs/vpServo.h>
 
+#include "pruning_visp_servo/visp_eigen.h"
+
 namespace pruning_visp_servo {
 
 bool ParseInteractionMatrixType(const std::string& name, InteractionMatrixType* type) {
@@ -33,13 +35,7 @@ bool ParseInteractionMatrixType(const std::string& name, InteractionMatrixType* 
 Eigen::Isometry3d IntegrateTwist(const Vector6d& twist, double dt) {
   vpColVector v(6);
   for (int i = 0; i < 6; ++i) v[i] = twist[i];
-  const vpHomogeneousMatrix cMcnext = vpExponentialMap::direct(v, dt);
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  for (int r = 0; r < 3; ++r) {
-    pose.translation()[r] = cMcnext[r][3];
-    for (int c = 0; c < 3; ++c) pose.linear()(r, c) = cMcnext[r][c];
-  }
-  return pose;
+  return FromVisp(vpExponentialMap::direct(v, dt));
 }
 
 LawOutput PaperLaw::Compute(const LawInput& input) {
@@ -173,13 +169,7 @@ CameraStep IbvsLaw::StepFor(double u, double v, double depth, bool advance, doub
   const double x = task_->point.get_x(), y = task_->point.get_y();
   task_->depth.buildFrom(x, y, depth, std::log(depth / desired_depth_));
   const bool orient = advance && cdRc != nullptr;
-  if (orient) {
-    vpRotationMatrix rotation;
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) rotation[r][c] = (*cdRc)(r, c);
-    }
-    task_->rotation.buildFrom(rotation);
-  }
+  if (orient) task_->rotation.buildFrom(ToVisp(Eigen::Isometry3d(*cdRc)));
   vpServo& servo = orient ? task_->orient : advance ? task_->servo : task_->align;
   const vpColVector v_c = servo.computeControlLaw();
   const vpColVector error = servo.getError();

@@ -133,7 +133,7 @@ BranchAxisEstimate EstimateBranchAxis(const DepthImage& image,
     out.reason = "too few branch points around the target";
     return out;
   }
-  axes = PrincipalAxes(inliers, &centroid);
+  // (axes are those of the inliers: refitted after each drop, unchanged when nothing dropped.)
   const double along = std::sqrt(std::max(0.0, axes.eigenvalues()[2]));
   const double across = std::sqrt(std::max(0.0, axes.eigenvalues()[1]));
   out.elongation = across > 0.0 ? along / across : INFINITY;
@@ -149,13 +149,9 @@ BranchAxisEstimate EstimateBranchAxis(const DepthImage& image,
 void BranchAxisFilter::Add(const Eigen::Vector3d& axis) {
   axes_.push_back(axis.normalized());
   while (static_cast<int>(axes_.size()) > samples_) axes_.pop_front();
-}
-
-Eigen::Vector3d BranchAxisFilter::axis() const {
-  if (axes_.empty()) return Eigen::Vector3d::Zero();
   Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
   for (const Eigen::Vector3d& a : axes_) sum += a * a.transpose();
-  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(sum).eigenvectors().col(2).normalized();
+  axis_ = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(sum).eigenvectors().col(2).normalized();
 }
 
 }  // namespace pruning_visp_servo

@@ -8,28 +8,9 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "pruning_visp_servo/visp_eigen.h"
+
 namespace pruning_visp_servo {
-namespace {
-
-vpHomogeneousMatrix ToVisp(const Eigen::Isometry3d& aMb) {
-  vpHomogeneousMatrix m;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) m[i][j] = aMb.linear()(i, j);
-    m[i][3] = aMb.translation()[i];
-  }
-  return m;
-}
-
-Eigen::Isometry3d FromVisp(const vpHomogeneousMatrix& m) {
-  Eigen::Isometry3d aMb = Eigen::Isometry3d::Identity();
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) aMb.linear()(i, j) = m[i][j];
-    aMb.translation()[i] = m[i][3];
-  }
-  return aMb;
-}
-
-}  // namespace
 
 std::optional<Eigen::Isometry3d> DetectChessboard(const std::vector<uint8_t>& rgb,
                                                   const CameraIntrinsics& intrinsics,

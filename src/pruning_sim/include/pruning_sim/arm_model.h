@@ -46,6 +46,11 @@ class ArmModel {
   // Poses of all links in the root frame for joint positions q (ArmJointNames() order).
   std::map<std::string, Eigen::Isometry3d> LinkPoses(const Eigen::VectorXd& q) const;
   Eigen::Isometry3d LinkPose(const std::string& link, const Eigen::VectorXd& q) const;
+  // aMb of two links joined by fixed joints only (ArmKinematics::FixedTransform; throws).
+  Eigen::Isometry3d FixedTransform(const std::string& ancestor,
+                                   const std::string& descendant) const {
+    return kinematics_->FixedTransform(ancestor, descendant);
+  }
   // Joint positions that put `link` at the pose rMl (root frame), by damped least squares
   // from q_seed within the URDF position limits; false when they do not come within 0.1 mm
   // and 1 mrad. For the simulator's own planning checks (the servo has its own IK).

@@ -288,6 +288,8 @@ class Simulator {
   std::unique_ptr<TrajectoryExecutor> executor_;
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<CollisionScene> collision_;
+  // approach/blade_frame's z in camera_color_optical_frame (fixed joints): the blade's normal.
+  Eigen::Vector3d blade_in_camera_ = Eigen::Vector3d::UnitZ();
   std::unique_ptr<DepthNoiser> noiser_;
   Orchard orchard_;
   uint32_t seed_ = 0;

@@ -74,18 +74,23 @@ BranchAxisEstimate EstimateBranchAxis(const DepthImage& image,
                                       double u, double v, double z, const BranchAxisParams& params);
 
 // The branch axis over the last `samples` estimates (base frame): the principal direction of
-// their sum of outer products, so that their arbitrary signs do not cancel.
+// their sum of outer products, so that their arbitrary signs do not cancel. Computed once per
+// estimate added (the servo reads it twice a cycle).
 class BranchAxisFilter {
  public:
   explicit BranchAxisFilter(int samples = 10) : samples_(samples) {}
-  void Reset() { axes_.clear(); }
+  void Reset() {
+    axes_.clear();
+    axis_.setZero();
+  }
   void Add(const Eigen::Vector3d& axis);
   int size() const { return static_cast<int>(axes_.size()); }
-  Eigen::Vector3d axis() const;  // unit; zero when empty
+  const Eigen::Vector3d& axis() const { return axis_; }  // unit; zero when empty
 
  private:
   int samples_;
   std::deque<Eigen::Vector3d> axes_;
+  Eigen::Vector3d axis_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace pruning_visp_servo
