@@ -93,18 +93,6 @@ klt:
   # the branch (another depth) and say nothing about it.
   aperture_ratio: 0.3
   support_agreement_px: 0.2
-  # Support at another depth (docs/tracker.md, "Support at another depth"): corners on a
-  # nearer trunk move more than the point, along the branch as across it, and the correction
-  # above then slides the point along its branch. With support_parallax_memory > 0 [frames],
-  # the support's motion across the branch is compared with the point's own (which LK measures
-  # well) over about that many frames (decayed sums of own * (theirs - own) and own^2, the
-  # second plus support_parallax_prior_px2 [px^2, > 0]: little motion across proves nothing);
-  # when the support moves by more than support_parallax_max (a fraction, > 0) more or less
-  # than the point, it is not used for the correction. 0 = off (the default: the README's
-  # campaigns ran without it); the tracker profile support_parallax turns it on.
-  support_parallax_memory: 0
-  support_parallax_prior_px2: 1.0
-  support_parallax_max: 0.05
   # A turning camera (the servo's cut orientation rolls it, docs/tracker.md "A turning
   # camera"): with follow_turns, when the support points say the image turned about the point
   # by more than turn_deadband [rad, >= 0] in a frame, their motion is fitted as a turn, zoom

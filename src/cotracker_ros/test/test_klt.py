@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from point_tracking.interface import QueryError
-from point_tracking.klt import KltOptions, KltTracker, _Query
+from point_tracking.klt import KltOptions, KltTracker
 from point_tracking.synthetic import MovingPlaneSequence, smooth_texture
 
 NUM_FRAMES = 72
@@ -353,44 +353,3 @@ def test_a_point_lost_while_the_motion_changes_is_found_where_its_support_says()
         final[support_points] = math.hypot(outputs[-1][1].u - x, outputs[-1][1].v - y)
     assert final[0] > 15.0, "the test's look-alike must win without support: %r" % final
     assert final[12] < 0.5, "re-acquired %.2f px from the point" % final[12]
-
-
-def _corrected_track(options, lk_sees_along, support_ratio, frames=60):
-    """The error along the branch after `frames` frames of _aperture_correction on streaks
-    along x (the aperture problem at its worst): the point moves (1.0, 0.5) px a frame, mostly
-    along the branch; LK sees the motion across it (y) and `lk_sees_along` of the motion along
-    it; the support says support_ratio times the true motion (1 = corners at the branch's
-    depth, 1.1 = on a nearer trunk)."""
-    streaks = np.tile((128.0 + 60.0 * np.sin(np.arange(480) / 2.0))[:, None], (1, 640))
-    gray = streaks.astype(np.float32)
-    motion = np.array([1.0, 0.5])
-    tracker = KltTracker(options)
-    query = _Query(np.array([200.0, 240.0]))
-    truth, estimate = query.pos.copy(), query.pos.copy()
-    for _ in range(frames):
-        truth = truth + motion
-        seen_by_lk = estimate + motion * np.array([lk_sees_along, 1.0])
-        estimate = tracker._aperture_correction(query, gray, seen_by_lk, estimate,
-                                                support_ratio * motion)
-    return abs(estimate[0] - truth[0])
-
-
-@pytest.mark.parametrize("support_ratio", [1.1, 0.9])
-def test_a_support_at_another_depth_is_not_followed_along_the_branch(support_ratio):
-    """Corners on a nearer (or farther) trunk move more (less) than the point, along its branch
-    as across it, and the correction along the branch then slides the point (trial 37 of seeds
-    41000: 20.8 mm, with LK alone 0.5 mm on the same frames). With support_parallax_memory the
-    support is not used once its motion across the branch, where the point's own LK is right,
-    differs from the point's by more than support_parallax_max (5 %)."""
-    off = _corrected_track(KltOptions(), 1.0, support_ratio)
-    on = _corrected_track(KltOptions(support_parallax_memory=15), 1.0, support_ratio)
-    assert off > 4.0, "the test's support must mislead without the check: %.2f px" % off
-    assert on < 1.0, "slid %.2f px along the branch with the check" % on
-
-
-def test_a_support_at_the_branch_s_depth_still_carries_a_point_lk_cannot_move():
-    """The check leaves a support that moves with the point alone: where LK sees no motion
-    along the streaks, the support still carries the point (trial 23 of seeds 21000 needs it:
-    8.0 mm without support points, 0.96 mm with them, with the check or without)."""
-    for options in (KltOptions(), KltOptions(support_parallax_memory=15)):
-        assert _corrected_track(options, 0.0, 1.0) < 0.5

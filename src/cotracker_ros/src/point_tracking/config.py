@@ -166,12 +166,6 @@ def parse_config(params, source="tracker.yaml"):
           k.aperture_ratio)
     check(k.support_agreement_px > 0, "klt/support_agreement_px", "must be > 0",
           k.support_agreement_px)
-    check(k.support_parallax_memory >= 0, "klt/support_parallax_memory",
-          "must be >= 0 (0 = off)", k.support_parallax_memory)
-    check(k.support_parallax_prior_px2 > 0, "klt/support_parallax_prior_px2", "must be > 0",
-          k.support_parallax_prior_px2)
-    check(k.support_parallax_max > 0, "klt/support_parallax_max", "must be > 0",
-          k.support_parallax_max)
     check(0.0 <= k.turn_deadband < 0.5, "klt/turn_deadband", "must be in [0, 0.5)",
           k.turn_deadband)
     c = cfg.cotracker3

@@ -79,9 +79,6 @@ class KltOptions:
     support_outlier_px: float = 1.0
     aperture_ratio: float = 0.3
     support_agreement_px: float = 0.2
-    support_parallax_memory: int = 0
-    support_parallax_prior_px2: float = 1.0
-    support_parallax_max: float = 0.05
     follow_turns: bool = False
     turn_deadband: float = 0.003
 
@@ -90,8 +87,7 @@ class _Query:
     """State of one query: key frame, template and the current estimate."""
 
     __slots__ = ("key_gray", "key_origin", "key_pt", "template", "pos", "vel", "visible",
-                 "conf", "lost", "last_ncc", "ref_gray", "ref_pt", "scale", "angle", "support",
-                 "parallax")
+                 "conf", "lost", "last_ncc", "ref_gray", "ref_pt", "scale", "angle", "support")
 
     def __init__(self, key_pt):
         # Set by KltTracker._renew_key_frame and _set_reference when the query is added.
@@ -110,9 +106,6 @@ class _Query:
         self.scale = 1.0  # image scale now relative to the reference frame (zoom)
         self.angle = 0.0  # image rotation now relative to the reference frame [rad] (turns)
         self.support = np.zeros((0, 2))  # corners around the point, tracked with it
-        # Decayed sums (own * (theirs - own), own * own) of the point's and its support's motion
-        # across the branch: the support's relative excess of motion (_aperture_correction).
-        self.parallax = np.zeros(2)
 
 
 def _ncc(a, b, weights=None):
@@ -253,7 +246,6 @@ class KltTracker(PointTracker):
     def _detect_support(self, q, gray):
         """Corners (support_corner_ratio) around the point, not on it, tracked with it."""
         q.support = np.zeros((0, 2))
-        q.parallax = np.zeros(2)  # new corners, maybe at another depth
         if self.opt.support_points == 0:
             return
         mask = np.zeros(gray.shape, np.uint8)
@@ -344,34 +336,14 @@ class KltTracker(PointTracker):
             return None
         return angle, params[2:], inliers
 
-    def _aperture_correction(self, q, gray, est, previous, shift):
-        """est moved towards the support's prediction (previous + shift) along the direction
-        in which the point's own window is ill-conditioned (the branch's axis), the more the
-        worse it is conditioned; a window with a ratio >= aperture_ratio keeps its own
-        estimate. With support_parallax_memory, a support that has moved otherwise than the
-        point across the branch, where the point measures its own motion well, is not used
-        (docs/tracker.md, "Support at another depth")."""
+    def _aperture_correction(self, gray, est, predicted):
+        """est moved towards the support's prediction along the direction in which the point's
+        own window is ill-conditioned (the branch's axis), the more the worse it is
+        conditioned; a window with a ratio >= aperture_ratio keeps its own estimate."""
         ratio, weak = self._conditioning(gray, est)
         if ratio >= self.opt.aperture_ratio:
             return est
         strong = np.array([-weak[1], weak[0]])
-        if self.opt.support_parallax_memory > 0:
-            # Corners nearer or farther than the branch move by more or less than the point
-            # (parallax), along the branch as across it; across it the point's own LK is right.
-            # Their relative excess of motion across, fitted over the last frames (a ratio
-            # through the origin, shrunk towards 0 while the point has moved little across):
-            # beyond support_parallax_max they would slide the point along its branch (trial 37
-            # of seeds 41000), and LK with the drift anchor keeps it better there. Why not
-            # divide their motion by the ratio instead: the ratio holds for a camera that
-            # translates only; turning too, the fit gave 60-100 % at little motion across and
-            # the point slid 30 mm (trial 32 of seeds 91000, replayed).
-            own, theirs = float(strong @ (est - previous)), float(strong @ shift)
-            keep = 1.0 - 1.0 / self.opt.support_parallax_memory
-            q.parallax = keep * q.parallax + np.array([own * (theirs - own), own * own])
-            excess = q.parallax[0] / (q.parallax[1] + self.opt.support_parallax_prior_px2)
-            if abs(excess) > self.opt.support_parallax_max:
-                return est
-        predicted = previous + shift
         if abs(float(strong @ (predicted - est))) > self.opt.support_agreement_px:
             # The support moves otherwise than the point where the point's own motion is
             # measured well: they are at another depth (parallax), so it says nothing here.
@@ -409,7 +381,7 @@ class KltTracker(PointTracker):
                     if anchored:
                         est = ref
                     if support_shift is not None:
-                        est = self._aperture_correction(q, gray, est, pts[i], support_shift)
+                        est = self._aperture_correction(gray, est, pts[i] + support_shift)
                 ok = ok and self._inside(est, gray)
                 patch = self._patch(gray, est) if ok else None
                 # Visibility from the centre-weighted NCC (robust to background at the patch
