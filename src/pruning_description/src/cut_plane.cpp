@@ -33,9 +33,9 @@ Eigen::Vector3d CutPlaneNormal(const Eigen::Vector3d& axis, const Eigen::Vector3
 }
 
 double PlaneAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  const double c = std::abs(a.normalized().dot(b.normalized()));
+  const Eigen::Vector3d na = a.normalized(), nb = b.normalized();
   // atan2 of |a x b| and |a . b|: accurate near 0 where acos is not.
-  return std::atan2(a.normalized().cross(b.normalized()).norm(), c);
+  return std::atan2(na.cross(nb).norm(), std::abs(na.dot(nb)));
 }
 
 Eigen::Matrix3d BladeAlignment(const Eigen::Vector3d& blade_normal,

@@ -186,7 +186,7 @@ class KltTracker(PointTracker):
             # The reference crop seen at this scale, the point at the centre: pixel x of the
             # zoomed view is ref_pt + (x - centre) / scale of the reference; turned by the
             # image's rotation since the reference (_turn), ref_pt + R(-angle) (x - centre) / scale.
-            if q.angle == 0.0:
+            if q.angle == 0.0:  # unturned: the warp as before turns were followed, to the bit
                 to_reference = np.array([[1.0 / scale, 0.0, q.ref_pt[0] - half / scale],
                                          [0.0, 1.0 / scale, q.ref_pt[1] - half / scale]])
             else:
@@ -321,8 +321,6 @@ class KltTracker(PointTracker):
         (Tukey weights as in the zoom-and-shift fit), when it turns the image by more than
         turn_deadband [rad] this frame: (angle, t, inliers); else None (no turn worth following:
         the zoom-and-shift fit stands)."""
-        if len(before) < 3:
-            return None
         design = np.zeros((2 * len(before), 4))
         design[0::2, 0], design[0::2, 1], design[0::2, 2] = before[:, 0], -before[:, 1], 1.0
         design[1::2, 0], design[1::2, 1], design[1::2, 3] = before[:, 1], before[:, 0], 1.0

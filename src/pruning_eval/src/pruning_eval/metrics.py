@@ -187,6 +187,10 @@ def _percentile(values, q):
     return float(np.percentile(values, q)) if values else math.nan
 
 
+def _finite_max(values):
+    return max((v for v in values if math.isfinite(v)), default=math.nan)
+
+
 def summarize(trials):
     """The paper's Table 1 figures over a list of TrialMetrics.
 
@@ -218,12 +222,9 @@ def summarize(trials):
         "std_ee_error_stop_mm": std_ee_stop,
         "mean_cut_plane_error_deg": _mean_std(t.cut_plane_error_deg for t in reached)[0],
         "p95_cut_plane_error_deg": _percentile((t.cut_plane_error_deg for t in reached), 95.0),
-        "max_cut_plane_error_deg": max((t.cut_plane_error_deg for t in reached
-                                        if math.isfinite(t.cut_plane_error_deg)),
-                                       default=math.nan),
+        "max_cut_plane_error_deg": _finite_max(t.cut_plane_error_deg for t in reached),
         "mean_rest_drift_mm": _mean_std(t.rest_drift_mm for t in reached)[0],
-        "max_rest_drift_mm": max((t.rest_drift_mm for t in reached
-                                  if math.isfinite(t.rest_drift_mm)), default=math.nan),
+        "max_rest_drift_mm": _finite_max(t.rest_drift_mm for t in reached),
         "collisions": sum(1 for t in trials if t.collisions),
         "trials_with_shear_contact": sum(1 for t in trials if t.shear_contacts),
         "mean_tracker_error": _mean_std(t.mean_tracker_error for t in trials)[0],
