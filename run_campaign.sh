@@ -289,6 +289,11 @@ LAUNCH_REAPED=1
 stop_campaign  # normally nothing is left; it waits for the log's last lines
 [ "$launch_status" -eq 0 ] || exit "$launch_status"
 echo "run_campaign.sh: campaign took $(( $(date +%s) - started )) s wall clock"
+if [ -f "$RUN_DIR/selection.csv" ]; then  # selection_only:=true: the targets, no run
+  cat "$RUN_DIR/selection.csv"
+  echo "run_campaign.sh: the worlds and targets of the campaign in $RUN_DIR/selection.csv"
+  exit 0
+fi
 REPORT="$RUN_DIR/report/report.md"
 [ -f "$REPORT" ] || REPORT="$RUN_DIR/report/trees.md"  # cuts_per_tree:=N (several cuts per tree)
 if [ ! -f "$REPORT" ]; then

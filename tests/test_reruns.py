@@ -73,6 +73,25 @@ def test_a_campaign_interrupted_mid_trial_reruns_that_trial_on_resume(reference,
 
 
 @needs_sourced_workspace
+def test_selection_only_lists_the_worlds_and_targets_that_a_campaign_runs_on(reference, tmp_path):
+    # selection_only:=true chooses as a run chooses (the same resets, views and fallback
+    # seeds) and runs nothing: its rows are the reference campaign's seed, target and start
+    # pixel, to the bit.
+    run_dir = tmp_path / "selection"
+    result = subprocess.run(campaign_command(str(run_dir), 3, "selection_only:=true"), env=ENV,
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    columns = ("trial", "seed", "target_id", "initial_u", "initial_v")
+    with open(run_dir / "selection.csv") as stream:
+        listed = [tuple(row[c] for c in columns) for row in csv.DictReader(stream)]
+    ran = [tuple(row[c] for c in columns) for row in csv.DictReader(io.StringIO(reference))]
+    assert len(listed) == 3 and all(float(a) == float(b) for x, y in zip(listed, ran)
+                                    for a, b in zip(x, y)), (listed, ran)
+    assert not (run_dir / "bags").exists() or not os.listdir(run_dir / "bags")
+    assert not (run_dir / "report").exists()
+
+
+@needs_sourced_workspace
 def test_a_run_whose_frames_went_on_without_their_answer_is_run_again_then_no_result(tmp_path):
     # A simulator that waits 0.1 ms for each answer goes on without nearly all of them (and
     # the run, out of step, need not last: 4 s simulated at most).

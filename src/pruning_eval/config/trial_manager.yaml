@@ -31,6 +31,8 @@ shoulder_position: [0.0, 0.0, 0.9925]  # [m, world] UR5e shoulder: base_link 0.8
 min_reach: 0.35            # [m] targets nearer to the shoulder than this are not used
 max_reach: 1.0             # [m] nor farther (UR5e reach 0.85 m plus the shear ahead of tool0)
 analyse_at_end: true       # write results/<run>/report when the last trial is done
+selection_only: false      # true: only choose each trial's world and target, write them to
+                           # results/<run>/selection.csv (no run, no bags, no report)
 view_attempts: 6           # start views tried per trial (seeded jitter of the start pose) ...
 good_enough_px: 60.0       # ... until a target lies this close to the trial's image cell [px]
 start_pose_jitter:         # uniform jitter of the simulator's start pose, half range [rad]:

@@ -11,6 +11,7 @@
   <arg name="lockstep_retries" default="2" doc="runs again a trial whose lockstep missed a frame, this many times"/>
   <arg name="analyse_at_end" default="true" doc="write the report when the last trial is done"/>
   <arg name="cuts_per_tree" default="0" doc="> 0: trial i is tree i, cut up to this many times (docs/evaluation.md, 'Several cuts'); 0 = one cut per trial"/>
+  <arg name="selection_only" default="false" doc="only choose each trial's world and target and write them to run_dir/selection.csv (no run)"/>
   <arg name="required" default="false" doc="end the whole launch when the trial manager ends"/>
 
   <node pkg="pruning_eval" type="trial_manager" name="trial_manager" output="screen"
@@ -27,5 +28,6 @@
     <param name="lockstep_retries" value="$(arg lockstep_retries)"/>
     <param name="analyse_at_end" value="$(arg analyse_at_end)"/>
     <param name="cuts_per_tree" value="$(arg cuts_per_tree)"/>
+    <param name="selection_only" value="$(arg selection_only)"/>
   </node>
 </launch>

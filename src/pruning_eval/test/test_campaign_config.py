@@ -107,3 +107,10 @@ def test_seeds_beyond_the_fallback_range_are_refused():
 def test_the_shipped_campaign_is_one_cut_per_trial_and_nine_cuts_fit_a_tree():
     assert campaign_config.load_campaign_config(shipped()).cuts_per_tree == 0
     assert campaign_config.load_campaign_config(shipped(cuts_per_tree=9)).cuts_per_tree == 9
+
+
+def test_selection_only_is_off_by_default_and_not_for_several_cuts_per_tree():
+    assert not campaign_config.load_campaign_config(shipped()).selection_only
+    assert campaign_config.load_campaign_config(shipped(selection_only=True)).selection_only
+    with pytest.raises(campaign_config.ConfigError, match="selection_only: lists one target"):
+        campaign_config.load_campaign_config(shipped(selection_only=True, cuts_per_tree=3))

@@ -144,6 +144,8 @@ approach:                  # ListPruningPoints' approach_clear: the lines of sig
   sway_phases: 4           # with wind, the arm is also checked against the trees at this many
                            # phases of a sway period (a swaying branch meets it at none); 0 = as
                            # they are only
+  arm_clearance: 0.005     # ... and keeps this far from all it may not touch at every pose: the
+                           # servo's real path leaves the modelled one by millimetres [m]
   shear_links: [shear_link]  # the robot links that may touch the target's branch
   blade_frame: shear_blade # URDF link whose z is the blade plane's normal: a ListPruningPoints
                            # request with turn_blade checks the approach that turns it onto the

@@ -31,6 +31,25 @@ Eigen::Isometry3d SegmentPose(const Eigen::Vector3d& p0, const Eigen::Vector3d& 
 
 }  // namespace
 
+std::vector<CollisionPart> GrownParts(const std::vector<CollisionPart>& parts, double clearance) {
+  if (!(clearance >= 0)) throw std::invalid_argument("GrownParts: clearance must be >= 0");
+  std::vector<CollisionPart> grown = parts;
+  for (CollisionPart& p : grown) {
+    switch (p.shape) {
+      case CollisionPart::Shape::kBox:  // full extents
+        p.size += Eigen::Vector3d::Constant(2 * clearance);
+        break;
+      case CollisionPart::Shape::kCylinder:  // (r, r, length)
+        p.size += Eigen::Vector3d(clearance, clearance, 2 * clearance);
+        break;
+      case CollisionPart::Shape::kSphere:  // (r, r, r)
+        p.size += Eigen::Vector3d::Constant(clearance);
+        break;
+    }
+  }
+  return grown;
+}
+
 struct CollisionScene::Impl {
   btDefaultCollisionConfiguration config;
   btCollisionDispatcher dispatcher{&config};

@@ -145,6 +145,7 @@ void ReadChecksAndRenderer(ParamReader* r, SimConfig* sim) {
   r->Get("approach/advance_samples", &sim->approach.advance_samples);
   r->Get("approach/turn_samples", &sim->approach.turn_samples);
   r->Get("approach/sway_phases", &sim->approach.sway_phases);
+  r->Get("approach/arm_clearance", &sim->approach.arm_clearance);
   r->Get("approach/shear_links", &sim->approach.shear_links);
   r->Get("approach/blade_frame", &sim->approach.blade_frame);
   r->Get("renderer/egl_device", &sim->renderer.egl_device);

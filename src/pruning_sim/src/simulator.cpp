@@ -97,6 +97,8 @@ std::vector<std::string> SimConfigErrors(const SimConfig& c) {
                "approach/advance_samples", "must be in [1, 100]", c.approach.advance_samples);
   checks.Check(c.approach.turn_samples >= 1 && c.approach.turn_samples <= 200,
                "approach/turn_samples", "must be in [1, 200]", c.approach.turn_samples);
+  checks.Check(c.approach.arm_clearance >= 0.0 && c.approach.arm_clearance <= 0.1,
+               "approach/arm_clearance", "must be in [0, 0.1]", c.approach.arm_clearance);
   checks.Check(c.approach.sway_phases >= 0 && c.approach.sway_phases <= 32, "approach/sway_phases",
                "must be in [0, 32]", c.approach.sway_phases);
   checks.Check(c.renderer.near_clip > 0 && c.renderer.far_clip > c.renderer.near_clip,
@@ -177,6 +179,11 @@ Simulator::Simulator(const SimConfig& config, const std::string& urdf_xml) : con
   renderer_.reset(new Renderer(config_.renderer));
   collision_.reset(new CollisionScene);
   collision_->SetRobot(arm_->CollisionParts(config_.contact_excluded_links));
+  if (config_.approach.arm_clearance > 0) {
+    clearance_collision_.reset(new CollisionScene);
+    clearance_collision_->SetRobot(GrownParts(arm_->CollisionParts(config_.contact_excluded_links),
+                                              config_.approach.arm_clearance));
+  }
   Reset(config_.seed, config_.start_q);
 }
 
@@ -207,7 +214,8 @@ void Simulator::BuildScene() {
   renderer_->ClearMeshes();
   for (const Mesh& mesh : orchard_.BuildMeshes()) renderer_->AddMesh(mesh);
   collision_->SetWorld(orchard_);
-  occluder_mesh_ = occluder_object_ = -1;
+  if (clearance_collision_) clearance_collision_->SetWorld(orchard_);
+  occluder_mesh_ = occluder_object_ = clearance_occluder_object_ = -1;
   if (config_.occluder.enabled) {
     // Modelled in its own frame (centre at the origin), moved by OccluderPose().
     const OccluderParams& o = config_.occluder;
@@ -226,6 +234,8 @@ void Simulator::BuildScene() {
     c.p1 = half;
     c.radius = 0.5 * o.diameter;
     occluder_object_ = collision_->AddWorldCylinder(c);
+    if (clearance_collision_)
+      clearance_occluder_object_ = clearance_collision_->AddWorldCylinder(c);
   }
   if (config_.calibration_board.enabled) {
     const CalibrationBoardParams& b = config_.calibration_board;
@@ -536,21 +546,30 @@ bool Simulator::ArmApproachClear(const std::vector<Eigen::Isometry3d>& cameras,
       world_times.push_back(trial_time() + j / (a.sway_phases * config_.wind.frequency));
     }
   }
-  bool clear = true;
-  for (size_t w = 0; w < world_times.size() && clear; ++w) {
-    if (wind) collision_->ApplyWind(config_.wind.amplitude, config_.wind.frequency, world_times[w]);
-    for (size_t k = 0; k < arm_poses.size() && clear; ++k) {
-      collision_->UpdateRobot(arm_->LinkPoses(arm_poses[k]));
-      for (const ContactInfo& c : collision_->Query()) {
-        const bool shear = std::find(a.shear_links.begin(), a.shear_links.end(), c.robot_link) !=
-                           a.shear_links.end();
-        if (!(shear && c.world_object == target_branch)) clear = false;
+  const auto clear_in = [&](CollisionScene* scene) {
+    bool clear = true;
+    for (size_t w = 0; w < world_times.size() && clear; ++w) {
+      if (wind) scene->ApplyWind(config_.wind.amplitude, config_.wind.frequency, world_times[w]);
+      for (size_t k = 0; k < arm_poses.size() && clear; ++k) {
+        scene->UpdateRobot(arm_->LinkPoses(arm_poses[k]));
+        for (const ContactInfo& c : scene->Query()) {
+          const bool shear = std::find(a.shear_links.begin(), a.shear_links.end(), c.robot_link) !=
+                             a.shear_links.end();
+          if (!(shear && c.world_object == target_branch)) clear = false;
+        }
       }
     }
+    // The trees back as they are now (the caller puts the arm back).
+    if (wind) scene->ApplyWind(config_.wind.amplitude, config_.wind.frequency, trial_time());
+    return clear;
+  };
+  if (!clear_in(collision_.get())) return false;
+  if (!clearance_collision_) return true;
+  // The grown arm, in the world as it is now: touching there is coming within the clearance.
+  if (clearance_occluder_object_ >= 0) {
+    clearance_collision_->SetWorldCylinderPose(clearance_occluder_object_, OccluderPose());
   }
-  // The trees back as they are now (the caller puts the arm back).
-  if (wind) collision_->ApplyWind(config_.wind.amplitude, config_.wind.frequency, trial_time());
-  return clear;
+  return clear_in(clearance_collision_.get());
 }
 
 Eigen::Isometry3d Simulator::CameraPose() const { return LinkPose("camera_color_optical_frame"); }

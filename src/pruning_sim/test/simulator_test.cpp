@@ -1,5 +1,8 @@
 // Simulator: default scene visibility, stepping, wind, occluder, configuration checks.
 #include <cmath>
+#include <map>
+#include <set>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -277,6 +280,71 @@ TEST(SimulatorTest, TheArmCheckAllowsOnlyTheShearOnTheTargetBranch) {
   EXPECT_LT(clear_no_shear, arm_clear);
 }
 
+TEST(SimulatorTest, GrownPartsTouchWhatComesWithinTheClearance) {
+  // A horizontal branch (radius 1 cm) along x at z = 1.2 m, and one part of each shape whose
+  // nearest face is 4 mm from its surface: apart as they are, touching grown by 5 mm, not by 3.
+  CollisionCylinder branch;
+  branch.name = "test/branch";
+  branch.p0 = Eigen::Vector3d(-0.5, 0.5, 1.2);
+  branch.p1 = Eigen::Vector3d(0.5, 0.5, 1.2);
+  branch.radius = 0.01;
+  std::vector<CollisionPart> parts(3);
+  parts[0].shape = CollisionPart::Shape::kBox;
+  parts[0].size = Eigen::Vector3d(0.04, 0.04, 0.04);
+  parts[0].lMp.translation() = Eigen::Vector3d(-0.2, 0.5, 1.2 + 0.01 + 0.004 + 0.02);
+  parts[1].shape = CollisionPart::Shape::kCylinder;  // axis along z, end face below
+  parts[1].size = Eigen::Vector3d(0.02, 0.02, 0.06);
+  parts[1].lMp.translation() = Eigen::Vector3d(0.0, 0.5, 1.2 - 0.01 - 0.004 - 0.03);
+  parts[2].shape = CollisionPart::Shape::kSphere;
+  parts[2].size = Eigen::Vector3d::Constant(0.03);
+  parts[2].lMp.translation() = Eigen::Vector3d(0.2, 0.5 + 0.01 + 0.004 + 0.03, 1.2);
+  for (size_t i = 0; i < parts.size(); ++i) parts[i].link = "part" + std::to_string(i);
+  std::map<std::string, Eigen::Isometry3d> at_origin;
+  for (const CollisionPart& p : parts) at_origin[p.link] = Eigen::Isometry3d::Identity();
+  const auto touching = [&](double clearance) {
+    CollisionScene scene;
+    Orchard ground_far;
+    ground_far.ground_z = -10.0;
+    scene.SetWorld(ground_far);
+    scene.AddWorldCylinder(branch);
+    scene.SetRobot(GrownParts(parts, clearance));
+    scene.UpdateRobot(at_origin);
+    std::set<std::string> links;
+    for (const ContactInfo& c : scene.Query()) links.insert(c.robot_link);
+    return links;
+  };
+  EXPECT_TRUE(touching(0.0).empty());
+  EXPECT_TRUE(touching(0.003).empty());
+  EXPECT_EQ(touching(0.005), (std::set<std::string>{"part0", "part1", "part2"}));
+  EXPECT_THROW(GrownParts(parts, -0.001), std::invalid_argument);
+}
+
+TEST(SimulatorTest, TheArmClearanceRefusesApproachesThatPassTooNear) {
+  // A clearance never clears an approach that touching alone refuses, and 3 cm refuses some of
+  // the start view's that it clears (2 cm none there, 4 cm all).
+  SimConfig only_touching, near;
+  only_touching.approach.arm_clearance = 0.0;
+  near.approach.arm_clearance = 0.03;
+  const std::vector<PruningPointView> touching = FirstFrameViews(only_touching);
+  const std::vector<PruningPointView> clearance = FirstFrameViews(near);
+  ASSERT_EQ(touching.size(), clearance.size());
+  int clear_touching = 0, clear_clearance = 0;
+  for (size_t i = 0; i < touching.size(); ++i) {
+    clear_touching += touching[i].arm_clear;
+    clear_clearance += clearance[i].arm_clear;
+    if (clearance[i].arm_clear) EXPECT_TRUE(touching[i].arm_clear) << "point " << i;
+    EXPECT_EQ(clearance[i].approach_clear, touching[i].approach_clear) << "point " << i;
+  }
+  EXPECT_GE(clear_clearance, 1);
+  EXPECT_LT(clear_clearance, clear_touching);
+  // The run's contacts are the real parts' (the grown ones only serve the check).
+  Simulator sim(near, Urdf());
+  RenderOutput out;
+  sim.Render(&out, nullptr);
+  sim.ProjectPruningPoints();
+  EXPECT_TRUE(sim.contacts().empty());
+}
+
 TEST(SimulatorTest, TheTurnedApproachEndsWithTheBladeOnTheCutPlaneAndThePointOnTheTcp) {
   Simulator sim(SimConfig(), Urdf());
   RenderOutput out;
@@ -520,6 +588,14 @@ TEST(SimulatorTest, BadConfigurationNamesTheKey) {
     EXPECT_NE(std::string(e.what()).find("light/sun_elevation_min,sun_elevation_max"),
               std::string::npos)
         << e.what();
+  }
+  config = SimConfig();
+  config.approach.arm_clearance = -0.005;
+  try {
+    ValidateSimConfig(config);
+    FAIL() << "negative arm clearance accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("approach/arm_clearance"), std::string::npos) << e.what();
   }
   config = SimConfig();
   config.renderer.shadow_map_size = 16;

@@ -50,6 +50,8 @@ class CampaignConfig:
     min_reach: float = 0.35
     max_reach: float = 1.0
     analyse_at_end: bool = True
+    # Only choose each trial's world and target and list them (selection.csv); no run.
+    selection_only: bool = False
     view_attempts: int = 6
     good_enough_px: float = 60.0
     # (joint name, half range [rad]) pairs, sorted by name
@@ -190,6 +192,7 @@ def load_campaign_config(params, source="trial_manager.yaml"):
         min_reach=_number(params, "min_reach", float, 0.0),
         max_reach=_number(params, "max_reach", float, 0.0, strict_low=True),
         analyse_at_end=bool(params.get("analyse_at_end", _DEFAULTS.analyse_at_end)),
+        selection_only=bool(params.get("selection_only", _DEFAULTS.selection_only)),
         view_attempts=_number(params, "view_attempts", int, 1),
         good_enough_px=_number(params, "good_enough_px", float, 0.0),
         start_pose_jitter=_jitter(params.get("start_pose_jitter",
@@ -207,6 +210,9 @@ def load_campaign_config(params, source="trial_manager.yaml"):
         raise ConfigError("cut_epoch: a tree's view and its cuts ((cuts_per_tree + 1) x cut_epoch "
                           "= %g s) must fit in a trial_epoch (%g s)"
                           % ((config.cuts_per_tree + 1) * config.cut_epoch, config.trial_epoch))
+    if config.selection_only and config.cuts_per_tree:
+        raise ConfigError("selection_only: lists one target per trial, not the cuts of a tree "
+                          "(cuts_per_tree > 0)")
     if config.min_reach >= config.max_reach:
         raise ConfigError("min_reach (%g) must be < max_reach (%g)"
                           % (config.min_reach, config.max_reach))

@@ -23,6 +23,11 @@ struct ContactInfo {
   double penetration = 0.0;                            // [m], >= 0
 };
 
+// The parts grown by `clearance` [m] on every side (boxes and cylinders keep their corners, a
+// little more than the rounded shell at that distance): a scene of these parts touches whatever
+// comes within `clearance` of the real ones.
+std::vector<CollisionPart> GrownParts(const std::vector<CollisionPart>& parts, double clearance);
+
 // Only robot-world pairs are tested (robot-robot and world-world pairs are filtered out).
 class CollisionScene {
  public:

@@ -96,6 +96,10 @@ struct ApproachCheckParams {
   // With wind the arm is also checked against the trees at this many evenly spaced phases of
   // one sway period (a swaying branch must not meet the arm at any of them); 0 = as they are.
   int sway_phases = 4;
+  // The arm keeps at least this far [m] from everything it may not touch at every checked
+  // pose: the servo flies the approach from what it sees, not the modelled path, and leaves it
+  // by millimetres (docs/evaluation.md, "Collisions fail a trial"); 0 = touching only.
+  double arm_clearance = 0.005;
   // The shear's links: the only robot parts allowed to touch the target's own branch.
   std::vector<std::string> shear_links = {"shear_link"};
   // The URDF link whose z is the blade plane's normal (an approach that turns the blade).
@@ -279,7 +283,8 @@ class Simulator {
   void Project(const CaptureState& capture, const Eigen::Vector3d& world, double diameter,
                PruningPointView* view) const;
   // Whether the arm, carrying the camera along those poses, touches nothing but the target
-  // branch with the shear. Leaves the collision scene's robot at the last pose it checked.
+  // branch with the shear, and keeps approach/arm_clearance from all else. Leaves the collision
+  // scene's robot at the last pose it checked.
   bool ArmApproachClear(const std::vector<Eigen::Isometry3d>& cameras,
                         const PruningPointView& view) const;
 
@@ -288,6 +293,10 @@ class Simulator {
   std::unique_ptr<TrajectoryExecutor> executor_;
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<CollisionScene> collision_;
+  // The same world with the robot's parts grown by approach/arm_clearance (GrownParts), for the
+  // approach check only (the contacts of the run stay collision_'s); null with no clearance.
+  std::unique_ptr<CollisionScene> clearance_collision_;
+  int clearance_occluder_object_ = -1;
   // approach/blade_frame's z in camera_color_optical_frame (fixed joints): the blade's normal.
   Eigen::Vector3d blade_in_camera_ = Eigen::Vector3d::UnitZ();
   std::unique_ptr<DepthNoiser> noiser_;
