@@ -17,4 +17,5 @@ bool visible                   # in view and not occluded (depth test against th
 bool approach_clear            # in view, and the lines of sight stay free while a servo centres
                                # it and advances along the optical axis (pruning_sim.yaml approach/)
 bool arm_clear                 # approach_clear, and the arm carrying the camera along that approach (by
-                               # IK) touches nothing but the target's branch, and that with the shear only
+                               # IK) touches nothing but the target's branch, and that with the shear only,
+                               # and keeps approach/arm_clearance from everything else

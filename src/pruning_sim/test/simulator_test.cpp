@@ -558,45 +558,32 @@ TEST(SimulatorTest, ACutBranchLeavesTheImageAndTheGroundTruth) {
   FAIL() << "no visible lateral in front of the row in the default view";
 }
 
+// ValidateSimConfig refuses `config` with a message that names `key`.
+void ExpectRefusalNaming(const SimConfig& config, const std::string& key) {
+  try {
+    ValidateSimConfig(config);
+    ADD_FAILURE() << "a bad " << key << " was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+  }
+}
+
 TEST(SimulatorTest, BadConfigurationNamesTheKey) {
   SimConfig config;
   config.velocity_scale = -1;
-  try {
-    ValidateSimConfig(config);
-    FAIL() << "negative velocity_scale accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("controller/velocity_scale"), std::string::npos)
-        << e.what();
-  }
+  ExpectRefusalNaming(config, "controller/velocity_scale");
   config = SimConfig();
   config.occluder.mode = "swing";
-  try {
-    ValidateSimConfig(config);
-    FAIL() << "occluder mode 'swing' accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("occluder/mode"), std::string::npos) << e.what();
-  }
+  ExpectRefusalNaming(config, "occluder/mode");
   config = SimConfig();
   config.renderer.egl_device = "glx";
   EXPECT_THROW(ValidateSimConfig(config), std::invalid_argument);
   config = SimConfig();
   config.light.sun_elevation_max = 2.0;  // beyond the zenith
-  try {
-    ValidateSimConfig(config);
-    FAIL() << "sun elevation 2 rad accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("light/sun_elevation_min,sun_elevation_max"),
-              std::string::npos)
-        << e.what();
-  }
+  ExpectRefusalNaming(config, "light/sun_elevation_min,sun_elevation_max");
   config = SimConfig();
   config.approach.arm_clearance = -0.005;
-  try {
-    ValidateSimConfig(config);
-    FAIL() << "negative arm clearance accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("approach/arm_clearance"), std::string::npos) << e.what();
-  }
+  ExpectRefusalNaming(config, "approach/arm_clearance");
   config = SimConfig();
   config.renderer.shadow_map_size = 16;
   EXPECT_THROW(ValidateSimConfig(config), std::invalid_argument);
