@@ -1,10 +1,12 @@
 #!/usr/bin/env python3
 """Counts JUnit XML results of every runner and prints "N passed, N failed" last.
 
-catkin writes gtest-*.xml and rostest-*.xml (and rosunit-*.xml, the inner unittest report
-that rostest-*.xml already summarises, so it is skipped to count each test once); pytest and
-the integration rostests write their own files. A file that cannot be parsed counts as a
-failure: a crashed runner must not look like a pass.
+catkin writes gtest-*.xml, and for each rostest a rostest-*.xml (one case per test node) and
+each node's own rosunit-*.xml (its test cases); pytest and the integration rostests write their
+own files. A test node's cases are counted from its rosunit-*.xml: rostest-*.xml says "passed"
+for a node whose unittest raised an error (only the rosunit file has it), so it counts only
+its failures (a node that crashed or wrote no result), never its passes. A file that cannot be
+parsed counts as a failure: a crashed runner must not look like a pass.
 """
 import os
 import sys
@@ -36,9 +38,11 @@ def main(results_dir):
     failures = []
     for directory, _, files in sorted(os.walk(results_dir)):
         for name in sorted(files):
-            if not name.endswith(".xml") or name.startswith("rosunit-"):
+            if not name.endswith(".xml"):
                 continue
             passed, failed, skipped, messages = count(os.path.join(directory, name))
+            if name.startswith("rostest-"):
+                passed = skipped = 0  # the nodes' cases are in their rosunit-*.xml
             totals[0] += passed
             totals[1] += failed
             totals[2] += skipped

@@ -247,7 +247,7 @@ class SimNodeCheck(unittest.TestCase):
 
         rospy.wait_for_service('/sim/list_pruning_points', HANG)
         list_points = rospy.ServiceProxy('/sim/list_pruning_points', ListPruningPoints)
-        listed = list_points(True)
+        listed = list_points(only_visible=True)
         self.assertGreaterEqual(len(listed.points), 2)
         for p in listed.points:
             self.assertTrue(p.visible and p.in_view)
@@ -271,7 +271,7 @@ class SimNodeCheck(unittest.TestCase):
             self.state_pub.publish(state)
         # A service call is served from the simulator's callback queue, behind the answer to
         # the second frame: when it returns, the simulator has paused (unless it publishes on).
-        list_points(True)
+        list_points(only_visible=True)
         resumed = rospy.ServiceProxy('/sim/resume', Trigger)()
         with self.lock:
             after_reset = self.after_reset()
@@ -309,7 +309,7 @@ class SimNodeCheck(unittest.TestCase):
         # and /sim/pruning_points); cutting it again is refused, naming it, and changes nothing.
         rospy.wait_for_service('/sim/cut_branch', HANG)
         cut_branch = rospy.ServiceProxy('/sim/cut_branch', CutBranch)
-        target = list_points(True).points[0]
+        target = list_points(only_visible=True).points[0]
         with self.lock:
             pruning_points_published = len(self.points)
         cut = cut_branch(pruning_point_id=target.id)
@@ -320,7 +320,7 @@ class SimNodeCheck(unittest.TestCase):
         self.assertTrue(self.wait_for(lambda: len(self.points) > pruning_points_published),
                         'no /sim/pruning_points after the cut')
         self.assertNotIn(target.id, [p.id for p in self.points[-1].points])
-        self.assertNotIn(target.id, [p.id for p in list_points(False).points])
+        self.assertNotIn(target.id, [p.id for p in list_points(only_visible=False).points])
         again = cut_branch(pruning_point_id=target.id)
         self.assertFalse(again.success)
         self.assertIn('no pruning point %d' % target.id, again.message)
@@ -329,12 +329,12 @@ class SimNodeCheck(unittest.TestCase):
         kept = reset_sim(seed=5, keep_world=True)
         self.assertTrue(kept.success, kept.message)
         self.assertIn('kept world seed 5', kept.message)
-        self.assertNotIn(target.id, [p.id for p in list_points(False).points])
+        self.assertNotIn(target.id, [p.id for p in list_points(only_visible=False).points])
         other = reset_sim(seed=6, keep_world=True)
         self.assertFalse(other.success)
         self.assertIn('keep_world keeps world seed 5, not seed 6', other.message)
         self.assertTrue(reset_sim(seed=5).success)
-        self.assertIn(target.id, [p.id for p in list_points(False).points])
+        self.assertIn(target.id, [p.id for p in list_points(only_visible=False).points])
 
     def test_bad_parameters_are_all_named_and_the_node_exits(self):
         # A second simulator under another name, with a misspelt key and a bad value: it must
