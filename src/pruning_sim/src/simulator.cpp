@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -177,12 +178,12 @@ Simulator::Simulator(const SimConfig& config, const std::string& urdf_xml) : con
   }
   time_ = capture_time(frame_);
   renderer_.reset(new Renderer(config_.renderer));
+  const std::vector<CollisionPart> parts = arm_->CollisionParts(config_.contact_excluded_links);
   collision_.reset(new CollisionScene);
-  collision_->SetRobot(arm_->CollisionParts(config_.contact_excluded_links));
+  collision_->SetRobot(parts);
   if (config_.approach.arm_clearance > 0) {
     clearance_collision_.reset(new CollisionScene);
-    clearance_collision_->SetRobot(GrownParts(arm_->CollisionParts(config_.contact_excluded_links),
-                                              config_.approach.arm_clearance));
+    clearance_collision_->SetRobot(GrownParts(parts, config_.approach.arm_clearance));
   }
   Reset(config_.seed, config_.start_q);
 }
@@ -215,7 +216,7 @@ void Simulator::BuildScene() {
   for (const Mesh& mesh : orchard_.BuildMeshes()) renderer_->AddMesh(mesh);
   collision_->SetWorld(orchard_);
   if (clearance_collision_) clearance_collision_->SetWorld(orchard_);
-  occluder_mesh_ = occluder_object_ = clearance_occluder_object_ = -1;
+  occluder_mesh_ = occluder_object_ = -1;
   if (config_.occluder.enabled) {
     // Modelled in its own frame (centre at the origin), moved by OccluderPose().
     const OccluderParams& o = config_.occluder;
@@ -233,9 +234,9 @@ void Simulator::BuildScene() {
     c.p0 = -half;
     c.p1 = half;
     c.radius = 0.5 * o.diameter;
+    // Both worlds hold the same objects in the same order: one handle names it in each.
     occluder_object_ = collision_->AddWorldCylinder(c);
-    if (clearance_collision_)
-      clearance_occluder_object_ = clearance_collision_->AddWorldCylinder(c);
+    if (clearance_collision_) clearance_collision_->AddWorldCylinder(c);
   }
   if (config_.calibration_board.enabled) {
     const CalibrationBoardParams& b = config_.calibration_board;
@@ -546,12 +547,15 @@ bool Simulator::ArmApproachClear(const std::vector<Eigen::Isometry3d>& cameras,
       world_times.push_back(trial_time() + j / (a.sway_phases * config_.wind.frequency));
     }
   }
+  // The links' poses along the approach, once for every world phase and both collision worlds.
+  std::vector<std::map<std::string, Eigen::Isometry3d>> link_poses;
+  for (const Eigen::VectorXd& q_k : arm_poses) link_poses.push_back(arm_->LinkPoses(q_k));
   const auto clear_in = [&](CollisionScene* scene) {
     bool clear = true;
     for (size_t w = 0; w < world_times.size() && clear; ++w) {
       if (wind) scene->ApplyWind(config_.wind.amplitude, config_.wind.frequency, world_times[w]);
-      for (size_t k = 0; k < arm_poses.size() && clear; ++k) {
-        scene->UpdateRobot(arm_->LinkPoses(arm_poses[k]));
+      for (size_t k = 0; k < link_poses.size() && clear; ++k) {
+        scene->UpdateRobot(link_poses[k]);
         for (const ContactInfo& c : scene->Query()) {
           const bool shear = std::find(a.shear_links.begin(), a.shear_links.end(), c.robot_link) !=
                              a.shear_links.end();
@@ -566,8 +570,8 @@ bool Simulator::ArmApproachClear(const std::vector<Eigen::Isometry3d>& cameras,
   if (!clear_in(collision_.get())) return false;
   if (!clearance_collision_) return true;
   // The grown arm, in the world as it is now: touching there is coming within the clearance.
-  if (clearance_occluder_object_ >= 0) {
-    clearance_collision_->SetWorldCylinderPose(clearance_occluder_object_, OccluderPose());
+  if (occluder_object_ >= 0) {
+    clearance_collision_->SetWorldCylinderPose(occluder_object_, OccluderPose());
   }
   return clear_in(clearance_collision_.get());
 }

@@ -296,7 +296,6 @@ class Simulator {
   // The same world with the robot's parts grown by approach/arm_clearance (GrownParts), for the
   // approach check only (the contacts of the run stay collision_'s); null with no clearance.
   std::unique_ptr<CollisionScene> clearance_collision_;
-  int clearance_occluder_object_ = -1;
   // approach/blade_frame's z in camera_color_optical_frame (fixed joints): the blade's normal.
   Eigen::Vector3d blade_in_camera_ = Eigen::Vector3d::UnitZ();
   std::unique_ptr<DepthNoiser> noiser_;
