@@ -12,6 +12,7 @@
   <arg name="scenario" default="" doc="simulator: a scenario of pruning_sim/config/scenarios/ (wind_1cm_05hz, ...); empty = the still orchard"/>
   <arg name="servo_profile" default="" doc="servo: a profile of pruning_visp_servo/config/profiles/ loaded over its config, e.g. paper_reproduction (with control_law:=paper); empty = none"/>
   <arg name="tracker_backend" default="klt" doc="klt | cotracker3 | auto"/>
+  <arg name="tracker_profile" default="" doc="tracker: a profile of cotracker_ros/config/profiles/ loaded over its config, e.g. support_depth; empty = none"/>
   <arg name="checkpoint" default="" doc="path of CoTracker3's scaled_online.pth"/>
   <arg name="mode" default="lockstep" doc="lockstep | realtime"/>
   <arg name="lockstep_timeout" default="10.0" doc="simulator: wall-clock wait for the servo's answer to a frame [s]; a run in which one ran out is run again (lockstep_retries)"/>
@@ -29,6 +30,7 @@
     <arg name="servo_profile" value="$(arg servo_profile)"/>
     <arg name="scenario" value="$(arg scenario)"/>
     <arg name="tracker_backend" value="$(arg tracker_backend)"/>
+    <arg name="tracker_profile" value="$(arg tracker_profile)"/>
     <arg name="checkpoint" value="$(arg checkpoint)"/>
     <arg name="seed" value="$(arg base_seed)"/>
     <arg name="mode" value="$(arg mode)"/>

@@ -7,6 +7,7 @@
   <arg name="servo_profile" default="" doc="servo: a profile of pruning_visp_servo/config/profiles/ loaded over its config, e.g. paper_reproduction (with control_law:=paper); empty = none"/>
   <arg name="tracker_backend" default="klt" doc="klt | cotracker3 | auto (cotracker3 when a checkpoint is found)"/>
   <arg name="tracker_follow_turns" default="$(eval 'true' if servo_profile == 'cut_orientation' else '')" doc="klt: follow a turning camera; default: true with servo_profile cut_orientation (the servo turns the camera), else the tracker config's (false)"/>
+  <arg name="tracker_profile" default="" doc="tracker: a profile of cotracker_ros/config/profiles/ loaded over its config, e.g. support_depth; empty = none"/>
   <arg name="checkpoint" default="" doc="path of CoTracker3's scaled_online.pth (backend cotracker3/auto)"/>
   <arg name="seed" default="1" doc="orchard seed of the first world"/>
   <arg name="mode" default="lockstep" doc="lockstep | realtime"/>
@@ -30,6 +31,7 @@
     <arg name="checkpoint" value="$(arg checkpoint)"/>
     <arg name="respawn" value="$(arg respawn_tracker)"/>
     <arg name="follow_turns" value="$(arg tracker_follow_turns)"/>
+    <arg name="profile" value="$(arg tracker_profile)"/>
     <arg name="host" value="$(arg tracker_host)"/>
     <arg name="host_user" value="$(arg tracker_host_user)"/>
   </include>

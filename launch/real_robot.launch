@@ -17,6 +17,7 @@
   <arg name="tracker_backend" default="klt" doc="klt | cotracker3 | auto"/>
   <arg name="servo_profile" default="" doc="servo: a profile of pruning_visp_servo/config/profiles/ loaded over its config, e.g. cut_orientation; empty = none"/>
   <arg name="tracker_follow_turns" default="$(eval 'true' if servo_profile == 'cut_orientation' else '')" doc="klt: follow a turning camera; default: true with servo_profile cut_orientation, else the tracker config's (false)"/>
+  <arg name="tracker_profile" default="" doc="tracker: a profile of cotracker_ros/config/profiles/ loaded over its config, e.g. support_depth; empty = none"/>
   <arg name="checkpoint" default="" doc="path of CoTracker3's scaled_online.pth"/>
   <arg name="tracker_host" default="" doc="run the tracker on this machine (a GPU host) over SSH, the rest here (docs/network.md, 'The tracker on another machine'); empty = here"/>
   <arg name="tracker_host_user" default="$(optenv USER root)" doc="SSH user on tracker_host"/>
@@ -38,6 +39,7 @@
     <!-- A real camera does not wait for the tracker: track the newest image (docs/tracker.md). -->
     <arg name="live" value="true"/>
     <arg name="follow_turns" value="$(arg tracker_follow_turns)"/>
+    <arg name="profile" value="$(arg tracker_profile)"/>
     <arg name="host" value="$(arg tracker_host)"/>
     <arg name="host_user" value="$(arg tracker_host_user)"/>
   </include>

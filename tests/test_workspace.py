@@ -276,8 +276,19 @@ def test_a_servo_profile_changes_only_known_keys_and_the_campaign_loads_it(profi
         assert forced["align_before_approach"] == explicit
 
 
+TRACKER_CONFIG_DIR = os.path.join(WORKSPACE, "src", "cotracker_ros", "config")
+TRACKER_PROFILES = sorted(glob.glob(os.path.join(TRACKER_CONFIG_DIR, "profiles", "*.yaml")))
 SIM_CONFIG_DIR = os.path.join(WORKSPACE, "src", "pruning_sim", "config")
 SIM_SCENARIOS = sorted(glob.glob(os.path.join(SIM_CONFIG_DIR, "scenarios", "*.yaml")))
+# (the node's config, an overlay of it, the node, the campaign arg that loads the overlay)
+OVERLAYS = ([(os.path.join(TRACKER_CONFIG_DIR, "tracker.yaml"), path, "tracker_node",
+              "tracker_profile") for path in TRACKER_PROFILES]
+            + [(os.path.join(SIM_CONFIG_DIR, "pruning_sim.yaml"), path, "pruning_sim",
+                "scenario") for path in SIM_SCENARIOS])
+
+
+def test_the_support_depth_tracker_profile_is_shipped():
+    assert os.path.join(TRACKER_CONFIG_DIR, "profiles", "support_depth.yaml") in TRACKER_PROFILES
 
 
 def test_the_wind_scenarios_are_shipped():
@@ -286,12 +297,14 @@ def test_the_wind_scenarios_are_shipped():
 
 
 @needs_sourced_workspace
-@pytest.mark.parametrize("scenario", SIM_SCENARIOS, ids=os.path.basename)
-def test_a_scenario_changes_only_known_keys_and_the_campaign_loads_it(scenario):
-    """Every key of a scenario is one of pruning_sim.yaml (the simulator rejects others), and
-    scenario:= puts its values on the simulator while the others stay the config's."""
-    _check_overlay(os.path.join(SIM_CONFIG_DIR, "pruning_sim.yaml"), scenario, "pruning_sim",
-                   "scenario")
+@pytest.mark.parametrize("config, overlay, node, arg", OVERLAYS,
+                         ids=[os.path.basename(o[1]) for o in OVERLAYS])
+def test_an_overlay_changes_only_known_keys_and_the_campaign_loads_it(
+        config, overlay, node, arg):
+    """Every key of a tracker profile (a simulator scenario) is one of tracker.yaml
+    (pruning_sim.yaml; the node rejects others), and tracker_profile:= (scenario:=) puts its
+    values on the node while the others stay the config's."""
+    _check_overlay(config, overlay, node, arg)
 
 
 @needs_sourced_workspace

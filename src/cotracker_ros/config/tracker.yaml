@@ -93,6 +93,30 @@ klt:
   # the branch (another depth) and say nothing about it.
   aperture_ratio: 0.3
   support_agreement_px: 0.2
+  # Support at another depth (docs/tracker.md, "Support at another depth"): corners on a
+  # nearer or farther trunk move more or less than the point (parallax), along the branch as
+  # across it, and the correction above then slides the point along its branch. Off by
+  # default (the README's campaigns ran without it); the tracker profile support_depth turns
+  # it on. With support_parallax_memory > 0 [frames], the support's motion across the branch
+  # is compared with the point's own (which LK measures well) over about that many frames
+  # (decayed sums of own * (theirs - own) and own^2, the second plus
+  # support_parallax_prior_px2 [px^2, > 0]: little motion across proves nothing); when the
+  # support moves by more than support_parallax_max (a fraction, > 0) more or less than the
+  # point, it is not used for the correction.
+  support_parallax_memory: 0
+  support_parallax_prior_px2: 1.0
+  support_parallax_max: 0.05
+  # Where that check refuses the support, with along_anchor_contrast > 0 [NCC, (0, 2]; needs
+  # support_parallax_memory > 0], the drift anchor's reference is compared with this frame as
+  # a strip along the branch (2 along_anchor_half_length_px + 1 px long [>= 1],
+  # 2 along_anchor_half_width_px + 1 wide [>= 0]) at up to 2 along_anchor_search_px [>= 1]
+  # along it; when the best offset within along_anchor_search_px beats the match
+  # along_anchor_search_px either side of it by along_anchor_contrast (knots and side shoots
+  # along the branch pin the point), the point goes there; else it keeps its own estimate.
+  along_anchor_contrast: 0.0
+  along_anchor_half_length_px: 20
+  along_anchor_half_width_px: 4
+  along_anchor_search_px: 3
   # A turning camera (the servo's cut orientation rolls it, docs/tracker.md "A turning
   # camera"): with follow_turns, when the support points say the image turned about the point
   # by more than turn_deadband [rad, >= 0] in a frame, their motion is fitted as a turn, zoom

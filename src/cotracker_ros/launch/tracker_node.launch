@@ -1,6 +1,8 @@
 <launch>
   <arg name="config" default="$(find cotracker_ros)/config/tracker.yaml"
        doc="tracker_node parameter file"/>
+  <arg name="profile" default=""
+       doc="name of a YAML in config/profiles/ loaded over the config (only its keys change; the args below still win), e.g. support_depth; empty = none"/>
   <arg name="backend" default="" doc="auto | klt | cotracker3; empty: the file's value"/>
   <arg name="checkpoint" default=""
        doc="path of scaled_online.pth; empty: the file's value (klt when none, see the file)"/>
@@ -25,6 +27,8 @@
   <node pkg="cotracker_ros" type="tracker_node" name="tracker_node" output="screen" machine="$(arg machine)"
         respawn="$(arg respawn)" required="$(eval not respawn)" launch-prefix="$(arg launch_prefix)">
     <rosparam command="load" file="$(arg config)"/>
+    <rosparam if="$(eval profile != '')" command="load"
+              file="$(find cotracker_ros)/config/profiles/$(arg profile).yaml"/>
     <param name="backend" value="$(arg backend)" if="$(eval arg('backend') != '')"/>
     <param name="cotracker3/checkpoint" value="$(arg checkpoint)"
            if="$(eval arg('checkpoint') != '')"/>

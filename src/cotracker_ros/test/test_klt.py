@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from point_tracking.interface import QueryError
-from point_tracking.klt import KltOptions, KltTracker
+from point_tracking.klt import KltOptions, KltTracker, _Query
 from point_tracking.synthetic import MovingPlaneSequence, smooth_texture
 
 NUM_FRAMES = 72
@@ -353,3 +353,77 @@ def test_a_point_lost_while_the_motion_changes_is_found_where_its_support_says()
         final[support_points] = math.hypot(outputs[-1][1].u - x, outputs[-1][1].v - y)
     assert final[0] > 15.0, "the test's look-alike must win without support: %r" % final
     assert final[12] < 0.5, "re-acquired %.2f px from the point" % final[12]
+
+
+# -- support at another depth (docs/tracker.md, "Support at another depth") ------------------
+BRANCH_POINT = np.array([200.0, 240.0])
+BRANCH_MOTION = np.array([1.0, 0.5])  # px a frame, mostly along the branch (x)
+KNOTS = (-17.0, 13.0, 29.0, -33.0)  # x of dark knots from the point, outside its window
+SUPPORT_DEPTH = dict(support_parallax_memory=15, along_anchor_contrast=0.1)
+
+
+def _branch_image(offset, knots=()):
+    """Bark streaked along x (its pattern runs along the branch, the aperture problem at its
+    worst for the point's window), with dark knots on the branch at the given x from
+    BRANCH_POINT, all moved by offset."""
+    ys, xs = np.mgrid[0:480, 0:640].astype(np.float64)
+    xs, ys = xs - offset[0], ys - offset[1]
+    image = 128.0 + 30.0 * np.sin(ys / 2.0)
+    for dx in knots:
+        image -= 90.0 * np.exp(-((xs - BRANCH_POINT[0] - dx) ** 2
+                                 + (ys - BRANCH_POINT[1]) ** 2) / (2 * 2.5 ** 2))
+    return np.clip(image, 0, 255).astype(np.uint8)
+
+
+def _corrected_track(options, lk_sees_along, support_ratio, knots=(), frames=60):
+    """The error along the branch after `frames` frames of _aperture_correction: the branch
+    image moves by BRANCH_MOTION a frame; LK sees the motion across the branch (y) and
+    `lk_sees_along` of the motion along it; the support says support_ratio times the true
+    motion (1 = corners at the branch's depth, 1.1 = on a nearer trunk)."""
+    tracker = KltTracker(options)
+    query = _Query(BRANCH_POINT.copy())
+    tracker._set_reference(query, _branch_image(np.zeros(2), knots), query.pos)
+    truth, estimate = query.pos.copy(), query.pos.copy()
+    for k in range(1, frames + 1):
+        truth = truth + BRANCH_MOTION
+        seen_by_lk = estimate + BRANCH_MOTION * np.array([lk_sees_along, 1.0])
+        estimate = tracker._aperture_correction(query, _branch_image(k * BRANCH_MOTION, knots),
+                                                seen_by_lk, estimate,
+                                                support_ratio * BRANCH_MOTION)
+    return abs(estimate[0] - truth[0])
+
+
+@pytest.mark.parametrize("support_ratio", [1.1, 0.9])
+def test_a_support_at_another_depth_is_not_followed_along_the_branch(support_ratio):
+    """Corners on a nearer (or farther) trunk move more (less) than the point, along its branch
+    as across it, and the correction along the branch then slides the point (trial 37 of seeds
+    41000: 20.8 mm, with LK alone 0.5 mm on the same frames). With support_parallax_memory the
+    support is not used once its motion across the branch, where the point's own LK is right,
+    differs from the point's by more than support_parallax_max (5 %)."""
+    off = _corrected_track(KltOptions(), 1.0, support_ratio)
+    for options in (KltOptions(support_parallax_memory=15), KltOptions(**SUPPORT_DEPTH)):
+        on = _corrected_track(options, 1.0, support_ratio)
+        assert off > 4.0, "the test's support must mislead without the check: %.2f px" % off
+        assert on < 1.0, "slid %.2f px along the branch with the check" % on
+
+
+def test_a_support_at_the_branch_s_depth_still_carries_a_point_lk_cannot_move():
+    """The check leaves a support that moves with the point alone: where LK sees no motion
+    along the streaks, the support still carries the point (trial 23 of seeds 21000 needs it:
+    8.0 mm without support points, 0.96 mm with them, with the check or without)."""
+    for options in (KltOptions(), KltOptions(support_parallax_memory=15),
+                    KltOptions(**SUPPORT_DEPTH)):
+        assert _corrected_track(options, 0.0, 1.0) < 0.5
+
+
+def test_without_its_support_the_point_is_held_by_the_knots_along_its_branch():
+    """Where the check refuses the support and LK slides along the streaks (trial 24 of seeds
+    81000: 3 px in 20 frames), the knots farther along the branch still pin the point: the
+    drift anchor's reference seen as a strip along the branch has a clear peak there. Without
+    knots the strip has none, and the point keeps LK's estimate, to the bit."""
+    gate = _corrected_track(KltOptions(support_parallax_memory=15), 0.0, 1.1, KNOTS)
+    held = _corrected_track(KltOptions(**SUPPORT_DEPTH), 0.0, 1.1, KNOTS)
+    assert gate > 30.0, "the test's LK must slide without its support: %.2f px" % gate
+    assert held < 0.5, "%.2f px off the point with the knots" % held
+    assert (_corrected_track(KltOptions(**SUPPORT_DEPTH), 0.0, 1.1)
+            == _corrected_track(KltOptions(support_parallax_memory=15), 0.0, 1.1))

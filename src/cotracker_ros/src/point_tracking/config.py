@@ -166,6 +166,23 @@ def parse_config(params, source="tracker.yaml"):
           k.aperture_ratio)
     check(k.support_agreement_px > 0, "klt/support_agreement_px", "must be > 0",
           k.support_agreement_px)
+    check(0.0 <= k.along_anchor_contrast <= 2.0, "klt/along_anchor_contrast",
+          "must be in [0, 2] (0 = off)", k.along_anchor_contrast)
+    check(k.along_anchor_half_length_px >= 1, "klt/along_anchor_half_length_px", "must be >= 1",
+          k.along_anchor_half_length_px)
+    check(k.along_anchor_half_width_px >= 0, "klt/along_anchor_half_width_px", "must be >= 0",
+          k.along_anchor_half_width_px)
+    check(k.along_anchor_search_px >= 1, "klt/along_anchor_search_px", "must be >= 1",
+          k.along_anchor_search_px)
+    check(k.support_parallax_memory >= 0, "klt/support_parallax_memory",
+          "must be >= 0 (0 = off)", k.support_parallax_memory)
+    check(k.support_parallax_prior_px2 > 0, "klt/support_parallax_prior_px2", "must be > 0",
+          k.support_parallax_prior_px2)
+    check(k.support_parallax_max > 0, "klt/support_parallax_max", "must be > 0",
+          k.support_parallax_max)
+    check(k.along_anchor_contrast == 0 or k.support_parallax_memory > 0,
+          "klt/along_anchor_contrast", "acts only where the parallax check refuses the support:"
+          " needs klt/support_parallax_memory > 0", k.along_anchor_contrast)
     check(0.0 <= k.turn_deadband < 0.5, "klt/turn_deadband", "must be in [0, 0.5)",
           k.turn_deadband)
     c = cfg.cotracker3

@@ -13,7 +13,11 @@ Per frame and query:
    then, with `support_points` > 0 (12 by default), where the point's own window is
    ill-conditioned (a straight branch: the aperture problem), the estimate is moved along the
    branch's axis towards what the corners around the point (support points, tracked with it)
-   say its motion was (docs/tracker.md, "Thin straight branches");
+   say its motion was (docs/tracker.md, "Thin straight branches"); with
+   `support_parallax_memory` > 0 (the tracker profile support_depth) not when the support moves
+   otherwise than the point across the branch (another depth), and then, with
+   `along_anchor_contrast`, to where the drift anchor's reference matches a strip along the
+   branch, if that match has a clear peak (docs/tracker.md, "Support at another depth");
 4. appearance check: normalised cross-correlation (NCC) between the query's template (a square
    patch of its key frame) and the patch at the estimate;
 5. key-frame renewal: when that NCC drops below `ncc_refresh` while the point is tracked well
@@ -79,6 +83,13 @@ class KltOptions:
     support_outlier_px: float = 1.0
     aperture_ratio: float = 0.3
     support_agreement_px: float = 0.2
+    along_anchor_contrast: float = 0.0
+    along_anchor_half_length_px: int = 20
+    along_anchor_half_width_px: int = 4
+    along_anchor_search_px: int = 3
+    support_parallax_memory: int = 0
+    support_parallax_prior_px2: float = 1.0
+    support_parallax_max: float = 0.05
     follow_turns: bool = False
     turn_deadband: float = 0.003
 
@@ -87,7 +98,8 @@ class _Query:
     """State of one query: key frame, template and the current estimate."""
 
     __slots__ = ("key_gray", "key_origin", "key_pt", "template", "pos", "vel", "visible",
-                 "conf", "lost", "last_ncc", "ref_gray", "ref_pt", "scale", "angle", "support")
+                 "conf", "lost", "last_ncc", "ref_gray", "ref_pt", "scale", "angle", "support",
+                 "parallax")
 
     def __init__(self, key_pt):
         # Set by KltTracker._renew_key_frame and _set_reference when the query is added.
@@ -106,6 +118,9 @@ class _Query:
         self.scale = 1.0  # image scale now relative to the reference frame (zoom)
         self.angle = 0.0  # image rotation now relative to the reference frame [rad] (turns)
         self.support = np.zeros((0, 2))  # corners around the point, tracked with it
+        # Decayed sums (own * (theirs - own), own * own) of the point's and its support's motion
+        # across the branch: the support's relative excess of motion (_aperture_correction).
+        self.parallax = np.zeros(2)
 
 
 def _ncc(a, b, weights=None):
@@ -142,6 +157,15 @@ class KltTracker(PointTracker):
                           self.opt.max_iterations, self.opt.epsilon)
         # Half side of the crops used by the key-frame LK (both crops must have one size).
         self._anchor_half = self.opt.win_size + int(math.ceil(self.opt.anchor_max_jump_px)) + 4
+        # Half side of the zoomed reference around the strip of the along anchor at its farthest
+        # offset (_along_anchor), and of the reference crop that covers both down to MIN_SCALE.
+        self._along_half = int(math.ceil(math.hypot(
+            self.opt.along_anchor_half_length_px + 2 * self.opt.along_anchor_search_px,
+            self.opt.along_anchor_half_width_px))) + 1
+        reach = self._anchor_half
+        if self.opt.along_anchor_contrast > 0:  # (else the crop as before, to the bit)
+            reach = max(reach, self._along_half)
+        self._reference_half = int(math.ceil(reach / MIN_SCALE)) + 1
         self._grays = collections.deque(maxlen=frame_buffer_size)  # (frame_index, gray)
         self._prev_gray = None
         self._queries = {}
@@ -175,27 +199,13 @@ class KltTracker(PointTracker):
             ref, ok = self._lk(q.key_gray, crop, q.key_pt - q.key_origin, guess=guess - origin,
                                max_level=1)
             return ref[0] + origin, bool(ok[0])
-        half = self._anchor_half
-        side = 2 * half + 1
+        side = 2 * self._anchor_half + 1
         if crop.shape != (side, side):  # the image is smaller than the crop
             return guess, False
-        centre = np.array([half, half], np.float64)
         best = None  # (NCC, estimate, scale)
         for factor in (1.0 / (1.0 + self.opt.scale_step), 1.0, 1.0 + self.opt.scale_step):
             scale = max(q.scale * factor, MIN_SCALE)
-            # The reference crop seen at this scale, the point at the centre: pixel x of the
-            # zoomed view is ref_pt + (x - centre) / scale of the reference; turned by the
-            # image's rotation since the reference (_turn), ref_pt + R(-angle) (x - centre) / scale.
-            if q.angle == 0.0:  # unturned: the warp as before turns were followed, to the bit
-                to_reference = np.array([[1.0 / scale, 0.0, q.ref_pt[0] - half / scale],
-                                         [0.0, 1.0 / scale, q.ref_pt[1] - half / scale]])
-            else:
-                c, s = math.cos(q.angle) / scale, math.sin(q.angle) / scale
-                linear = np.array([[c, s], [-s, c]])
-                to_reference = np.column_stack([linear, q.ref_pt - linear @ centre])
-            zoomed = cv2.warpAffine(q.ref_gray, to_reference, (side, side),
-                                    flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
-                                    borderMode=cv2.BORDER_REPLICATE)
+            zoomed, centre = self._zoomed_reference(q, scale, self._anchor_half)
             # Full resolution only: the guess is within a pixel or two, and a coarser level's
             # wider window takes in the background behind a thin branch, which differs from
             # the first frame's as the camera moves (the horizon passing behind it).
@@ -246,6 +256,7 @@ class KltTracker(PointTracker):
     def _detect_support(self, q, gray):
         """Corners (support_corner_ratio) around the point, not on it, tracked with it."""
         q.support = np.zeros((0, 2))
+        q.parallax = np.zeros(2)  # new corners, maybe at another depth
         if self.opt.support_points == 0:
             return
         mask = np.zeros(gray.shape, np.uint8)
@@ -334,14 +345,94 @@ class KltTracker(PointTracker):
             return None
         return angle, params[2:], inliers
 
-    def _aperture_correction(self, gray, est, predicted):
-        """est moved towards the support's prediction along the direction in which the point's
-        own window is ill-conditioned (the branch's axis), the more the worse it is
-        conditioned; a window with a ratio >= aperture_ratio keeps its own estimate."""
+    def _zoomed_reference(self, q, scale, half):
+        """The drift anchor's reference crop seen at `scale`, the point at its centre: pixel x
+        of the zoomed view is ref_pt + (x - centre) / scale of the reference; turned by the
+        image's rotation since the reference (_turn), ref_pt + R(-angle) (x - centre) / scale.
+        Returns (zoomed view, 2 half + 1 px square, and its centre)."""
+        side = 2 * half + 1
+        centre = np.array([half, half], np.float64)
+        if q.angle == 0.0:  # unturned: the warp as before turns were followed, to the bit
+            to_reference = np.array([[1.0 / scale, 0.0, q.ref_pt[0] - half / scale],
+                                     [0.0, 1.0 / scale, q.ref_pt[1] - half / scale]])
+        else:
+            c, s = math.cos(q.angle) / scale, math.sin(q.angle) / scale
+            linear = np.array([[c, s], [-s, c]])
+            to_reference = np.column_stack([linear, q.ref_pt - linear @ centre])
+        zoomed = cv2.warpAffine(q.ref_gray, to_reference, (side, side),
+                                flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
+                                borderMode=cv2.BORDER_REPLICATE)
+        return zoomed, centre
+
+    def _strip(self, gray, centre, axis):
+        """The image along `axis` about centre: 2 along_anchor_half_length_px + 1 px along it,
+        2 along_anchor_half_width_px + 1 across (bilinear)."""
+        along, across = self.opt.along_anchor_half_length_px, self.opt.along_anchor_half_width_px
+        normal = np.array([-axis[1], axis[0]])
+        origin = centre - axis * along - normal * across
+        to_image = np.array([[axis[0], normal[0], origin[0]], [axis[1], normal[1], origin[1]]])
+        return cv2.warpAffine(gray, to_image, (2 * along + 1, 2 * across + 1),
+                              flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
+                              borderMode=cv2.BORDER_REPLICATE).astype(np.float32)
+
+    def _along_anchor(self, q, gray, est, axis):
+        """Where the drift anchor's reference, seen as a strip along the branch (axis), matches
+        this frame best along it, as an offset from est [px]; None when that match has no clear
+        peak (streaked bark: the strip's NCC falls by less than along_anchor_contrast at
+        along_anchor_search_px from the best offset). The point's own window is too short to
+        tell the motion along the branch; a strip 41 px long takes in the knots and side shoots
+        along it (docs/tracker.md, "Support at another depth")."""
+        zoomed, centre = self._zoomed_reference(q, q.scale, self._along_half)
+        reference = self._strip(zoomed, centre, axis)
+        reach = self.opt.along_anchor_search_px
+        offsets = np.arange(-2 * reach, 2 * reach + 1)
+        match = np.array([_ncc(reference, self._strip(gray, est + t * axis, axis))
+                          for t in offsets])
+        best = reach + int(np.argmax(match[reach:3 * reach + 1]))  # within +-reach
+        contrast = match[best] - 0.5 * (match[best - reach] + match[best + reach])
+        if contrast < self.opt.along_anchor_contrast:
+            return None
+        before, peak, after = match[best - 1], match[best], match[best + 1]
+        curvature = before - 2.0 * peak + after
+        refine = 0.5 * (before - after) / curvature if curvature < -1e-9 else 0.0
+        return float(offsets[best]) + float(np.clip(refine, -0.5, 0.5))
+
+    def _aperture_correction(self, q, gray, est, previous, shift):
+        """est moved towards the support's prediction (previous + shift) along the direction
+        in which the point's own window is ill-conditioned (the branch's axis), the more the
+        worse it is conditioned; a window with a ratio >= aperture_ratio keeps its own
+        estimate. With support_parallax_memory, a support that has moved otherwise than the
+        point across the branch, where the point measures its own motion well, is not used:
+        the point goes where the drift anchor's reference matches a strip along the branch
+        (along_anchor_contrast), or keeps its own estimate (docs/tracker.md, "Support at another
+        depth")."""
         ratio, weak = self._conditioning(gray, est)
         if ratio >= self.opt.aperture_ratio:
             return est
         strong = np.array([-weak[1], weak[0]])
+        if self.opt.support_parallax_memory > 0:
+            # Corners nearer or farther than the branch move by more or less than the point
+            # (parallax), along the branch as across it; across it the point's own LK is right.
+            # Their relative excess of motion across, fitted over the last frames (a ratio
+            # through the origin, shrunk towards 0 while the point has moved little across):
+            # beyond support_parallax_max they would slide the point along its branch (trial 37
+            # of seeds 41000: 20.8 mm). Why not divide their motion by the ratio instead: the
+            # ratio holds for a camera that translates only; turning too, the fit gave 60-100 %
+            # at little motion across and the point slid 30 mm (trial 32 of seeds 91000).
+            own, theirs = float(strong @ (est - previous)), float(strong @ shift)
+            keep = 1.0 - 1.0 / self.opt.support_parallax_memory
+            q.parallax = keep * q.parallax + np.array([own * (theirs - own), own * own])
+            excess = q.parallax[0] / (q.parallax[1] + self.opt.support_parallax_prior_px2)
+            if abs(excess) > self.opt.support_parallax_max:
+                # Without its support, LK with the drift anchor may still slide along the branch
+                # (trial 24 of seeds 81000: 3 px in 20 frames); where the appearance along the
+                # branch has a clear peak, that peak says where the point is.
+                if self.opt.along_anchor_contrast > 0:
+                    offset = self._along_anchor(q, gray, est, weak)
+                    if offset is not None:
+                        return est + offset * weak
+                return est
+        predicted = previous + shift
         if abs(float(strong @ (predicted - est))) > self.opt.support_agreement_px:
             # The support moves otherwise than the point where the point's own motion is
             # measured well: they are at another depth (parallax), so it says nothing here.
@@ -379,7 +470,7 @@ class KltTracker(PointTracker):
                     if anchored:
                         est = ref
                     if support_shift is not None:
-                        est = self._aperture_correction(gray, est, pts[i] + support_shift)
+                        est = self._aperture_correction(q, gray, est, pts[i], support_shift)
                 ok = ok and self._inside(est, gray)
                 patch = self._patch(gray, est) if ok else None
                 # Visibility from the centre-weighted NCC (robust to background at the patch
@@ -433,7 +524,7 @@ class KltTracker(PointTracker):
     def _set_reference(self, q, gray, pt):
         """This frame, around pt, becomes the drift anchor's reference, at scale 1. Its crop
         covers the zoomed view down to MIN_SCALE."""
-        crop, origin = self._crop(gray, pt, int(math.ceil(self._anchor_half / MIN_SCALE)) + 1)
+        crop, origin = self._crop(gray, pt, self._reference_half)
         q.ref_gray, q.ref_pt, q.scale, q.angle = crop.copy(), pt - origin, 1.0, 0.0
 
     def _renew_key_frame(self, q, gray, pt):
