@@ -243,6 +243,22 @@ def test_a_gap_outside_the_run_is_not_a_gap_and_tf_gaps_are_counted(tmp_path):
     assert trial.outcome == "REACHED" and series.tf_gaps == 2
 
 
+def test_frames_rendered_after_the_last_servo_state_are_not_the_run(tmp_path):
+    """A trial that ends without a rest frame (LOST, FAULT, a timeout) ends at its last servo
+    state; the simulator may render a frame or two more before the servo stops, as many as the
+    machine's timing lets it, and their joint states and contacts, a camera latency later, may
+    never be recorded. Such a bag is the whole run (trial 6 of a low-sun `paper` campaign was
+    refused for it, and the report counted 39 trials of 40)."""
+    path = str(tmp_path / "ended.bag")
+    write_trial_bag(path, frames=40, reached_at=40, states_until=37)
+    trial, _ = bag_reader.analyse_bag(path)
+    assert trial.outcome == "TIMEOUT" and trial.cycles == 38
+    write_trial_bag(path, frames=40, reached_at=40, states_until=37,
+                    drop={bag_reader.CONTACTS: {37}})
+    with pytest.raises(bag_reader.BagProblem, match="gaps in the run.*" + bag_reader.CONTACTS):
+        bag_reader.analyse_bag(path)
+
+
 def test_an_arm_that_never_rests_has_no_error_at_rest(tmp_path):
     path = str(tmp_path / "moving.bag")
     write_trial_bag(path, frames=34)  # ends one frame after the arm stopped moving

@@ -66,7 +66,7 @@ def camera_position(k, reached_at, target=TARGET):
 def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, contacts=None,
                     drop=None, wind_offset=None, hidden=None, tracker_lost=None, cut_at=None,
                     missed_after=(), trial_index=3, blade_in_tcp=None, branch_axis=None,
-                    cut_angle=0.0):
+                    cut_angle=0.0, states_until=None):
     """A trial bag as the trial manager records it. contacts: {frame: [(link, object,
     penetration [m])]}; drop: {topic: set of frames whose message is left out} (a gap);
     wind_offset: a function of the frame, the target's displacement from its rest position
@@ -78,7 +78,9 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
     missed_after: frames whose answer the simulator's lockstep did not wait for (each counts in
     the missed_commands of the frames after it); blade_in_tcp: the rotation of shear_blade in
     pruner_tcp (recorded in /tf_static, as robot_state_publisher does), None = a robot without
-    it; branch_axis: the target branch's axis (world), cut_angle: the trial's [rad]."""
+    it; branch_axis: the target branch's axis (world), cut_angle: the trial's [rad];
+    states_until: the frame of the last servo state (the trial ended there), after which the
+    simulator rendered the remaining frames (status, ground truth) and nothing else came in."""
     contacts = contacts or {}
     drop = drop or {}
     jpeg = CvBridge().cv2_to_compressed_imgmsg(np.full((120, 160, 3), 90, np.uint8),
@@ -141,6 +143,8 @@ def write_trial_bag(path, frames=45, aligning=10, reached_at=30, target_id=7, co
                 truth.pruning_point_positions = [Point(x=5.0), Point(*target_at(k))]
             truth.header.stamp = stamp
             write(bag, bag_reader.GROUND_TRUTH, k, truth, stamp)
+            if states_until is not None and k > states_until:
+                continue
             joints = JointState(name=[ARM_JOINTS[0]], position=[0.01 * k])
             joints.header.stamp = published
             write(bag, bag_reader.JOINT_STATES, k, joints, published)

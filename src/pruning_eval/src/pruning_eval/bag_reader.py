@@ -394,6 +394,19 @@ def _contacts(topics, run, t_end):
     return shear_frames, deepest, forbidden
 
 
+def _last_frame_of_run(run):
+    """[ns] The capture stamp of a run's last frame when the arm did not come to rest after a
+    stop: the frame of its last servo state (the trial manager ended the trial on it and
+    recorded the run up to it). The simulator may have rendered a frame or two more before the
+    servo was stopped; how many depends on the machine's timing, and their joint states and
+    contacts, a camera latency later, need not be in the bag (docs/evaluation.md, "Nothing
+    dropped")."""
+    last_truth = max(run.truth)
+    running = [_ns(s.header) for s in run.states
+               if s.phase != 0 and _stamp(s.header) >= run.t_start]
+    return min(last_truth, running[-1]) if running else last_truth
+
+
 def analyse_bag(path, trial_index=0):
     """(TrialMetrics, TrialSeries) of one trial bag; raises BagProblem."""
     topics = _read_messages(path)
@@ -407,8 +420,7 @@ def analyse_bag(path, trial_index=0):
     if stop_truth is None:
         raise BagProblem("%s: no %s for the stop frame at %.3f s" % (path, GROUND_TRUTH, t_stop))
     rest_truth = _rest_frame(run)
-    # The run: from its first cycle until the arm rests (or the bag's last frame).
-    t_end = _ns(rest_truth.header) if rest_truth is not None else max(run.truth)
+    t_end = _ns(rest_truth.header) if rest_truth is not None else _last_frame_of_run(run)
     tf_gaps = _check_counts(path, topics, run, t_end)
 
     trial = metrics.TrialMetrics(trial=start.trial_index if start else trial_index,
