@@ -22,6 +22,7 @@
   <arg name="speed_scaling" default="" doc="simulator: initial speed scaling factor [0, 1]; empty = pruning_sim.yaml's (1.0)"/>
   <arg name="cuts_per_tree" default="0" doc="> 0: trial i is tree i, cut up to this many times, cut by cut, with its tree report (docs/evaluation.md, 'Several cuts'); 0 = one cut per trial"/>
   <arg name="selection_only" default="false" doc="only choose each trial's world and target and write them to results/run/selection.csv, in seconds per trial (no run, no bags, no report)"/>
+  <arg name="full_previews" default="false" doc="keep every colour frame at full size in the bags, for replay_tracker (large bags); false = small previews"/>
   <arg name="tracker_host" default="" doc="run the tracker on this machine (a GPU host) over SSH; needs PRUNING_NETWORK=host and ROS_IP (docs/network.md, 'The tracker on another machine'); empty = here"/>
 
   <include file="$(dirname)/pruning.launch">
@@ -53,6 +54,7 @@
     <arg name="lockstep_retries" value="$(arg lockstep_retries)"/>
     <arg name="cuts_per_tree" value="$(arg cuts_per_tree)"/>
     <arg name="selection_only" value="$(arg selection_only)"/>
+    <arg name="full_previews" value="$(arg full_previews)"/>
     <arg name="required" value="true"/>
   </include>
 </launch>

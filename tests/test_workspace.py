@@ -233,6 +233,18 @@ def _servo_params_of_campaign(*args):
     return _campaign_params("visp_servo", *args)
 
 
+@needs_sourced_workspace
+def test_full_previews_keep_every_frame_at_full_size_and_change_nothing_else():
+    """full_previews:=true records what replay_tracker needs (every frame, full size); the rest
+    of the trial manager's parameters stay trial_manager.yaml's."""
+    plain = _campaign_params("trial_manager")
+    full = _campaign_params("trial_manager", "full_previews:=true")
+    assert (plain["preview_every"], plain["preview_scale"]) == (3, 0.5)
+    assert (full["preview_every"], full["preview_scale"], full["jpeg_quality"]) == (1, 1.0, 98)
+    assert ({k: v for k, v in full.items() if not k.startswith(("preview_", "jpeg_"))}
+            == {k: v for k, v in plain.items() if not k.startswith(("preview_", "jpeg_"))})
+
+
 def test_the_paper_reproduction_profile_is_shipped():
     assert os.path.join(SERVO_CONFIG_DIR, "profiles", "paper_reproduction.yaml") in SERVO_PROFILES
 

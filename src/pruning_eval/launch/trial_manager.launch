@@ -12,6 +12,7 @@
   <arg name="analyse_at_end" default="true" doc="write the report when the last trial is done"/>
   <arg name="cuts_per_tree" default="0" doc="> 0: trial i is tree i, cut up to this many times (docs/evaluation.md, 'Several cuts'); 0 = one cut per trial"/>
   <arg name="selection_only" default="false" doc="only choose each trial's world and target and write them to run_dir/selection.csv (no run)"/>
+  <arg name="full_previews" default="false" doc="keep every colour frame at full size (JPEG quality 98) in the bags, for replay_tracker (about 1.5 MB a frame: 30 MB a trial); false = trial_manager.yaml's previews"/>
   <arg name="required" default="false" doc="end the whole launch when the trial manager ends"/>
 
   <node pkg="pruning_eval" type="trial_manager" name="trial_manager" output="screen"
@@ -29,5 +30,8 @@
     <param name="analyse_at_end" value="$(arg analyse_at_end)"/>
     <param name="cuts_per_tree" value="$(arg cuts_per_tree)"/>
     <param name="selection_only" value="$(arg selection_only)"/>
+    <param name="preview_every" value="1" if="$(arg full_previews)"/>
+    <param name="preview_scale" value="1.0" if="$(arg full_previews)"/>
+    <param name="jpeg_quality" value="98" if="$(arg full_previews)"/>
   </node>
 </launch>
