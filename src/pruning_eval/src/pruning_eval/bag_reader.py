@@ -227,6 +227,7 @@ class _Run:
     truth: dict               # capture stamp [ns] -> /sim/ground_truth of that frame
     t_start: float            # first ALIGNING / APPROACHING state
     terminal: object          # the state that ended the run (or the last one)
+    last_running: object      # the run's last state with the servo not idle, or None
 
 
 def _run_of(path, topics):
@@ -245,14 +246,15 @@ def _run_of(path, topics):
     # The run ends at REACHED or FAULT; LOST is an episode the servo may recover from (the
     # trial manager ends a trial LOST for longer than its grace: then the last LOST state).
     after = [s for s in states if _stamp(s.header) >= t_start]
+    last_running = next((s for s in reversed(after) if s.phase != 0), None)
     terminal = next((s for s in after if s.phase in END_PHASES),
-                    next((s for s in reversed(after) if s.phase != 0), states[-1]))
+                    last_running if last_running is not None else states[-1])
     target_world, target_branch, target_axis = _target(topics, target_id)
     return _Run(start=start, states=states, target_id=target_id, target_world=target_world,
                 target_branch=target_branch, target_axis=target_axis,
                 blade_in_tcp=_blade_in_tcp(topics), intrinsics=(k[0], k[4], k[2], k[5]),
                 truth={_ns(m.header): m for m in topics[GROUND_TRUTH]}, t_start=t_start,
-                terminal=terminal)
+                terminal=terminal, last_running=last_running)
 
 
 def _rest_frame(run):
@@ -402,9 +404,9 @@ def _last_frame_of_run(run):
     contacts, a camera latency later, need not be in the bag (docs/evaluation.md, "Nothing
     dropped")."""
     last_truth = max(run.truth)
-    running = [_ns(s.header) for s in run.states
-               if s.phase != 0 and _stamp(s.header) >= run.t_start]
-    return min(last_truth, running[-1]) if running else last_truth
+    if run.last_running is None:
+        return last_truth
+    return min(last_truth, _ns(run.last_running.header))
 
 
 def analyse_bag(path, trial_index=0):
